@@ -395,7 +395,9 @@ def read_design_dict(path: str | os.PathLike[str]) -> dict[str, Any]:
     return parse_design_text(raw, json_format=path.suffix.lower() == ".json", source=str(path))
 
 
-def parse_design_text(raw: bytes | str, *, json_format: bool, source: str = "design") -> dict[str, Any]:
+def parse_design_text(
+    raw: bytes | str, *, json_format: bool, source: str = "design"
+) -> dict[str, Any]:
     """Parse TOML or JSON design text (e.g. an upload) into a dict; data only, no eval."""
     if isinstance(raw, bytes):
         try:
@@ -551,14 +553,24 @@ def _require(key: str, value: float, ok: bool, limit: str) -> None:
         raise DesignError(key, f"{value:g} is out of range: {limit}")
 
 
-def _range(key: str, value: float, lo: float, hi: float, *, lo_open: bool = False,
-           hi_open: bool = False, unit: str = "") -> None:
+def _range(
+    key: str,
+    value: float,
+    lo: float,
+    hi: float,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+) -> None:
     lo_ok = value > lo if lo_open else value >= lo
     hi_ok = value < hi if hi_open else value <= hi
     if not (lo_ok and hi_ok):
         left = "(" if lo_open else "["
         right = ")" if hi_open else "]"
-        raise DesignError(key, f"{value:g} is out of range: must be in {left}{lo:g}, {hi:g}{right}{unit}")
+        raise DesignError(
+            key, f"{value:g} is out of range: must be in {left}{lo:g}, {hi:g}{right}{unit}"
+        )
 
 
 def _validate_lists(n: Notches) -> None:
@@ -576,22 +588,42 @@ def _validate_lists(n: Notches) -> None:
 
 def _validate(d: Design) -> None:
     t, m, n, c, g, ld, mf, op, md = (
-        d.tube, d.material, d.notches, d.cables, d.gripper, d.load,
-        d.manufacturing, d.optimisation, d.model,
+        d.tube,
+        d.material,
+        d.notches,
+        d.cables,
+        d.gripper,
+        d.load,
+        d.manufacturing,
+        d.optimisation,
+        d.model,
     )
     _range("tube.outer_diameter", t.outer_diameter, 0.0, 50.0, lo_open=True, unit=" mm")
-    _require("tube.inner_diameter", t.inner_diameter, 0.0 < t.inner_diameter < t.outer_diameter,
-             f"must be > 0 and < outer_diameter {t.outer_diameter:g} mm")
+    _require(
+        "tube.inner_diameter",
+        t.inner_diameter,
+        0.0 < t.inner_diameter < t.outer_diameter,
+        f"must be > 0 and < outer_diameter {t.outer_diameter:g} mm",
+    )
 
     _range("material.youngs_modulus", m.youngs_modulus, 1000.0, 1.0e6, unit=" MPa")
-    _range("material.first_yield_stress", m.first_yield_stress, 0.0, 1.0e7, lo_open=True, unit=" MPa")
-    _require("material.plateau_modulus", m.plateau_modulus, 0.0 <= m.plateau_modulus <= m.youngs_modulus,
-             f"must be in [0, youngs_modulus {m.youngs_modulus:g}] MPa")
+    _range(
+        "material.first_yield_stress", m.first_yield_stress, 0.0, 1.0e7, lo_open=True, unit=" MPa"
+    )
+    _require(
+        "material.plateau_modulus",
+        m.plateau_modulus,
+        0.0 <= m.plateau_modulus <= m.youngs_modulus,
+        f"must be in [0, youngs_modulus {m.youngs_modulus:g}] MPa",
+    )
     _range("material.recoverable_strain", m.recoverable_strain, 0.0, 0.2, lo_open=True)
     _range("material.poisson_ratio", m.poisson_ratio, 0.0, 0.5, hi_open=True)
 
-    for key, value in (("manufacturing.kerf", mf.kerf), ("manufacturing.min_beam_width", mf.min_beam_width),
-                       ("manufacturing.laser_resolution", mf.laser_resolution)):
+    for key, value in (
+        ("manufacturing.kerf", mf.kerf),
+        ("manufacturing.min_beam_width", mf.min_beam_width),
+        ("manufacturing.laser_resolution", mf.laser_resolution),
+    ):
         _range(key, value, 0.0, 1.0, lo_open=True, unit=" mm")
     _range("manufacturing.fillet_radius", mf.fillet_radius, 0.0, 1.0, unit=" mm")
 
@@ -608,66 +640,126 @@ def _validate(d: Design) -> None:
                 beam = 2.0 * min(r_o - depth, r_i)
             if beam < mf.min_beam_width:
                 raise DesignError(
-                    key, f"{depth:g} leaves a {beam:.4g} mm beam at the ID; the limit is "
+                    key,
+                    f"{depth:g} leaves a {beam:.4g} mm beam at the ID; the limit is "
                     f"manufacturing.min_beam_width {mf.min_beam_width:g} mm",
                 )
         else:
             upper = 2.0 * r_o - mf.min_beam_width
-            _require(key, depth, r_o - r_i < depth < upper,
-                     f"must be > wall {r_o - r_i:g} mm and < {upper:g} mm (OD minus "
-                     f"manufacturing.min_beam_width)")
+            _require(
+                key,
+                depth,
+                r_o - r_i < depth < upper,
+                f"must be > wall {r_o - r_i:g} mm and < {upper:g} mm (OD minus "
+                f"manufacturing.min_beam_width)",
+            )
     for j, width in enumerate(n.widths):
         key = "notches.width" if not isinstance(n.width, tuple) else f"notches.width[{j + 1}]"
-        _require(key, width, mf.kerf < width <= 20.0,
-                 f"must be > manufacturing.kerf {mf.kerf:g} mm and <= 20 mm")
+        _require(
+            key,
+            width,
+            mf.kerf < width <= 20.0,
+            f"must be > manufacturing.kerf {mf.kerf:g} mm and <= 20 mm",
+        )
     for j, spacing in enumerate(n.spacings):
         key = "notches.spacing" if not isinstance(n.spacing, tuple) else f"notches.spacing[{j + 1}]"
-        _require(key, spacing, 0.0 < spacing <= 50.0,
-                 "must be > 0 mm (notches may not overlap) and <= 50 mm")
+        _require(
+            key,
+            spacing,
+            0.0 < spacing <= 50.0,
+            "must be > 0 mm (notches may not overlap) and <= 50 mm",
+        )
     _range("notches.base_length", n.base_length, 0.0, 200.0, lo_open=True, unit=" mm")
     _range("notches.tip_length", n.tip_length, 0.0, 200.0, lo_open=True, unit=" mm")
-    _require("notches.stop_gap", n.stop_gap, 0.0 <= n.stop_gap <= min(n.widths),
-             f"must be 0 (plain notch) or in (0, narrowest width {min(n.widths):g}] mm")
+    _require(
+        "notches.stop_gap",
+        n.stop_gap,
+        0.0 <= n.stop_gap <= min(n.widths),
+        f"must be 0 (plain notch) or in (0, narrowest width {min(n.widths):g}] mm",
+    )
     for j, rest in enumerate(n.rest_angles_deg):
-        key = "notches.rest_angle" if not isinstance(n.rest_angle, tuple) else f"notches.rest_angle[{j + 1}]"
+        key = (
+            "notches.rest_angle"
+            if not isinstance(n.rest_angle, tuple)
+            else f"notches.rest_angle[{j + 1}]"
+        )
         _range(key, rest, -45.0, 45.0, unit=" deg")
 
     _range("cables.bending_tension", c.bending_tension, 0.0, 1000.0, unit=" N")
     _range("cables.gripper_tension", c.gripper_tension, 0.0, 1000.0, unit=" N")
     _range("cables.friction", c.friction, 0.0, 2.0)
-    _require("cables.cable_diameter", c.cable_diameter, 0.0 < c.cable_diameter < r_i,
-             f"must be > 0 and < inner radius {r_i:g} mm")
+    _require(
+        "cables.cable_diameter",
+        c.cable_diameter,
+        0.0 < c.cable_diameter < r_i,
+        f"must be > 0 and < inner radius {r_i:g} mm",
+    )
     limit = r_i - 0.5 * c.cable_diameter
-    _require("cables.bending_cable_offset", c.bending_cable_offset, 0.0 <= c.bending_cable_offset <= limit + 1e-12,
-             f"must be in [0, {limit:g}] mm (inner radius minus cable radius)")
+    _require(
+        "cables.bending_cable_offset",
+        c.bending_cable_offset,
+        0.0 <= c.bending_cable_offset <= limit + 1e-12,
+        f"must be in [0, {limit:g}] mm (inner radius minus cable radius)",
+    )
     _range("cables.gripper_anchor_offset", c.gripper_anchor_offset, 0.0, 100.0, unit=" mm")
-    _range("cables.gripper_actuator_distance", c.gripper_actuator_distance, 0.0, 2000.0, lo_open=True, unit=" mm")
+    _range(
+        "cables.gripper_actuator_distance",
+        c.gripper_actuator_distance,
+        0.0,
+        2000.0,
+        lo_open=True,
+        unit=" mm",
+    )
 
     _range("gripper.length", g.length, 0.0, 100.0, lo_open=True, unit=" mm")
     _range("gripper.max_jaw_angle", g.max_jaw_angle, 0.0, 120.0, lo_open=True, unit=" deg")
-    _require("gripper.jaw_angle", g.jaw_angle, 0.0 <= g.jaw_angle <= g.max_jaw_angle,
-             f"must be in [0, max_jaw_angle {g.max_jaw_angle:g}] deg")
-    _require("gripper.jaw_length", g.jaw_length, 0.0 < g.jaw_length <= g.length,
-             f"must be > 0 and <= gripper.length {g.length:g} mm")
+    _require(
+        "gripper.jaw_angle",
+        g.jaw_angle,
+        0.0 <= g.jaw_angle <= g.max_jaw_angle,
+        f"must be in [0, max_jaw_angle {g.max_jaw_angle:g}] deg",
+    )
+    _require(
+        "gripper.jaw_length",
+        g.jaw_length,
+        0.0 < g.jaw_length <= g.length,
+        f"must be > 0 and <= gripper.length {g.length:g} mm",
+    )
     _range("gripper.lever_arm", g.lever_arm, 0.0, 20.0, lo_open=True, unit=" mm")
     _range("gripper.coupler_length", g.coupler_length, 0.0, 20.0, lo_open=True, unit=" mm")
-    _range("gripper.lever_angle", g.lever_angle, 0.0, 180.0, lo_open=True, hi_open=True, unit=" deg")
+    _range(
+        "gripper.lever_angle", g.lever_angle, 0.0, 180.0, lo_open=True, hi_open=True, unit=" deg"
+    )
     top = g.lever_angle + g.max_jaw_angle
-    _require("gripper.max_jaw_angle", g.max_jaw_angle, top < 180.0,
-             f"lever_angle + max_jaw_angle = {top:g} deg must stay below 180 deg")
+    _require(
+        "gripper.max_jaw_angle",
+        g.max_jaw_angle,
+        top < 180.0,
+        f"lever_angle + max_jaw_angle = {top:g} deg must stay below 180 deg",
+    )
     # Loop closure a sin(gamma) = b sin(beta) needs a sin(gamma) < b over the jaw range.
     gam = [math.radians(g.lever_angle), math.radians(top)]
     if g.lever_angle < 90.0 < top:
         gam.append(math.pi / 2)
     reach = g.lever_arm * max(math.sin(x) for x in gam)
-    _require("gripper.coupler_length", g.coupler_length, g.coupler_length > reach,
-             f"must exceed lever_arm * sin(gamma) = {reach:.4g} mm over the jaw range "
-             "(otherwise the linkage locks)")
-    _require("gripper.groove_position", g.groove_position, 0.0 < g.groove_position <= g.jaw_length,
-             f"must be > 0 and <= jaw_length {g.jaw_length:g} mm")
+    _require(
+        "gripper.coupler_length",
+        g.coupler_length,
+        g.coupler_length > reach,
+        f"must exceed lever_arm * sin(gamma) = {reach:.4g} mm over the jaw range "
+        "(otherwise the linkage locks)",
+    )
+    _require(
+        "gripper.groove_position",
+        g.groove_position,
+        0.0 < g.groove_position <= g.jaw_length,
+        f"must be > 0 and <= jaw_length {g.jaw_length:g} mm",
+    )
     _range("gripper.groove_half_angle", g.groove_half_angle, 5.0, 85.0, unit=" deg")
     if not 1 <= len(g.needle_diameters) <= 10:
-        raise DesignError("gripper.needle_diameters", f"has {len(g.needle_diameters)} values; 1 to 10 allowed")
+        raise DesignError(
+            "gripper.needle_diameters", f"has {len(g.needle_diameters)} values; 1 to 10 allowed"
+        )
     for j, dia in enumerate(g.needle_diameters):
         _range(f"gripper.needle_diameters[{j + 1}]", dia, 0.0, 5.0, lo_open=True, unit=" mm")
     _range("gripper.input_force", g.input_force, 0.0, 1000.0, unit=" N")
@@ -676,8 +768,22 @@ def _validate(d: Design) -> None:
     _range("load.safety_factor", ld.safety_factor, 1.0, 20.0)
 
     _range("optimisation.notched_length", op.notched_length, 0.0, 500.0, lo_open=True, unit=" mm")
-    _range("optimisation.max_tip_deflection", op.max_tip_deflection, 0.0, 100.0, lo_open=True, unit=" mm")
-    _range("optimisation.max_bending_tension", op.max_bending_tension, 0.0, 1000.0, lo_open=True, unit=" N")
+    _range(
+        "optimisation.max_tip_deflection",
+        op.max_tip_deflection,
+        0.0,
+        100.0,
+        lo_open=True,
+        unit=" mm",
+    )
+    _range(
+        "optimisation.max_bending_tension",
+        op.max_bending_tension,
+        0.0,
+        1000.0,
+        lo_open=True,
+        unit=" N",
+    )
     _range("optimisation.min_spacing", op.min_spacing, 0.0, 50.0, lo_open=True, unit=" mm")
     _range("optimisation.max_width", op.max_width, 0.0, 20.0, lo_open=True, unit=" mm")
 

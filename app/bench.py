@@ -1,0 +1,72 @@
+"""`notchtube bench`: timings of the operations that must stay fast.
+
+Measures with time.perf_counter over repeated runs and reports median and p95 in ms;
+no assertions (this is a benchmark, not a test).
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from solvers.bending import solve
+from solvers.design import Design
+
+
+def timeit(func: Callable[[], Any], repeat: int, warmup: int = 3) -> dict[str, float]:
+    """Median and p95 wall time of `func` in ms over `repeat` runs (after warm-up)."""
+    for _ in range(warmup):
+        func()
+    samples = np.empty(repeat)
+    for i in range(repeat):
+        start = time.perf_counter()
+        func()
+        samples[i] = (time.perf_counter() - start) * 1e3
+    return {
+        "median_ms": float(np.median(samples)),
+        "p95_ms": float(np.percentile(samples, 95)),
+        "runs": int(repeat),
+    }
+
+
+def bench_design(count: int) -> Design:
+    """The benchmark design: D1 stretched to `count` bilateral notches, friction on."""
+    return Design.default().with_values({"notches.count": count, "cables.friction": 0.15})
+
+
+def solver_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """Solve timings: 20 and 40 notches, friction and a tensioned gripper cable."""
+    repeat = 40 if quick else 300
+    out: dict[str, dict[str, float]] = {}
+    for count, target in ((20, 2.0), (40, 5.0)):
+        design = bench_design(count)
+        solve(design, 3.0, 2.0)  # builds and caches the section tables
+        row = timeit(lambda d=design: solve(d, 3.0, 2.0, with_influence=False), repeat)
+        row["target_ms"] = target
+        out[f"solve_{count}_notches_friction_gripper"] = row
+        row = timeit(lambda d=design: solve(d, 3.0, 2.0), repeat)
+        out[f"solve_{count}_notches_with_gripper_influence"] = row
+    return out
+
+
+# Benchmarks of later stages register here by module name: each module provides
+# `benchmarks(quick: bool) -> dict[str, dict[str, float]]`.
+OPTIONAL_BENCHMARKS = ("solvers.stress", "geometry.bench", "app.bench_server", "solvers.fea")
+
+
+def run_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """Every available benchmark, keyed by operation name."""
+    out = solver_benchmarks(quick)
+    for name in OPTIONAL_BENCHMARKS:
+        try:
+            module = importlib.import_module(name)
+        except ImportError:
+            continue
+        func = getattr(module, "benchmarks", None)
+        if func is not None:
+            out.update(func(quick))
+    return out

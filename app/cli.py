@@ -1,0 +1,343 @@
+"""The `notchtube` command line: one subcommand per job, JSON or human output.
+
+Parses arguments, loads the design, calls solvers/geometry, prints. User errors exit 2
+with one line `error: <key>: <what is wrong>`; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tomllib
+from collections.abc import Callable, Sequence
+from typing import Any, NoReturn
+
+from solvers.design import Design, DesignError
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A command-line problem; str() is the one-line message (key: what is wrong)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, no usage dump
+        raise UsageError(f"arguments: {message}")
+
+
+def parse_value(text: str) -> Any:
+    """A --set value: TOML syntax (numbers, lists, true/false, quoted strings) or a bare
+    word taken as a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_sets(items: Sequence[str] | None) -> dict[str, Any]:
+    """`KEY=VALUE` strings to a dotted-key dict."""
+    out: dict[str, Any] = {}
+    for item in items or ():
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise DesignError("--set", f"{item!r} must look like section.key=value")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def load_design(args: argparse.Namespace) -> Design:
+    """The design of a command: file (or preset name) or the default, then --set."""
+    source = getattr(args, "design", None)
+    if source is None:
+        design = Design.default()
+    elif os.path.exists(source) or source.endswith((".toml", ".json")):
+        design = Design.load(source)
+    else:
+        design = Design.preset(source)
+    values = parse_sets(getattr(args, "set", None))
+    return design.with_values(values) if values else design
+
+
+def emit(args: argparse.Namespace, data: dict[str, Any], text: Callable[[], str]) -> None:
+    """Print JSON (one object, nothing else) or the human summary."""
+    if getattr(args, "json", False):
+        sys.stdout.write(json.dumps(data, allow_nan=False, default=_jsonable) + "\n")
+    else:
+        sys.stdout.write(text().rstrip() + "\n")
+
+
+def _jsonable(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def _common(parser: argparse.ArgumentParser, design: bool = True) -> None:
+    if design:
+        parser.add_argument("design", nargs="?", help="design file (TOML/JSON) or preset name")
+    parser.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a design key, e.g. notches.count=20 (repeatable)",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _number(name: str) -> Callable[[str], float]:
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name}: {text!r} is not a number") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{name}: {text!r} is not a finite number")
+        return value
+
+    return convert
+
+
+# ----------------------------------------------------------------------------------------
+# Commands
+# ----------------------------------------------------------------------------------------
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from solvers.bending import solve
+
+    design = load_design(args)
+    state = solve(design, args.bending_tension, args.gripper_tension, unloading=args.unloading)
+    data = state.to_dict()
+
+    def text() -> str:
+        lines = [
+            f"design            {design.name}",
+            f"tensions          bending {state.bending_tension:g} N, gripper {state.gripper_tension:g} N ({data['branch']})",
+            f"bending angle     {data['bending_angle_deg']:.3f} deg",
+            f"gripper influence {data['gripper_influence_deg']:.3f} deg",
+            f"tip position      x {data['tip_position_mm'][0]:.3f}, y {data['tip_position_mm'][1]:.3f}, z {data['tip_position_mm'][2]:.3f} mm",
+            f"max strain        {100 * data['max_strain']:.2f} % (first yield {100 * design.material.yield_strain:.2f} %, recoverable {100 * design.material.recoverable_strain:.1f} %)",
+            f"converged         {data['converged']} in {data['iterations']} iterations (residual {data['residual_rad']:.1e} rad, {data['solve_ms']:.2f} ms)",
+            "notch  angle_deg  closed  moment_Nmm  tension_in_N",
+        ]
+        for j, (a, c, m, t) in enumerate(
+            zip(
+                data["notch_angles_deg"],
+                data["notch_closed"],
+                data["notch_moments_nmm"],
+                data["cable_tension_in_n"],
+                strict=True,
+            )
+        ):
+            lines.append(f"{j + 1:5d}  {a:9.4f}  {'yes' if c else 'no':>6}  {m:10.4f}  {t:12.4f}")
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
+def cmd_compensate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from solvers.compensation import compensate, compensation_table, reachable_angle
+
+    design = load_design(args)
+    result = compensate(design, args.target_angle, args.gripper_tension, unloading=args.unloading)
+    data = result.to_dict()
+    if args.table:
+        top = 0.95 * math.degrees(reachable_angle(design))
+        angles = np.arange(5.0, top, 5.0) if top > 5.0 else np.array([0.5 * top])
+        grips = np.linspace(0.0, max(2.0 * args.gripper_tension, 1.0), 6)
+        table = compensation_table(design, angles, grips, unloading=args.unloading)
+        table.save(args.table)
+        data["table"] = {"path": args.table, "rows": int(table.bending_tensions_n.size)}
+
+    def text() -> str:
+        lines = [
+            f"target angle        {data['target_angle_deg']:.3f} deg with gripper tension {args.gripper_tension:g} N",
+            f"without compensation: bending tension {data['uncompensated_bending_tension_n']:.4f} N -> {data['uncompensated_angle_deg']:.3f} deg (drift {data['gripper_influence_deg']:+.3f} deg)",
+            f"compensated:          bending tension {data['bending_tension_n']:.4f} N -> {data['compensated_angle_deg']:.3f} deg",
+        ]
+        if args.table:
+            lines.append(f"look-up table written to {args.table}")
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from solvers.calibrate import MAX_CSV_BYTES, calibrate, parse_measurements
+
+    design = load_design(args)
+    try:
+        size = os.path.getsize(args.data)
+        if size > MAX_CSV_BYTES:
+            raise DesignError(
+                "csv", f"{args.data} is {size} bytes; the limit is {MAX_CSV_BYTES} bytes"
+            )
+        with open(args.data, "rb") as handle:
+            raw = handle.read()
+    except OSError as exc:
+        raise DesignError("csv", f"cannot read {args.data!r}: {exc.strerror}") from None
+    data = parse_measurements(raw, design.notches.count)
+    names = [n.strip() for n in args.fit.split(",") if n.strip()]
+    result = calibrate(design, data, names)
+    out = result.to_dict()
+    if args.out:
+        result.design.save(args.out)
+        out["out"] = args.out
+
+    def text() -> str:
+        lines = [
+            f"calibrated on {result.points} points: RMSE {result.rmse_deg:.4f} deg, "
+            f"model error {100 * result.model_error:.2f} % ({'converged' if result.success else result.message})"
+        ]
+        for name, value in result.fitted.items():
+            start = result.initial[name]
+            if isinstance(value, list):
+                lines.append(f"  {name}: " + ", ".join(f"{v:.3f}" for v in value))
+            else:
+                lines.append(f"  {name}: {value:.6g} (was {start:.6g})")
+        if args.out:
+            lines.append(f"calibrated design written to {args.out}")
+        return "\n".join(lines)
+
+    emit(args, out, text)
+    return 0
+
+
+def cmd_gripper(args: argparse.Namespace) -> int:
+    from solvers.gripper import gripper_report
+
+    design = load_design(args)
+    report = gripper_report(design.gripper, args.input_force, args.jaw_angle)
+    data = report.to_dict()
+
+    def text() -> str:
+        lines = [
+            f"jaw force   {data['jaw_force_n']:.4f} N for {data['input_force_n']:g} N input at {data['jaw_angle_deg']:g} deg (ratio {data['force_ratio']:.4f})",
+            f"cable stroke open -> closed {data['stroke_mm']:.4f} mm",
+            "needle_mm  seated  contact_jaw_angle_deg",
+        ]
+        for needle in data["needles"]:
+            lines.append(
+                f"{needle['diameter_mm']:9.3f}  {'yes' if needle['seated'] else 'no':>6}  {needle['contact_jaw_angle_deg']:21.3f}"
+            )
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from app.bench import run_benchmarks
+
+    data = run_benchmarks(quick=args.quick)
+
+    def text() -> str:
+        lines = ["operation                                   median_ms   p95_ms  target_ms"]
+        for name, row in data.items():
+            target = row.get("target_ms")
+            lines.append(
+                f"{name:42s} {row['median_ms']:10.3f} {row['p95_ms']:8.3f}  {'' if target is None else f'{target:g}'}"
+            )
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    from app.server import serve
+
+    design = load_design(args)
+    serve(design, host=args.host, port=args.port)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    parser = _Parser(prog="notchtube", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("serve", help="the live design dashboard (viser web app)")
+    p.add_argument("design", nargs="?", help="design file (TOML/JSON) or preset name")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.add_argument("--host", default="127.0.0.1", help="interface to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.set_defaults(func=cmd_serve)
+
+    p = sub.add_parser("solve", help="quasi-static shape for cable tensions")
+    _common(p)
+    p.add_argument("--bending-tension", type=_number("--bending-tension"), metavar="N")
+    p.add_argument("--gripper-tension", type=_number("--gripper-tension"), metavar="N")
+    p.add_argument("--unloading", action="store_true", help="unloading branch (friction reversed)")
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("compensate", help="bending tension that holds the angle while gripping")
+    _common(p)
+    p.add_argument("--target-angle", type=_number("--target-angle"), required=True, metavar="DEG")
+    p.add_argument(
+        "--gripper-tension", type=_number("--gripper-tension"), required=True, metavar="N"
+    )
+    p.add_argument("--unloading", action="store_true")
+    p.add_argument("--table", metavar="CSV", help="also write the look-up table F_b*(angle, F_g)")
+    p.set_defaults(func=cmd_compensate)
+
+    p = sub.add_parser("calibrate", help="fit material/friction to measured data")
+    p.add_argument("design", help="design file (TOML/JSON) or preset name")
+    p.add_argument("data", help="measured CSV (tension_n, total_deg or notchK_deg)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    p.add_argument("--json", action="store_true")
+    p.add_argument(
+        "--fit",
+        default="youngs_modulus,friction",
+        metavar="NAMES",
+        help="comma-separated: youngs_modulus, friction, first_yield_stress, plateau_modulus, rest_angle",
+    )
+    p.add_argument("--out", metavar="FILE", help="write the calibrated design")
+    p.set_defaults(func=cmd_calibrate)
+
+    p = sub.add_parser("gripper", help="jaw force and needle seating")
+    _common(p)
+    p.add_argument("--input-force", type=_number("--input-force"), metavar="N")
+    p.add_argument("--jaw-angle", type=_number("--jaw-angle"), metavar="DEG")
+    p.set_defaults(func=cmd_gripper)
+
+    p = sub.add_parser("bench", help="performance benchmark")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quick", action="store_true", help="fewer repetitions")
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the `notchtube` console script."""
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except (DesignError, UsageError) as exc:
+        sys.stderr.write(f"error: {exc}\n")
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        sys.stderr.write("error: interrupted\n")
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as exc:
+        if os.environ.get("NOTCHTUBE_DEBUG"):
+            raise
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        sys.stderr.write(
+            f"error: internal: {type(exc).__name__}: {first} (set NOTCHTUBE_DEBUG=1 for details)\n"
+        )
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,482 @@
+"""Quasi-static bending of a notched segment: Capstan cable friction, moments, fixed point.
+
+Turns a design plus cable tensions into a `State` (notch angles, tensions, wall forces,
+moments, convergence). Pure numpy; no mesh or UI imports.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from solvers.chain import Chain
+from solvers.design import Design, DesignError
+from solvers.gripper_cable import CablePath, gripper_cable_path
+from solvers.material import TwoDomainLaw, moment_curvature
+from solvers.sections import NotchSection, section_for
+
+
+@dataclass(frozen=True)
+class SegmentModel:
+    """Everything about a design that does not change with the tensions (built once).
+
+    Cached on geometry, material, cable offset and rest angles: `design` is the first
+    design that built it, so read tensions, friction and settings from the caller's design.
+    """
+
+    design: Design
+    sections: tuple[NotchSection, ...]
+    """One section per notch, base first."""
+    widths: np.ndarray
+    """(N,) mm, notch widths h."""
+    starts: np.ndarray
+    """(N,) mm, straight z of each notch's proximal face."""
+    neutral_x: np.ndarray
+    """(N,) mm, neutral-axis x of each notch (0 bilateral, < 0 unilateral)."""
+    closure: np.ndarray
+    """(N,) rad, closure angle theta_max of each notch."""
+    rest: np.ndarray
+    """(N,) rad, unloaded notch angles."""
+    arm: np.ndarray
+    """(N,) mm, bending-cable moment arm d_c - x_n about each notch's neutral axis."""
+    extreme_fibre: np.ndarray
+    """(N,) mm, largest distance of section material from the neutral axis."""
+    length: float
+    """mm, straight segment length."""
+    groups: tuple[tuple[np.ndarray, Any], ...]
+    """(notch indices, MomentCurvature) per distinct depth: vectorised curvature inverse."""
+
+    @property
+    def count(self) -> int:
+        """Number of notches."""
+        return len(self.widths)
+
+    def curvature(self, moment: np.ndarray) -> np.ndarray:
+        """Curvature (1/mm) of every notch for its bending moment (N mm)."""
+        if len(self.groups) == 1:
+            return self.groups[0][1].curvature_at(moment)
+        out = np.empty_like(moment)
+        for index, table in self.groups:
+            out[index] = table.curvature_at(moment[index])
+        return out
+
+    def chain(self, angles: np.ndarray) -> Chain:
+        """Kinematic chain for notch angles (rad)."""
+        return Chain.build(self.starts, self.widths, angles, self.neutral_x, self.length)
+
+
+_MODEL_CACHE: OrderedDict[tuple[Any, ...], SegmentModel] = OrderedDict()
+_MODEL_LOCK = threading.Lock()
+
+
+def segment_model(design: Design) -> SegmentModel:
+    """The tension-independent model of a design (cached on geometry + material + cable)."""
+    key = (
+        design.geometry_key(),
+        design.material,
+        design.cables.bending_cable_offset,
+        design.notches.rest_angles_deg,
+    )
+    with _MODEL_LOCK:
+        model = _MODEL_CACHE.get(key)
+        if model is not None:
+            _MODEL_CACHE.move_to_end(key)
+            return model
+    model = _build_model(design)
+    with _MODEL_LOCK:
+        _MODEL_CACHE[key] = model
+        while len(_MODEL_CACHE) > 64:
+            _MODEL_CACHE.popitem(last=False)
+    return model
+
+
+def _build_model(design: Design) -> SegmentModel:
+    n = design.notches
+    depths = np.array(n.depths)
+    sections = tuple(section_for(design, float(d)) for d in depths)
+    widths = np.array(n.widths)
+    law = TwoDomainLaw.from_material(design.material)
+    groups = []
+    for depth in np.unique(depths):
+        index = np.flatnonzero(depths == depth)
+        groups.append((index, moment_curvature(sections[index[0]], law)))
+    closure = np.array(
+        [s.closure_angle(h, n.stop_gap) for s, h in zip(sections, widths, strict=True)]
+    )
+    neutral = np.array([s.neutral_x for s in sections])
+    return SegmentModel(
+        design=design,
+        sections=sections,
+        widths=widths,
+        starts=np.array(n.notch_starts),
+        neutral_x=neutral,
+        closure=closure,
+        rest=np.radians(np.array(n.rest_angles_deg)),
+        arm=design.cables.bending_cable_offset - neutral,
+        extreme_fibre=np.array([s.extreme_fibre for s in sections]),
+        length=n.segment_length,
+        groups=tuple(groups),
+    )
+
+
+@dataclass(frozen=True)
+class CableForces:
+    """Bending-cable tensions and the wall forces lumped at every notch middle."""
+
+    tension_in: np.ndarray
+    """(N,) N, tension entering notch j from the base side."""
+    tension_out: np.ndarray
+    """(N,) N, tension leaving notch j towards the tip."""
+    normal: np.ndarray
+    """(N,) N, wall normal force N_j = (T_in + T_out) sin(theta/2)."""
+    friction: np.ndarray
+    """(N,) N, wall friction f_j = (T_in - T_out) cos(theta/2) (signed)."""
+
+    @property
+    def mean(self) -> np.ndarray:
+        """(N,) N, mean tension across each notch."""
+        return 0.5 * (self.tension_in + self.tension_out)
+
+
+def capstan(tension: float, angles: np.ndarray, friction: float, unloading: bool) -> CableForces:
+    """Capstan tensions along the notches (model.md §5).
+
+    Loading (cable sliding proximally): T_out = T_in exp(-mu |theta|); unloading reverses
+    the exponent's sign. `tension` is the actuator force F_b in N.
+    """
+    sign = 1.0 if unloading else -1.0
+    wrap = np.abs(angles)
+    decay = np.exp(sign * friction * np.cumsum(wrap))
+    tension_out = tension * decay
+    tension_in = np.concatenate(([tension], tension_out[:-1]))
+    half = 0.5 * wrap
+    return CableForces(
+        tension_in=tension_in,
+        tension_out=tension_out,
+        normal=(tension_in + tension_out) * np.sin(half),
+        friction=(tension_in - tension_out) * np.cos(half),
+    )
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z-component-like 2-D cross product in (x, z) coordinates: a_x b_z - a_z b_x."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def load_moments(points: np.ndarray, forces: np.ndarray, mid: np.ndarray) -> np.ndarray:
+    """Bending moment (N mm, positive bends towards +x) at each notch middle `mid` (N, 2)
+    from in-plane forces `forces` (K, 2) [N] applied at `points` (K, 2) [mm] on the
+    distal body. Every force is taken as distal of every notch (the caller filters)."""
+    arms = points[None, :, :] - mid[:, None, :]
+    return -np.sum(_cross(arms, forces[None, :, :]), axis=1)
+
+
+@dataclass(frozen=True)
+class State:
+    """Quasi-static equilibrium of the segment for given cable tensions."""
+
+    design: Design
+    bending_tension: float
+    """F_b, N at the actuator."""
+    gripper_tension: float
+    """F_g, N at the actuator."""
+    unloading: bool
+    """True on the unloading branch (friction reversed on the bending cable)."""
+    angles: np.ndarray
+    """(N,) rad, notch angles, base first."""
+    closed: np.ndarray
+    """(N,) bool, notch at its closure (teeth contact) angle."""
+    moments: np.ndarray
+    """(N,) N mm, total bending moment at every notch middle."""
+    gripper_moments: np.ndarray
+    """(N,) N mm, the gripper cable's share of `moments`."""
+    curvatures: np.ndarray
+    """(N,) 1/mm, notch curvature from the moment-curvature law."""
+    strains: np.ndarray
+    """(N,) max actuation strain in each notch (extreme fibre, dimensionless)."""
+    cable: CableForces
+    gripper_path: CablePath | None
+    """Gripper-cable path, wrap and tension (None when F_g = 0)."""
+    chain: Chain
+    converged: bool
+    iterations: int
+    residual: float
+    """rad, last max |theta_new - theta|."""
+    solve_ms: float
+    """Wall time of the solve, ms."""
+    gripper_influence: float = 0.0
+    """rad, Theta(F_b, F_g) - Theta(F_b, 0)."""
+    tip_load: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    """(3,) N, external force at the jaw contact point (only x, z bend the segment)."""
+
+    @property
+    def bending_angle(self) -> float:
+        """Total bending angle Theta, rad."""
+        return float(np.sum(self.angles))
+
+    @property
+    def tip_position(self) -> np.ndarray:
+        """(3,) mm, centre of the segment's distal face."""
+        return self.chain.tip_frame()[:3, 3]
+
+    @property
+    def max_strain(self) -> float:
+        """Largest actuation strain over the notches."""
+        return float(np.max(self.strains)) if len(self.strains) else 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """The keys of `notchtube solve --json` (interfaces.md) plus diagnostics."""
+        gp = self.gripper_path
+        out: dict[str, Any] = {
+            "converged": bool(self.converged),
+            "iterations": int(self.iterations),
+            "residual_rad": float(self.residual),
+            "bending_angle_deg": math.degrees(self.bending_angle),
+            "notch_angles_deg": [math.degrees(a) for a in self.angles],
+            "notch_closed": [bool(c) for c in self.closed],
+            "tip_position_mm": [float(v) for v in self.tip_position],
+            "max_strain": self.max_strain,
+            "gripper_influence_deg": math.degrees(self.gripper_influence),
+            "bending_tension_n": float(self.bending_tension),
+            "gripper_tension_n": float(self.gripper_tension),
+            "branch": "unloading" if self.unloading else "loading",
+            "notch_moments_nmm": [float(m) for m in self.moments],
+            "notch_strains": [float(s) for s in self.strains],
+            "cable_tension_in_n": [float(t) for t in self.cable.tension_in],
+            "cable_tension_tip_n": float(self.cable.tension_out[-1]),
+            "wall_normal_force_n": [float(v) for v in self.cable.normal],
+            "wall_friction_force_n": [float(v) for v in self.cable.friction],
+            "yield_strain": self.design.material.yield_strain,
+            "recoverable_strain": self.design.material.recoverable_strain,
+            "solve_ms": float(self.solve_ms),
+        }
+        out["gripper_cable"] = gp.to_dict() if gp is not None else None
+        return out
+
+
+def jaw_point(chain: Chain, gripper_length: float) -> np.ndarray:
+    """(x, z) mm of the jaw contact point: gripper length beyond the tip along its tangent."""
+    return chain.map_local(
+        np.array([len(chain.lengths) - 1]),
+        np.array([0.0]),
+        np.array([chain.lengths[-1] + gripper_length]),
+    )[0]
+
+
+def solve(
+    design: Design,
+    bending_tension: float | None = None,
+    gripper_tension: float | None = None,
+    *,
+    unloading: bool = False,
+    tip_load: np.ndarray | None = None,
+    initial: np.ndarray | None = None,
+    with_influence: bool = True,
+) -> State:
+    """Quasi-static shape for cable tensions (N; default: the design's `cables` values).
+
+    `tip_load` is an optional (3,) force in N at the jaw contact point (its x and z
+    components bend the segment). `initial` seeds the iteration (rad, e.g. the previous
+    slider state). The gripper influence needs a second solve without the gripper cable;
+    `with_influence=False` skips it (the field is then 0).
+    """
+    start = time.perf_counter()
+    cables = design.cables
+    f_b = cables.bending_tension if bending_tension is None else float(bending_tension)
+    f_g = cables.gripper_tension if gripper_tension is None else float(gripper_tension)
+    for key, value in (("cables.bending_tension", f_b), ("cables.gripper_tension", f_g)):
+        if not (math.isfinite(value) and 0.0 <= value <= 1000.0):
+            raise DesignError(key, f"{value:g} is out of range: must be in [0, 1000] N")
+    load = np.zeros(3) if tip_load is None else np.asarray(tip_load, dtype=float)
+    model = segment_model(design)
+    state = _equilibrium(design, model, f_b, f_g, unloading, load, initial)
+    influence = 0.0
+    if with_influence and f_g > 0.0:
+        reference = _equilibrium(design, model, f_b, 0.0, unloading, load, state.angles)
+        influence = state.bending_angle - reference.bending_angle
+    elapsed = (time.perf_counter() - start) * 1e3
+    return _replace(state, gripper_influence=influence, solve_ms=elapsed)
+
+
+def _replace(state: State, **changes: Any) -> State:
+    values = {f: getattr(state, f) for f in state.__dataclass_fields__}
+    values.update(changes)
+    return State(**values)
+
+
+def _equilibrium(
+    design: Design,
+    model: SegmentModel,
+    f_b: float,
+    f_g: float,
+    unloading: bool,
+    load: np.ndarray,
+    initial: np.ndarray | None,
+) -> State:
+    mu = design.cables.friction
+    settings = design.model
+    gripper_length = design.gripper.length
+    in_plane = np.array([load[0], load[2]])
+    needs_geometry = f_g > 0.0 or bool(np.any(in_plane != 0.0))
+    lo, hi = -model.closure, model.closure
+
+    def moments_of(
+        theta: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, CableForces, CablePath | None]:
+        cable = capstan(f_b, theta, mu, unloading)
+        moment = cable.mean * model.arm
+        grip = np.zeros_like(moment)
+        path = None
+        if needs_geometry:
+            chain = model.chain(theta)
+            mid, _ = chain.notch_midpoints()
+            if f_g > 0.0:
+                path = gripper_cable_path(chain, design, f_g)
+                grip = path.moments(mid)
+            if np.any(in_plane != 0.0):
+                jaw = jaw_point(chain, gripper_length)
+                moment = moment + load_moments(jaw[None, :], in_plane[None, :], mid)
+        return moment + grip, grip, cable, path
+
+    def update(theta: np.ndarray) -> np.ndarray:
+        moment = moments_of(theta)[0]
+        return np.clip(model.rest + model.widths * model.curvature(moment), lo, hi)
+
+    # Start from the frictionless, straight-geometry solution (or the caller's seed).
+    if initial is not None and len(initial) == model.count:
+        theta = np.clip(np.asarray(initial, dtype=float), lo, hi)
+    else:
+        moment0 = f_b * model.arm
+        theta = np.clip(model.rest + model.widths * model.curvature(moment0), lo, hi)
+
+    omega = settings.relaxation
+    tol = settings.tolerance
+    prev_r: np.ndarray | None = None
+    prev_norm = math.inf
+    residual = math.inf
+    iterations = 0
+    converged = False
+    for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
+        r = update(theta) - theta
+        residual = float(np.max(np.abs(r))) if len(r) else 0.0
+        if not math.isfinite(residual):
+            break
+        if residual < tol:
+            theta = theta + r
+            converged = True
+            break
+        if prev_r is not None:
+            dr = r - prev_r
+            denom = float(dr @ dr)
+            if denom > 0.0:
+                omega = -omega * float(prev_r @ dr) / denom  # Aitken's delta-squared
+            if residual > prev_norm:
+                omega *= 0.5  # oscillation guard of model.md §5
+            omega = min(max(omega, 0.02), 1.0)
+        theta = np.clip(theta + omega * r, lo, hi)
+        prev_r, prev_norm = r, residual
+
+    moment, grip, cable, path = moments_of(theta)
+    kappa = model.curvature(moment)
+    closed = np.abs(theta) >= model.closure * (1.0 - 1e-9)
+    strains = np.abs(theta - model.rest) / model.widths * model.extreme_fibre
+    return State(
+        design=design,
+        bending_tension=f_b,
+        gripper_tension=f_g,
+        unloading=unloading,
+        angles=theta,
+        closed=closed,
+        moments=moment,
+        gripper_moments=grip,
+        curvatures=kappa,
+        strains=strains,
+        cable=cable,
+        gripper_path=path,
+        chain=model.chain(theta),
+        converged=converged,
+        iterations=iterations,
+        residual=residual,
+        solve_ms=0.0,
+        tip_load=load,
+    )
+
+
+def bend_points(state: State) -> np.ndarray:
+    """(N, 2) bent (x, z) mm where the bending cable turns at each notch (lumped bend).
+
+    The cable runs parallel to the axis at offset d_c in every ring; the lines of two
+    neighbouring rings meet on the notch's bisector at local (d_c, (h/theta - a) tan(theta/2)),
+    a = d_c - x_n, which is the point where the wall force of notch j acts.
+    """
+    chain = state.chain
+    model = segment_model(state.design)
+    d_c = state.design.cables.bending_cable_offset
+    pieces = np.arange(1, len(chain.lengths), 2)
+    theta = state.angles
+    half_tan = np.tan(0.5 * theta)
+    ratio = np.where(np.abs(theta) > 1e-12, half_tan / np.where(theta == 0, 1, theta), 0.5)
+    z_local = model.widths * ratio - model.arm * half_tan
+    origin = chain.origins[pieces]
+    head = chain.headings[pieces]
+    c, s = np.cos(head), np.sin(head)
+    return np.column_stack(
+        [origin[:, 0] + c * d_c + s * z_local, origin[:, 1] - s * d_c + c * z_local]
+    )
+
+
+def bending_cable_points(state: State) -> np.ndarray:
+    """(K, 3) mm polyline of the bending cable from the base to its anchor (for drawing)."""
+    chain = state.chain
+    d_c = state.design.cables.bending_cable_offset
+    base = np.array([[d_c, 0.0]])
+    anchor = chain.map_local(
+        np.array([len(chain.lengths) - 1]), np.array([d_c]), np.array([chain.lengths[-1]])
+    )
+    xz = np.vstack([base, bend_points(state), anchor])
+    return np.column_stack([xz[:, 0], np.zeros(len(xz)), xz[:, 1]])
+
+
+def backbone_moments(state: State) -> np.ndarray:
+    """Route (b) of model.md §5: the moment at each notch middle (N mm) from cutting the
+    backbone only and summing, from the tip down, the bending cable's anchor force and
+    every distal wall normal and friction force at its bend point (deformed geometry),
+    plus the external tip load and the gripper cable's moments.
+
+    At the cut notch itself only the part of its wall force distal of the cut counts
+    (T_out t_out - T_mean t_mid), the rest acts on the proximal body.
+    """
+    chain = state.chain
+    cable = state.cable
+    n = len(state.angles)
+    mid, mid_heading = chain.notch_midpoints()
+    points = bend_points(state)
+    pieces = np.arange(1, len(chain.lengths), 2)
+    t_in = np.stack([np.sin(chain.headings[pieces]), np.cos(chain.headings[pieces])], axis=1)
+    after = chain.headings[pieces] + state.angles
+    t_out = np.stack([np.sin(after), np.cos(after)], axis=1)
+    t_mid = np.stack([np.sin(mid_heading), np.cos(mid_heading)], axis=1)
+    wall = cable.tension_out[:, None] * t_out - cable.tension_in[:, None] * t_in
+    own = cable.tension_out[:, None] * t_out - cable.mean[:, None] * t_mid
+    d_c = state.design.cables.bending_cable_offset
+    anchor = chain.map_local(
+        np.array([len(chain.lengths) - 1]), np.array([d_c]), np.array([chain.lengths[-1]])
+    )[0]
+    tip_heading = chain.headings[-1]
+    anchor_force = -cable.tension_out[-1] * np.array([np.sin(tip_heading), np.cos(tip_heading)])
+    out = np.empty(n)
+    for j in range(n):
+        forces = np.vstack([own[j : j + 1], wall[j + 1 :], anchor_force[None, :]])
+        where = np.vstack([points[j : j + 1], points[j + 1 :], anchor[None, :]])
+        out[j] = load_moments(where, forces, mid[j : j + 1])[0]
+    in_plane = np.array([state.tip_load[0], state.tip_load[2]])
+    if np.any(in_plane != 0.0):
+        jaw = jaw_point(chain, state.design.gripper.length)
+        out = out + load_moments(jaw[None, :], in_plane[None, :], mid)
+    return out + state.gripper_moments

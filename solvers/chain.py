@@ -1,0 +1,229 @@
+"""Planar kinematic chain of a notched segment: rigid rings and constant-curvature notches.
+
+Maps straight (as-cut) coordinates to the bent configuration, vectorised; no mechanics,
+no mesh or UI imports. Frames live on the tube axis; notches bend about their neutral axis.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _sinc(phi: np.ndarray) -> np.ndarray:
+    """sin(phi)/phi, exact at 0."""
+    return np.sinc(phi / np.pi)
+
+
+def _versinc(phi: np.ndarray) -> np.ndarray:
+    """(1 - cos(phi))/phi, exact at 0."""
+    half = 0.5 * phi
+    return half * _sinc(half) ** 2
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Pieces along the segment: base, notch 1, ring 1, ..., notch N, tip (2N + 1 pieces).
+
+    Every piece k starts at straight axial position `starts[k]` (mm), has straight length
+    `lengths[k]` (mm), bends by `angles[k]` (rad, 0 for rings) about a line parallel to y
+    at x = `neutral_x[k]` (mm from the tube axis). Bending is in the x-z plane towards +x.
+    """
+
+    starts: np.ndarray
+    """(2N+1,) mm, straight z of each piece's proximal face."""
+    lengths: np.ndarray
+    """(2N+1,) mm, straight length of each piece."""
+    angles: np.ndarray
+    """(2N+1,) rad, bend of each piece (zero for rings)."""
+    neutral_x: np.ndarray
+    """(2N+1,) mm, x of the bending axis of each piece (zero for rings)."""
+    origins: np.ndarray
+    """(2N+1, 2) mm, (x, z) of each piece's proximal tube-axis point, bent."""
+    headings: np.ndarray
+    """(2N+1,) rad, rotation about y of each piece's proximal frame (cumulative angle)."""
+
+    @classmethod
+    def build(
+        cls,
+        notch_starts: np.ndarray,
+        widths: np.ndarray,
+        notch_angles: np.ndarray,
+        notch_neutral_x: np.ndarray,
+        segment_length: float,
+    ) -> Chain:
+        """Chain from per-notch data (base first): straight start z (mm), width h (mm),
+        angle theta (rad) and neutral-axis x (mm); the last piece ends at segment_length."""
+        n = len(widths)
+        pieces = 2 * n + 1
+        widths = np.asarray(widths, dtype=float)
+        theta = np.asarray(notch_angles, dtype=float)
+        xn = np.asarray(notch_neutral_x, dtype=float)
+        starts = np.empty(pieces)
+        starts[0] = 0.0
+        starts[1::2] = notch_starts
+        starts[2::2] = starts[1::2] + widths
+        lengths = np.empty(pieces)
+        lengths[:-1] = starts[1:] - starts[:-1]
+        lengths[-1] = segment_length - starts[-1]
+        angles = np.zeros(pieces)
+        angles[1::2] = theta
+        nx = np.zeros(pieces)
+        nx[1::2] = xn
+        headings = np.zeros(pieces)
+        np.cumsum(angles[:-1], out=headings[1:])
+        # End of every piece's tube-axis point in its own proximal frame.
+        sin_t, cos_t = np.sin(theta), np.cos(theta)
+        safe = np.where(theta == 0.0, 1.0, theta)
+        half = np.sin(0.5 * theta)
+        dx = np.zeros(pieces)
+        dz = lengths.copy()
+        dx[1::2] = xn * (1.0 - cos_t) + widths * (2.0 * half * half / safe)
+        dz[1::2] = widths * np.where(theta == 0.0, 1.0, sin_t / safe) + xn * sin_t
+        c, s = np.cos(headings), np.sin(headings)
+        origins = np.zeros((pieces, 2))
+        np.cumsum((c * dx + s * dz)[:-1], out=origins[1:, 0])
+        np.cumsum((c * dz - s * dx)[:-1], out=origins[1:, 1])
+        return cls(starts, lengths, angles, nx, origins, headings)
+
+    @classmethod
+    def from_design(cls, design: object, angles_rad: np.ndarray) -> Chain:
+        """Chain of a `solvers.design.Design` for the given notch angles (rad, base first)."""
+        from solvers.sections import section_for
+
+        notches = design.notches  # type: ignore[attr-defined]
+        neutral = np.array([section_for(design, d).neutral_x for d in notches.depths])
+        return cls.build(
+            np.array(notches.notch_starts),
+            np.array(notches.widths),
+            np.asarray(angles_rad, dtype=float),
+            neutral,
+            notches.segment_length,
+        )
+
+    # -- queries ------------------------------------------------------------------------
+    @property
+    def count(self) -> int:
+        """Number of notches N."""
+        return (len(self.lengths) - 1) // 2
+
+    @property
+    def total_length(self) -> float:
+        """Straight length of the segment, mm."""
+        return float(self.starts[-1] + self.lengths[-1])
+
+    def piece_of(self, z: np.ndarray) -> np.ndarray:
+        """Index of the piece holding each straight z (beyond the ends: first/last piece)."""
+        k = np.searchsorted(self.starts, z, side="right") - 1
+        return np.clip(k, 0, len(self.starts) - 1)
+
+    def map_points(self, points: np.ndarray) -> np.ndarray:
+        """(n, 3) straight coordinates (x, y, z) in mm -> (n, 3) bent coordinates in mm.
+
+        Points beyond the segment tip (z > total length, e.g. the gripper) follow the tip
+        piece rigidly; points below the base follow the base piece.
+        """
+        pts = np.asarray(points, dtype=float)
+        k = self.piece_of(pts[:, 2])
+        return self._map(k, pts[:, 0], pts[:, 1], pts[:, 2] - self.starts[k])
+
+    def map_local(self, piece: np.ndarray, x: np.ndarray, z_local: np.ndarray) -> np.ndarray:
+        """Bent (x, z) of points given by piece index, straight x and z within the piece."""
+        out = self._map(np.asarray(piece), np.asarray(x, dtype=float), np.zeros_like(x), z_local)
+        return out[:, [0, 2]]
+
+    def _map(self, k: np.ndarray, x: np.ndarray, y: np.ndarray, zl: np.ndarray) -> np.ndarray:
+        length = self.lengths[k]
+        theta = self.angles[k]
+        xn = self.neutral_x[k]
+        frac = np.divide(zl, length, out=np.zeros_like(zl, dtype=float), where=length > 0)
+        lx, lz = _arc_offset(x, frac, length, theta, xn, extrapolate_z=zl)
+        head = self.headings[k]
+        c, s = np.cos(head), np.sin(head)
+        out = np.empty((len(k), 3))
+        out[:, 0] = self.origins[k, 0] + c * lx + s * lz
+        out[:, 1] = y
+        out[:, 2] = self.origins[k, 1] - s * lx + c * lz
+        return out
+
+    def heading_at(self, z: np.ndarray) -> np.ndarray:
+        """Rotation about y (rad) of the cross-section at straight z."""
+        z = np.asarray(z, dtype=float)
+        k = self.piece_of(z)
+        frac = np.clip(
+            (z - self.starts[k]) / np.where(self.lengths[k] > 0, self.lengths[k], 1), 0, 1
+        )
+        return self.headings[k] + frac * self.angles[k]
+
+    def frame_at(self, z: float) -> np.ndarray:
+        """4x4 homogeneous transform of the cross-section frame at straight z (mm)."""
+        origin = self.map_points(np.array([[0.0, 0.0, z]]))[0]
+        phi = float(self.heading_at(np.array([z]))[0])
+        c, s = np.cos(phi), np.sin(phi)
+        frame = np.eye(4)
+        frame[:3, :3] = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+        frame[:3, 3] = origin
+        return frame
+
+    def tip_frame(self) -> np.ndarray:
+        """4x4 transform of the segment tip (distal face centre, z axis = tip tangent)."""
+        return self.frame_at(self.total_length)
+
+    def tip_point(self) -> tuple[np.ndarray, np.ndarray]:
+        """(x, z) mm of the distal face centre and the unit tip tangent (x, z)."""
+        head = float(self.headings[-1])
+        direction = np.array([math.sin(head), math.cos(head)])
+        return self.origins[-1] + self.lengths[-1] * direction, direction
+
+    def notch_midpoints(self) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 2) bent (x, z) of each notch's neutral-axis midpoint and (N,) heading there."""
+        head = self.headings[1::2]
+        theta = self.angles[1::2]
+        h = self.lengths[1::2]
+        xn = self.neutral_x[1::2]
+        phi = 0.5 * theta
+        safe = np.where(phi == 0.0, 1.0, phi)
+        quarter = np.sin(0.5 * phi)
+        lx = xn + 0.5 * h * (2.0 * quarter * quarter / safe)
+        lz = 0.5 * h * np.where(phi == 0.0, 1.0, np.sin(phi) / safe)
+        c, s = np.cos(head), np.sin(head)
+        origin = self.origins[1::2]
+        mid = np.empty((len(h), 2))
+        mid[:, 0] = origin[:, 0] + c * lx + s * lz
+        mid[:, 1] = origin[:, 1] - s * lx + c * lz
+        return mid, head + phi
+
+    @property
+    def bending_angle(self) -> float:
+        """Total bending angle Theta = sum of notch angles, rad."""
+        return float(np.sum(self.angles))
+
+
+def _arc_offset(
+    x: np.ndarray,
+    frac: np.ndarray,
+    length: np.ndarray,
+    theta: np.ndarray,
+    xn: np.ndarray,
+    extrapolate_z: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Local (x, z) of a point at straight offset x and fraction `frac` along a piece of
+    straight length `length` bending by `theta` about the axis at x = xn.
+
+    The neutral axis keeps its length; sections stay plane and normal to it. For rigid
+    pieces (theta = 0) and z outside the piece, the straight map z_local is used as is.
+    """
+    phi = frac * theta
+    arc = frac * length
+    nx = xn + arc * _versinc(phi)
+    nz = arc * _sinc(phi)
+    r = x - xn
+    lx = nx + r * np.cos(phi)
+    lz = nz - r * np.sin(phi)
+    if extrapolate_z is not None:
+        rigid = theta == 0.0
+        lz = np.where(rigid, extrapolate_z, lz)
+        lx = np.where(rigid, x, lx)
+    return lx, lz

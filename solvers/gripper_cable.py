@@ -1,0 +1,253 @@
+"""Gripper-cable path through the bent lumen: tangent points, wrap, Capstan, moments.
+
+The cable runs on the shortest path from the centred actuator B (below the base) to the
+anchor A (beyond the tip), wrapping on the concave wall when the chord A-B leaves the
+lumen. Pure numpy; no mesh or UI imports.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from solvers.chain import Chain
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _tangent(heading: np.ndarray) -> np.ndarray:
+    """Unit axis direction (x, z) of a frame with rotation `heading` about y."""
+    return np.stack([np.sin(heading), np.cos(heading)], axis=-1)
+
+
+def _line_moment(point: np.ndarray, force: np.ndarray, mid: np.ndarray) -> np.ndarray:
+    """Moment (N mm, positive towards +x) about every `mid` of `force` acting through `point`."""
+    return (mid[:, 0] - point[0]) * force[1] - (mid[:, 1] - point[1]) * force[0]
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    norm = float(np.hypot(v[0], v[1]))
+    return v / norm if norm > 0.0 else np.array([0.0, -1.0])
+
+
+@dataclass(frozen=True)
+class WallPoint:
+    """A point of the concave wall curve W(s): piece index, fraction, position, heading."""
+
+    piece: int
+    """Index of the chain piece (odd = notch)."""
+    fraction: float
+    """Position within the piece, 0 ... 1."""
+    point: np.ndarray
+    """(x, z) mm."""
+    heading: float
+    """rad, tangent direction (rotation about y)."""
+
+    @property
+    def s(self) -> float:
+        """Monotone path parameter along the segment (piece + fraction)."""
+        return self.piece + self.fraction
+
+
+@dataclass(frozen=True)
+class CablePath:
+    """Shortest gripper-cable path and its tension (loading: cable pulled proximally)."""
+
+    anchor: np.ndarray
+    """(x, z) mm, anchor A at the gripper (on the axis, e_A beyond the tip)."""
+    actuator: np.ndarray
+    """(x, z) mm, actuator B (on the axis, L_B below the base)."""
+    tension: float
+    """F_g, N at the actuator."""
+    friction: float
+    """mu of the cable on the wall."""
+    wall_offset: float
+    """r_w, mm: cable centreline offset from the tube axis when on the wall."""
+    proximal: WallPoint | None
+    """Proximal tangent point (None when the cable does not wrap)."""
+    distal: WallPoint | None
+    """Distal tangent point (None when the cable does not wrap)."""
+    chain: Chain
+
+    @property
+    def wrapped(self) -> bool:
+        """True when the cable bears on the concave wall."""
+        return self.proximal is not None
+
+    @property
+    def wrap_angle(self) -> float:
+        """rad, angle the cable turns while on the wall."""
+        if self.proximal is None or self.distal is None:
+            return 0.0
+        return self.distal.heading - self.proximal.heading
+
+    @property
+    def tip_tension(self) -> float:
+        """N, tension at the anchor after the Capstan loss on the wrap."""
+        return self.tension * math.exp(-self.friction * self.wrap_angle)
+
+    def moments(self, mid: np.ndarray) -> np.ndarray:
+        """Bending moment (N mm, positive towards +x) the cable adds at each notch middle
+        `mid` (N, 2): the cut cable's pull on the distal body, model.md §6."""
+        if self.proximal is None or self.distal is None:
+            return _line_moment(self.anchor, self.tension * _unit(self.actuator - self.anchor), mid)
+        chain = self.chain
+        s_mid = np.arange(1, 2 * len(mid), 2) + 0.5
+        distal = s_mid >= self.distal.s
+        proximal = s_mid <= self.proximal.s
+        f_tip = self.tip_tension * _unit(self.distal.point - self.anchor)
+        f_base = self.tension * _unit(self.actuator - self.proximal.point)
+        out = np.where(
+            distal, _line_moment(self.anchor, f_tip, mid), _line_moment(self.actuator, f_base, mid)
+        )
+        inside = ~(distal | proximal)
+        if np.any(inside):
+            heading_mid = chain.headings[1::2] + 0.5 * chain.angles[1::2]
+            wrap = heading_mid[inside] - self.proximal.heading
+            arm = self.wall_offset - chain.neutral_x[1::2][inside]
+            out[inside] = self.tension * np.exp(-self.friction * wrap) * arm
+        return out
+
+    def points(self, samples_per_notch: int = 6) -> np.ndarray:
+        """(K, 3) mm polyline B -> wall -> A in the segment frame (for drawing)."""
+        pts = [self.actuator]
+        if self.wrapped:
+            assert self.proximal is not None and self.distal is not None
+            s = _wall_samples(self.chain, self.proximal.s, self.distal.s, samples_per_notch)
+            pieces = np.minimum(np.floor(s).astype(int), len(self.chain.lengths) - 1)
+            frac = s - pieces
+            wall = self.chain.map_local(
+                pieces, np.full(len(s), self.wall_offset), frac * self.chain.lengths[pieces]
+            )
+            pts.extend(wall)
+        pts.append(self.anchor)
+        xz = np.array(pts)
+        return np.column_stack([xz[:, 0], np.zeros(len(xz)), xz[:, 1]])
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly summary of the path."""
+        return {
+            "wrapped": self.wrapped,
+            "wrap_angle_deg": math.degrees(self.wrap_angle),
+            "tension_n": self.tension,
+            "tip_tension_n": self.tip_tension,
+            "proximal_tangent_mm": None
+            if self.proximal is None
+            else [float(self.proximal.point[0]), 0.0, float(self.proximal.point[1])],
+            "distal_tangent_mm": None
+            if self.distal is None
+            else [float(self.distal.point[0]), 0.0, float(self.distal.point[1])],
+        }
+
+
+def _wall_samples(chain: Chain, s0: float, s1: float, per_notch: int) -> np.ndarray:
+    """Path parameters from s0 to s1: every piece boundary plus samples inside notches."""
+    values = [s0]
+    for k in range(math.floor(s0), math.floor(s1) + 1):
+        if k % 2 == 1:
+            values.extend(k + np.linspace(0.0, 1.0, per_notch + 1))
+        else:
+            values.extend([float(k), k + 1.0])
+    values.append(s1)
+    s = np.array(values)
+    s = s[(s >= s0) & (s <= s1)]
+    return np.unique(s)
+
+
+def _tangent_on_arc(
+    chain: Chain, piece: int, wall_offset: float, external: np.ndarray, ahead: bool
+) -> WallPoint:
+    """Tangent point on a notch's wall arc from an external point (closed form).
+
+    `ahead`: the external point lies distal of the tangent point (the anchor A), else
+    proximal (the actuator B). Solves t(s) x (P - W(s)) = 0 on that arc exactly: the wall
+    of a notch is a circle of radius rho - (r_w - x_n) about the notch's centre of curvature.
+    """
+    h = float(chain.lengths[piece])
+    theta = float(chain.angles[piece])
+    head = float(chain.headings[piece])
+    ox, oz = float(chain.origins[piece, 0]), float(chain.origins[piece, 1])
+    xn = float(chain.neutral_x[piece])
+    px, pz = float(external[0]), float(external[1])
+    if abs(theta) < 1e-12:
+        point = chain.map_local(np.array([piece]), np.array([wall_offset]), np.array([0.5 * h]))
+        return WallPoint(piece, 0.5, point[0], head)
+    rho = h / theta
+    radius = rho - (wall_offset - xn)
+    cx = ox + (xn + rho) * math.cos(head)
+    cz = oz - (xn + rho) * math.sin(head)
+    dx, dz = px - cx, pz - cz
+    alpha = math.atan2(dz, -dx)
+    spread = math.acos(min(1.0, radius / math.hypot(dx, dz)))
+    middle = head + 0.5 * theta
+    best: WallPoint | None = None
+    best_err = math.inf
+    for raw in (alpha + spread, alpha - spread):
+        phi = raw + 2.0 * math.pi * round((middle - raw) / (2.0 * math.pi))
+        frac = (phi - head) / theta
+        wx, wz = cx - radius * math.cos(phi), cz + radius * math.sin(phi)
+        along = (px - wx) * math.sin(phi) + (pz - wz) * math.cos(phi)
+        if (along > 0.0) != ahead:
+            continue
+        err = max(0.0, -frac, frac - 1.0)
+        if err < best_err:
+            best_err = err
+            f = min(max(frac, 0.0), 1.0)
+            best = WallPoint(piece, f, np.array([wx, wz]), head + f * theta)
+    if best is None:  # numerically tangent at an end of the arc
+        f = 1.0 if ahead else 0.0
+        point = chain.map_local(np.array([piece]), np.array([wall_offset]), np.array([f * h]))
+        best = WallPoint(piece, f, point[0], head + f * theta)
+    return best
+
+
+def gripper_cable_path(chain: Chain, design: Any, tension: float) -> CablePath:
+    """Shortest path of the gripper cable for the chain's shape (model.md §6).
+
+    Tangent points: a sign-change scan of t(s) x (A - W(s)) (distal) and
+    t(s) x (W(s) - B) (proximal) over the notch arcs (on rigid rings the product is
+    constant), then the exact circle tangent on the bracketing arc.
+    """
+    cables = design.cables
+    wall = design.tube.inner_radius - 0.5 * cables.cable_diameter
+    tip_xz, tip_dir = chain.tip_point()
+    anchor = tip_xz + cables.gripper_anchor_offset * tip_dir
+    actuator = np.array([0.0, -cables.gripper_actuator_distance])
+    n_pieces = len(chain.lengths)
+    # Wall points at every piece boundary: W = origin + r_w n, n = (cos H, -sin H).
+    heads = np.empty(n_pieces + 1)
+    heads[:-1] = chain.headings
+    heads[-1] = chain.headings[-1] + chain.angles[-1]
+    sin_h, cos_h = np.sin(heads), np.cos(heads)
+    bounds = np.empty((n_pieces + 1, 2))
+    bounds[:-1] = chain.origins
+    bounds[-1] = tip_xz
+    bounds[:, 0] += wall * cos_h
+    bounds[:, 1] -= wall * sin_h
+    # t x (A - W) and t x (W - B) with t = (sin H, cos H)
+    f_a = sin_h * (anchor[1] - bounds[:, 1]) - cos_h * (anchor[0] - bounds[:, 0])
+    f_b = sin_h * (bounds[:, 1] - actuator[1]) - cos_h * (bounds[:, 0] - actuator[0])
+    notch = np.arange(1, n_pieces, 2)
+    dist_cands = notch[(f_a[notch] < 0.0) & (f_a[notch + 1] >= 0.0)]
+    prox_cands = notch[(f_b[notch] < 0.0) & (f_b[notch + 1] >= 0.0)]
+    proximal = distal = None
+    if len(dist_cands) and len(prox_cands):
+        d = _tangent_on_arc(chain, int(dist_cands[-1]), wall, anchor, ahead=True)
+        p = _tangent_on_arc(chain, int(prox_cands[0]), wall, actuator, ahead=False)
+        if p.s < d.s:
+            proximal, distal = p, d
+    return CablePath(
+        anchor=anchor,
+        actuator=actuator,
+        tension=float(tension),
+        friction=cables.friction,
+        wall_offset=wall,
+        proximal=proximal,
+        distal=distal,
+        chain=chain,
+    )
