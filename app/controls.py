@@ -1,0 +1,214 @@
+"""Design-key controls: the slider/dropdown/text specs and the handle <-> design mapping.
+
+Reads and writes GUI handle values against dotted design keys; never builds a Design
+itself (the session validates) and never does heavy work in a callback.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from solvers.design import Design, DesignError
+
+
+@dataclass(frozen=True)
+class ControlSpec:
+    """One GUI input bound to one dotted design key."""
+
+    key: str
+    """Dotted design key, e.g. ``notches.count``."""
+    label: str
+    """Label shown in the panel (unique: the browser tests select by it)."""
+    lo: float = 0.0
+    """Slider minimum (design units)."""
+    hi: float = 1.0
+    """Slider maximum (design units)."""
+    step: float = 0.01
+    """Slider step (design units)."""
+    kind: str = "slider"
+    """"slider", "int" (integer slider), "dropdown" or "numbers" (comma-separated list)."""
+    options: tuple[str, ...] = ()
+    """Dropdown choices."""
+    hint: str | None = None
+    """Hover text."""
+
+
+S = ControlSpec
+
+DESIGN_CONTROLS: tuple[tuple[str, tuple[ControlSpec, ...]], ...] = (
+    (
+        "Tube",
+        (
+            S("tube.outer_diameter", "Outer diameter (mm)", 0.5, 10.0, 0.01),
+            S("tube.inner_diameter", "Inner diameter (mm)", 0.2, 9.8, 0.01),
+        ),
+    ),
+    (
+        "Material",
+        (
+            S("material.youngs_modulus", "Young's modulus E1 (MPa)", 10000.0, 100000.0, 500.0),
+            S("material.first_yield_stress", "First yield stress (MPa)", 100.0, 1200.0, 5.0),
+            S("material.plateau_modulus", "Plateau modulus E2 (MPa)", 0.0, 20000.0, 100.0),
+            S("material.recoverable_strain", "Recoverable strain", 0.01, 0.1, 0.001),
+            S("material.poisson_ratio", "Poisson ratio", 0.2, 0.49, 0.01),
+        ),
+    ),
+    (
+        "Notches",
+        (
+            S("notches.pattern", "Pattern", kind="dropdown", options=("bilateral", "unilateral")),
+            S("notches.walls", "Walls", kind="dropdown", options=("radial", "parallel")),
+            S("notches.count", "Notch count", 1, 60, 1, kind="int"),
+            S(
+                "notches.depth",
+                "Notch depth (mm)",
+                0.05,
+                5.0,
+                0.0001,
+                hint="bilateral: per side; unilateral: across the diameter",
+            ),
+            S("notches.width", "Notch width (mm)", 0.03, 2.0, 0.005),
+            S("notches.spacing", "Notch spacing (mm)", 0.05, 3.0, 0.005),
+            S("notches.base_length", "Base length (mm)", 0.1, 20.0, 0.1),
+            S("notches.tip_length", "Tip length (mm)", 0.1, 20.0, 0.1),
+        ),
+    ),
+    (
+        "Cables",
+        (
+            S(
+                "cables.bending_cable_offset",
+                "Bending cable offset (mm)",
+                0.0,
+                5.0,
+                0.01,
+                hint="from the tube axis, on the +x wall; at most inner radius minus cable radius",
+            ),
+            S("cables.cable_diameter", "Cable diameter (mm)", 0.05, 1.0, 0.01),
+        ),
+    ),
+)
+
+ACTUATION_CONTROLS: tuple[ControlSpec, ...] = (
+    S("cables.bending_tension", "Bending tension (N)", 0.0, 20.0, 0.05),
+    S("cables.gripper_tension", "Gripper tension (N)", 0.0, 20.0, 0.05),
+    S("cables.friction", "Friction coefficient", 0.0, 1.0, 0.01),
+)
+
+GRIPPER_CONTROLS: tuple[ControlSpec, ...] = (
+    S("gripper.jaw_angle", "Jaw angle (deg)", 0.0, 60.0, 0.5),
+    S("gripper.input_force", "Input force (N)", 0.0, 50.0, 0.1),
+    S(
+        "gripper.needle_diameters",
+        "Needle diameters (mm)",
+        kind="numbers",
+        hint="comma-separated, e.g. 0.4, 0.8",
+    ),
+)
+
+LOAD_CONTROLS: tuple[ControlSpec, ...] = (
+    S("load.transverse_tip_force", "Transverse tip force (N)", 0.0, 10.0, 0.05),
+    S("load.safety_factor", "Safety factor", 1.0, 5.0, 0.05),
+)
+
+
+def design_value(design: Design, key: str) -> Any:
+    """The value of a dotted key in a design (tuples for per-notch lists)."""
+    section, _, name = key.partition(".")
+    return getattr(getattr(design, section), name)
+
+
+def _mean(value: Any) -> Any:
+    if isinstance(value, tuple):
+        return float(sum(value) / len(value)) if value else 0.0
+    return value
+
+
+def _format_numbers(values: tuple[float, ...]) -> str:
+    return ", ".join(f"{v:g}" for v in values)
+
+
+def parse_numbers(key: str, text: str) -> list[float]:
+    """Comma- or space-separated numbers (a list-valued key typed by hand)."""
+    parts = [p for p in text.replace(",", " ").split() if p]
+    values: list[float] = []
+    for part in parts:
+        try:
+            value = float(part)
+        except ValueError:
+            raise DesignError(key, f"{part!r} is not a number (type e.g. 0.4, 0.8)") from None
+        if not math.isfinite(value):
+            raise DesignError(key, f"{part!r} is not a finite number")
+        values.append(value)
+    if not values:
+        raise DesignError(key, "needs at least one number")
+    return values
+
+
+class Control:
+    """A GUI handle bound to a design key: shows design values, reports user changes."""
+
+    def __init__(self, spec: ControlSpec, handle: Any) -> None:
+        self.spec = spec
+        self.handle = handle
+
+    @classmethod
+    def add(
+        cls, gui: viser.GuiApi, spec: ControlSpec, design: Design, on_change: Callable[[], None]
+    ) -> Control:
+        """Create the handle in the current GUI container, showing `design`'s value."""
+        value = cls._shown(spec, design)
+        if spec.kind == "dropdown":
+            handle = gui.add_dropdown(spec.label, spec.options, initial_value=value, hint=spec.hint)
+        elif spec.kind == "numbers":
+            handle = gui.add_text(spec.label, value, hint=spec.hint)
+        elif spec.kind == "int":
+            lo, hi = int(min(spec.lo, value)), int(max(spec.hi, value))
+            handle = gui.add_slider(spec.label, lo, hi, int(spec.step), int(value), hint=spec.hint)
+        else:
+            lo, hi = min(spec.lo, value), max(spec.hi, value)
+            handle = gui.add_slider(
+                spec.label, float(lo), float(hi), float(spec.step), float(value), hint=spec.hint
+            )
+        handle.on_update(lambda _event: on_change())
+        return cls(spec, handle)
+
+    @staticmethod
+    def _shown(spec: ControlSpec, design: Design) -> Any:
+        value = design_value(design, spec.key)
+        if spec.kind == "numbers":
+            return _format_numbers(value)
+        if spec.kind == "int":
+            return int(value)
+        if spec.kind == "dropdown":
+            return str(value)
+        return float(_mean(value))
+
+    def shown(self, design: Design) -> Any:
+        """The value this control displays for `design` (the mean of a per-notch list)."""
+        return self._shown(self.spec, design)
+
+    def show(self, design: Design) -> None:
+        """Display `design`'s value, widening a slider's range when the value is outside."""
+        value = self.shown(design)
+        if self.spec.kind in ("slider", "int"):
+            if value < self.handle.min:
+                self.handle.min = value
+            if value > self.handle.max:
+                self.handle.max = value
+        self.handle.value = value
+
+    def override(self, design: Design) -> tuple[bool, Any]:
+        """(changed, design value): whether the user moved this control away from
+        `design`, and the value to set (parsed; may raise DesignError)."""
+        current = self.handle.value
+        if current == self.shown(design):
+            return False, None
+        if self.spec.kind == "numbers":
+            return True, parse_numbers(self.spec.key, str(current))
+        return True, current

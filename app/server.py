@@ -1,0 +1,127 @@
+"""`notchtube serve`: the viser server, one Session per connected browser tab.
+
+Starts and stops the server and creates/drops sessions on connect/disconnect; must not
+hold design state of its own (each tab owns its design) nor do per-update work.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+
+import viser
+
+from app.session import Session
+from solvers.design import Design
+
+log = logging.getLogger(__name__)
+
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+DEFAULT_BENDING_TENSION_N = 2.0
+"""N, tension a design without one opens with, so a new tab shows a bent segment."""
+
+
+def opening_design(design: Design) -> Design:
+    """The design a new tab shows: `design`, bent under the default tension when its
+    bending tension is 0."""
+    if design.cables.bending_tension > 0.0:
+        return design
+    return design.with_values({"cables.bending_tension": DEFAULT_BENDING_TENSION_N})
+
+
+@dataclass
+class Dashboard:
+    """A running dashboard server (returned by `start`)."""
+
+    server: viser.ViserServer
+    design: Design
+    """The design every new tab starts from."""
+    host: str
+    sessions: dict[int, Session] = field(default_factory=dict)
+    """Live sessions by viser client id."""
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+    _changed: threading.Condition = field(init=False)
+
+    def __post_init__(self) -> None:
+        self._changed = threading.Condition(self._lock)
+
+    @property
+    def port(self) -> int:
+        """The bound TCP port (useful with port=0)."""
+        return self.server.get_port()
+
+    @property
+    def url(self) -> str:
+        """http URL of the dashboard."""
+        host = self.host if self.host not in ("0.0.0.0", "::") else "127.0.0.1"
+        if ":" in host:
+            host = f"[{host}]"
+        return f"http://{host}:{self.port}"
+
+    def connect(self, client: viser.ClientHandle) -> None:
+        """viser connect callback: build the tab's session."""
+        session = Session(client, self.design)
+        with self._changed:
+            self.sessions[client.client_id] = session
+            self._changed.notify_all()
+
+    def disconnect(self, client: viser.ClientHandle) -> None:
+        """viser disconnect callback: stop the tab's worker."""
+        with self._changed:
+            session = self.sessions.pop(client.client_id, None)
+            self._changed.notify_all()
+        if session is not None:
+            session.close()
+
+    def wait_for_session(self, known: set[int] | None = None, timeout: float = 10.0) -> Session:
+        """Block until a tab whose client id is not in `known` connects; its session."""
+        known = known or set()
+
+        def fresh() -> list[int]:
+            return [k for k in self.sessions if k not in known]
+
+        with self._changed:
+            if not self._changed.wait_for(fresh, timeout):
+                raise TimeoutError(f"no new dashboard tab connected within {timeout:g} s")
+            return self.sessions[min(fresh())]
+
+    def stop(self) -> None:
+        """Stop every session and the server."""
+        with self._changed:
+            sessions = list(self.sessions.values())
+            self.sessions.clear()
+        for session in sessions:
+            session.close()
+        self.server.stop()
+
+
+def start(design: Design, host: str = "127.0.0.1", port: int = 0) -> Dashboard:
+    """Start the dashboard without blocking (port 0 picks a free port)."""
+    server = viser.ViserServer(host=host, port=port, label="notchtube", verbose=False)
+    dashboard = Dashboard(server=server, design=opening_design(design), host=host)
+    server.on_client_connect(dashboard.connect)
+    server.on_client_disconnect(dashboard.disconnect)
+    return dashboard
+
+
+def serve(design: Design, host: str, port: int) -> None:
+    """Run the dashboard until Ctrl-C; says the URL (and warns off-localhost) on start."""
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    dashboard = start(design, host, port)
+    sys.stderr.write(f"notchtube dashboard: {dashboard.url}  (Ctrl-C to stop)\n")
+    if host not in LOCAL_HOSTS:
+        sys.stderr.write(
+            f"warning: listening on {host}: anyone who can reach port {dashboard.port} "
+            "can use this dashboard\n"
+        )
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        sys.stderr.write("stopping\n")
+    finally:
+        dashboard.stop()

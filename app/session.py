@@ -1,0 +1,220 @@
+"""One design session per browser tab: the last good design, its panels and scene, and the
+latest-wins worker that validates, solves, bends and pushes inside one atomic update.
+
+GUI callbacks only record and wake the worker; nothing here runs heavy work on viser's
+callback threads, and a failed update never replaces the last good design.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import viser
+
+from app.panels import Panels, ViewOptions
+from app.results import notch_table_markdown, summary_markdown
+from app.scene import SceneView, prepare
+from app.worker import LatestWinsWorker
+from solvers.bending import State, solve
+from solvers.design import Design, DesignError, parse_design_text, to_toml
+
+log = logging.getLogger(__name__)
+
+DESIGN_UPLOAD_LIMIT = 1 << 20
+"""Largest accepted design upload, bytes (1 MB)."""
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Latency of one pushed update."""
+
+    kind: str
+    """"geometry" when the as-cut geometry changed (mesh rebuilt), else "update"."""
+    latency_ms: float
+    """ms from the oldest GUI event served to the flush of the update."""
+    compute_ms: float
+    """ms spent solving and preparing the scene (no viser calls)."""
+    push_ms: float
+    """ms spent queueing the atomic update and flushing it."""
+
+
+class Session:
+    """The state and worker of one connected client (one browser tab)."""
+
+    def __init__(self, client: viser.ClientHandle, design: Design) -> None:
+        self.client = client
+        self.design = design
+        """Last good design: what the scene and results show."""
+        self.state: State | None = None
+        """Last solved state of `design`."""
+        self.timings: deque[Timing] = deque(maxlen=2000)
+        """Recent update latencies (newest last)."""
+        self.errors = 0
+        """Number of updates that raised (shown in the panel and logged)."""
+        self._lock = threading.Lock()
+        self._pending_load: tuple[Callable[[], Design], str] | None = None
+        self._notice = ""
+        self._shown: tuple[Design, ViewOptions] | None = None
+        self._closed = False
+
+        client.gui.configure_theme(control_width="large", show_share_button=False)
+        self.panels = Panels(client.gui, design, self)
+        self.scene = SceneView(client.scene, client.camera)
+        self.worker = LatestWinsWorker(
+            self._update, name=f"notchtube-session-{client.client_id}", on_error=self._failed
+        )
+        self.worker.wake()
+
+    # -- PanelActions (callback threads: record and wake only) ---------------------------
+    def changed(self) -> None:
+        """An input moved: the worker re-reads all panels (latest wins)."""
+        if not self._closed:
+            self.worker.wake()
+
+    def load(self, make: Callable[[], Design], source: str) -> None:
+        """Replace the design by `make()` on the worker (validation errors are shown)."""
+        with self._lock:
+            self._pending_load = (make, source)
+        self.worker.wake()
+
+    def load_preset(self, name: str) -> None:
+        """Load a shipped preset."""
+        self.load(lambda: Design.preset(name), f"preset {name!r}")
+
+    def upload_design(self, filename: str, content: bytes) -> None:
+        """Load an uploaded TOML/JSON design (≤ 1 MB, parsed as data only)."""
+        if len(content) > DESIGN_UPLOAD_LIMIT:
+            self._set_notice(
+                f"⚠️ Upload rejected: {filename!r} is {len(content) / 1e6:.1f} MB; design "
+                f"files are limited to {DESIGN_UPLOAD_LIMIT / 1e6:.0f} MB. Kept the last good design."
+            )
+            return
+        json_format = filename.lower().endswith(".json")
+
+        def make() -> Design:
+            return Design.from_dict(
+                parse_design_text(content, json_format=json_format, source="uploaded file")
+            )
+
+        self.load(make, f"uploaded {filename!r}")
+
+    def download_design(self, json_format: bool) -> None:
+        """Send the last good design to the browser (generated in memory)."""
+        import json
+
+        design = self.design
+        if json_format:
+            data = (json.dumps(design.to_dict(), indent=2) + "\n").encode()
+            self.client.send_file_download("design.json", data, save_immediately=True)
+        else:
+            self.client.send_file_download(
+                "design.toml", to_toml(design.to_dict()).encode(), save_immediately=True
+            )
+
+    def export(self, fmt: str) -> None:
+        """Manufacturing files: not available until geometry/export.py exists."""
+        self._set_notice(f"⚠️ {fmt.upper()} export is not available yet (geometry/export.py).")
+
+    # -- lifecycle ----------------------------------------------------------------------
+    def close(self) -> None:
+        """Stop the worker (client disconnected)."""
+        self._closed = True
+        self.worker.close()
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Block until every requested update has been pushed (tests)."""
+        return self.worker.wait_idle(timeout)
+
+    # -- worker -------------------------------------------------------------------------
+    def _set_notice(self, text: str) -> None:
+        with self._lock:
+            self._notice = text
+        self.panels.show_status(text)
+
+    def _take_load(self) -> tuple[Callable[[], Design], str] | None:
+        with self._lock:
+            pending, self._pending_load = self._pending_load, None
+            return pending
+
+    def _apply_load(self) -> None:
+        pending = self._take_load()
+        if pending is None:
+            return
+        make, source = pending
+        try:
+            design = make()
+        except DesignError as exc:
+            self._set_notice(f"⚠️ Could not load {source}: {exc}. Kept the last good design.")
+            return
+        self.design = design
+        self.panels.show_design(design)  # fires on_update -> one more, empty, pass
+        self._set_notice(f"Loaded {source}: {design.name}")
+
+    def _update(self, since: float) -> None:
+        """Worker job: read the panels, validate, solve, prepare, push atomically."""
+        self._apply_load()
+        try:
+            overrides = self.panels.overrides(self.design)
+            design = self.design.with_values(overrides) if overrides else self.design
+        except DesignError as exc:
+            self.panels.show_status(f"⚠️ {exc} — kept the last good design.")
+            return
+        if overrides:
+            with self._lock:
+                self._notice = ""
+        options = self.panels.options()
+        if self._shown == (design, options):
+            self.panels.show_status(self._notice)
+            return
+        start = time.perf_counter()
+        previous = self.state
+        initial = None
+        if previous is not None and len(previous.angles) == design.notches.count:
+            initial = previous.angles
+        state = solve(design, unloading=options.unloading, initial=initial)
+        frame = prepare(state)
+        summary = summary_markdown(state, None, "not available (solvers/stress.py not yet built)")
+        table = notch_table_markdown(state)
+        computed = time.perf_counter()
+        with self.client.atomic():
+            self.scene.push(frame, show_ghost=options.show_ghost, show_cables=options.show_cables)
+            self.panels.results.content = summary
+            self.panels.notch_table.content = table
+            self.panels.show_status(self._notice)
+        self.client.flush()
+        done = time.perf_counter()
+        geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
+        self.design, self.state, self._shown = design, state, (design, options)
+        self.timings.append(
+            Timing(
+                kind="geometry" if geometry else "update",
+                latency_ms=(done - since) * 1e3,
+                compute_ms=(computed - start) * 1e3,
+                push_ms=(done - computed) * 1e3,
+            )
+        )
+
+    def _failed(self, exc: BaseException) -> None:
+        self.errors += 1
+        self.panels.show_status(
+            f"⚠️ Update failed ({type(exc).__name__}: {exc}). Still showing the last good "
+            "design; the next change retries."
+        )
+
+    def describe(self) -> dict[str, Any]:
+        """Small JSON-friendly summary (tests and diagnostics)."""
+        return {
+            "client_id": self.client.client_id,
+            "design": self.design.name,
+            "bending_angle_deg": None
+            if self.state is None
+            else self.state.to_dict()["bending_angle_deg"],
+            "updates": len(self.timings),
+            "errors": self.errors,
+        }

@@ -1,0 +1,93 @@
+"""Latest-wins background worker: callbacks mark it dirty, one thread runs the job.
+
+Coalesces any number of wake-ups into one run of the newest state; never runs the job
+twice at once and never in the caller's thread. Knows nothing about viser or designs.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+
+log = logging.getLogger(__name__)
+
+
+class LatestWinsWorker:
+    """One daemon thread that runs `job(first_event_time)` whenever it has been marked dirty.
+
+    `job` receives the `time.perf_counter()` of the oldest wake-up it serves (seconds), so
+    it can measure event-to-result latency. Exceptions from `job` are logged and passed to
+    `on_error`; the worker keeps running.
+    """
+
+    def __init__(
+        self,
+        job: Callable[[float], None],
+        *,
+        name: str,
+        on_error: Callable[[BaseException], None] | None = None,
+    ) -> None:
+        self._job = job
+        self._on_error = on_error
+        self._cond = threading.Condition()
+        self._dirty_since: float | None = None
+        self._busy = False
+        self._closed = False
+        self.runs = 0
+        """Number of completed job runs (diagnostics and tests)."""
+        self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
+        self._thread.start()
+
+    def wake(self) -> None:
+        """Mark dirty (cheap; safe from any thread, including viser's callback pool)."""
+        with self._cond:
+            if self._dirty_since is None:
+                self._dirty_since = time.perf_counter()
+            self._cond.notify_all()
+
+    @property
+    def pending(self) -> bool:
+        """True while a wake-up is waiting or the job is running."""
+        with self._cond:
+            return self._busy or self._dirty_since is not None
+
+    def wait_idle(self, timeout: float = 10.0) -> bool:
+        """Block until nothing is pending; False on timeout."""
+        with self._cond:
+            return self._cond.wait_for(
+                lambda: self._closed or (not self._busy and self._dirty_since is None), timeout
+            )
+
+    def close(self, timeout: float = 2.0) -> None:
+        """Stop the thread after the current run (pending wake-ups are dropped)."""
+        with self._cond:
+            self._closed = True
+            self._cond.notify_all()
+        if threading.current_thread() is not self._thread:
+            self._thread.join(timeout)
+
+    def _loop(self) -> None:
+        while True:
+            with self._cond:
+                self._cond.wait_for(lambda: self._closed or self._dirty_since is not None)
+                if self._closed:
+                    return
+                since = self._dirty_since or time.perf_counter()
+                self._dirty_since = None
+                self._busy = True
+            try:
+                self._job(since)
+            except Exception as exc:  # a failed run must never kill the worker
+                log.exception("%s: job failed", self._thread.name)
+                if self._on_error is not None:
+                    try:
+                        self._on_error(exc)
+                    except Exception:
+                        log.exception("%s: error handler failed", self._thread.name)
+            finally:
+                with self._cond:
+                    self._busy = False
+                    self.runs += 1
+                    self._cond.notify_all()

@@ -1,0 +1,188 @@
+"""Server tests of the dashboard: a real viser server on port 0, driven through GUI handles
+and a protocol-level probe tab (no browser)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+
+import pytest
+
+from app.probe import ProbeClient
+from app.server import DEFAULT_BENDING_TENSION_N, Dashboard, start
+from app.session import Session
+from solvers.design import Design
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
+
+@pytest.fixture(scope="module")
+def dashboard() -> Iterator[Dashboard]:
+    board = start(Design.default(), host="127.0.0.1", port=0)
+    yield board
+    board.stop()
+
+
+class Tab:
+    """A probe client and its server-side session."""
+
+    def __init__(self, board: Dashboard) -> None:
+        before = set(board.sessions)
+        self.probe = ProbeClient(board.url)
+        self.session: Session = board.wait_for_session(before)
+        assert self.session.wait_idle(30)
+
+    def set(self, key: str, value: object) -> None:
+        """Move a control from Python (runs its callback) and wait for the update."""
+        self.session.panels.controls[key].handle.value = value
+        assert self.session.wait_idle(30)
+
+    @property
+    def status(self) -> str:
+        return self.session.panels.status.content
+
+    @property
+    def results(self) -> str:
+        return self.session.panels.results.content
+
+
+@pytest.fixture
+def tab(dashboard: Dashboard) -> Iterator[Tab]:
+    t = Tab(dashboard)
+    yield t
+    t.probe.close()
+
+
+def test_opens_bent_under_the_default_tension(tab: Tab) -> None:
+    state = tab.session.state
+    assert state is not None and state.converged
+    assert state.bending_tension == DEFAULT_BENDING_TENSION_N
+    assert state.bending_angle > 0.1
+    assert "Bending angle Θ" in tab.results
+    assert tab.probe.wait_for(lambda p: p.markdown_containing("Bending angle Θ") is not None)
+
+
+def test_tension_change_changes_angle_and_results(tab: Tab) -> None:
+    tab.set("cables.bending_tension", 1.0)
+    low, text_low = tab.session.state.bending_angle, tab.results
+    tab.set("cables.bending_tension", 1.5)
+    high, text_high = tab.session.state.bending_angle, tab.results
+    assert high > low > 0.0
+    assert text_low != text_high
+    assert f"{math.degrees(high):.2f}°" in text_high
+    assert tab.session.timings[-1].kind == "update"  # no remesh for a tension change
+    # The browser side (probe) receives the new readout.
+    assert tab.probe.wait_for(
+        lambda p: f"{math.degrees(high):.2f}°" in (p.markdown_containing("Bending angle") or "")
+    )
+
+
+def test_probe_slider_event_reaches_the_session(tab: Tab) -> None:
+    tab.probe.set_value("Bending tension (N)", 1.25)
+    assert tab.probe.wait_for(lambda p: "F_b 1.25 N" in (p.markdown_containing("Bending") or ""))
+    assert tab.session.wait_idle()
+    assert tab.session.state.bending_tension == 1.25
+
+
+def test_invalid_value_is_rejected_and_last_good_design_kept(tab: Tab) -> None:
+    good_design, good_state = tab.session.design, tab.session.state
+    tab.set("tube.inner_diameter", 3.2)  # the tube's OD is 3.0 mm
+    assert "tube.inner_diameter" in tab.status
+    assert "3.2" in tab.status and "outer_diameter 3" in tab.status
+    assert "kept the last good design" in tab.status
+    assert tab.session.design == good_design
+    assert tab.session.state is good_state
+    assert tab.probe.wait_for(lambda p: p.markdown_containing("tube.inner_diameter") is not None)
+    tab.set("tube.inner_diameter", 2.6)  # a valid value works again and clears the message
+    assert tab.session.design.tube.inner_diameter == 2.6
+    assert "⚠️" not in tab.status
+
+
+def test_drag_of_twenty_events_last_value_wins(tab: Tab) -> None:
+    values = [round(0.5 + 0.05 * i, 2) for i in range(20)]
+    for value in values:
+        tab.probe.set_value("Bending tension (N)", value)
+    last = f"F_b {values[-1]:.2f} N"
+    assert tab.probe.wait_for(lambda p: last in (p.markdown_containing("Bending") or ""))
+    assert tab.session.wait_idle()
+    assert tab.session.state.bending_tension == values[-1]
+
+
+def test_notch_count_change_rebuilds(tab: Tab) -> None:
+    tab.set("notches.count", 20)
+    state = tab.session.state
+    assert len(state.angles) == 20 and tab.session.design.notches.count == 20
+    assert tab.session.timings[-1].kind == "geometry"
+    assert "of 20" in tab.results
+
+
+def test_tabs_hold_their_own_designs(dashboard: Dashboard) -> None:
+    first, second = Tab(dashboard), Tab(dashboard)
+    try:
+        first.set("cables.bending_tension", 0.5)
+        second.set("cables.bending_tension", 1.5)
+        second.set("notches.count", 8)
+        assert first.session.design.cables.bending_tension == 0.5
+        assert first.session.design.notches.count == 12
+        assert second.session.design.notches.count == 8
+        assert first.session.panels.controls["notches.count"].handle.value == 12
+    finally:
+        first.probe.close()
+        second.probe.close()
+
+
+def test_exception_in_an_update_is_shown_and_the_next_change_works(
+    tab: Tab, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import app.session
+
+    real = app.session.solve
+    calls = {"n": 0}
+
+    def flaky(*args: object, **kwargs: object) -> object:
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise RuntimeError("injected failure")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(app.session, "solve", flaky)
+    good = tab.session.design
+    tab.set("cables.bending_tension", 0.75)
+    assert "Update failed" in tab.status and "injected failure" in tab.status
+    assert tab.session.design == good and tab.session.errors == 1
+    tab.set("cables.bending_tension", 0.8)
+    assert tab.session.design.cables.bending_tension == 0.8
+    assert "⚠️" not in tab.status
+
+
+def test_preset_and_design_upload(tab: Tab) -> None:
+    tab.session.load_preset("unilateral-wrist")
+    assert tab.session.wait_idle()
+    wrist = Design.preset("unilateral-wrist")
+    assert tab.session.design.notches.pattern == wrist.notches.pattern
+    assert tab.session.panels.controls["notches.count"].handle.value == wrist.notches.count
+    assert "Loaded preset" in tab.status
+
+    before = tab.session.design
+    tab.session.upload_design("bad.toml", b"[tube]\nouter_diameter = -1.0\n")
+    assert tab.session.wait_idle()
+    assert "tube.outer_diameter" in tab.status and "-1" in tab.status
+    assert tab.session.design == before
+
+    tab.session.upload_design("huge.toml", b"#" * (1 << 20 + 1))
+    assert "limited to 1 MB" in tab.status
+
+    tab.session.upload_design("ok.json", b'{"notches": {"count": 7}}')
+    assert tab.session.wait_idle()
+    assert tab.session.design.notches.count == 7
+    assert tab.session.panels.controls["notches.count"].handle.value == 7
+
+
+def test_design_download_round_trips(tab: Tab) -> None:
+    from solvers.design import parse_design_text
+
+    tab.set("notches.count", 9)
+    tab.session.download_design(False)
+    assert tab.probe.wait_for(lambda p: "design.toml" in p.downloads)
+    data = parse_design_text(tab.probe.downloads["design.toml"], json_format=False)
+    assert Design.from_dict(data) == tab.session.design
