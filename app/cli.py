@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import tomllib
 from collections.abc import Callable, Sequence
@@ -26,6 +27,9 @@ class UsageError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, no usage dump
+        match = re.match(r"argument ([^:]+): (.*)", message)
+        if match:
+            raise UsageError(f"{match.group(1).split('/')[0]}: {match.group(2)}")
         raise UsageError(f"arguments: {message}")
 
 
@@ -93,9 +97,9 @@ def _number(name: str) -> Callable[[str], float]:
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{name}: {text!r} is not a number") from None
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
         if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{name}: {text!r} is not a finite number")
+            raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
         return value
 
     return convert

@@ -286,9 +286,14 @@ def _apply(design: Design, names: Sequence[str], x: np.ndarray) -> Design:
         else:
             values[key] = float(x[i])
             i += 1
-    if "plateau_modulus" in values:
-        modulus = values.get("material.youngs_modulus", design.material.youngs_modulus)
+    modulus = values.get("material.youngs_modulus", design.material.youngs_modulus)
+    material = design.material
+    if "material.plateau_modulus" in values:
         values["material.plateau_modulus"] = min(values["material.plateau_modulus"], modulus)
+    elif material.plateau_modulus == material.youngs_modulus:
+        values["material.plateau_modulus"] = modulus  # a linear law stays linear
+    elif material.plateau_modulus > modulus:
+        values["material.plateau_modulus"] = modulus
     return design.with_values(values)
 
 

@@ -1,0 +1,162 @@
+"""The `notchtube` command line: JSON outputs, --set, error format (exit 2, one line)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from app.cli import main, parse_value
+from solvers import Design
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_solve_json_keys_and_values(capsys) -> None:
+    code, out, err = run(
+        capsys, "solve", "--bending-tension", "1.0", "--gripper-tension", "0.3", "--json"
+    )
+    assert code == 0 and err == ""
+    data = json.loads(out)
+    for key in (
+        "converged",
+        "iterations",
+        "bending_angle_deg",
+        "notch_angles_deg",
+        "notch_closed",
+        "tip_position_mm",
+        "max_strain",
+        "gripper_influence_deg",
+    ):
+        assert key in data
+    assert data["converged"] is True and data["gripper_influence_deg"] > 0
+    assert out.count("\n") == 1
+
+
+def test_set_overrides_and_design_file(tmp_path, capsys) -> None:
+    path = tmp_path / "d.toml"
+    Design.default().with_values({"notches.count": 7}).save(path)
+    code, out, _ = run(
+        capsys,
+        "solve",
+        str(path),
+        "--set",
+        "notches.count=9",
+        "--set",
+        "cables.bending_tension=0.5",
+        "--json",
+    )
+    data = json.loads(out)
+    assert code == 0 and len(data["notch_angles_deg"]) == 9 and data["bending_angle_deg"] > 0
+
+
+def test_preset_by_name(capsys) -> None:
+    code, out, _ = run(capsys, "solve", "unilateral-wrist", "--bending-tension", "1", "--json")
+    assert code == 0 and len(json.loads(out)["notch_angles_deg"]) == 5
+
+
+@pytest.mark.parametrize(
+    ("argv", "prefix"),
+    [
+        (["solve", "--set", "notches.depth=1.6"], "error: notches.depth: 1.6 is out of range"),
+        (["solve", "--set", "notches.count"], "error: --set: 'notches.count' must look like"),
+        (["solve", "--bending-tension", "abc"], "error: --bending-tension: 'abc' is not a number"),
+        (["solve", "--bending-tension", "-2"], "error: cables.bending_tension: -2 is out of range"),
+        (["solve", "/no/such/file.toml"], "error: file: cannot read"),
+        (["compensate", "--target-angle", "500", "--gripper-tension", "1"], "error: target_angle:"),
+        (
+            ["compensate", "--gripper-tension", "1"],
+            "error: arguments: the following arguments are required",
+        ),
+        (["frobnicate"], "error: command: invalid choice"),
+    ],
+)
+def test_errors_are_one_line_exit_2(capsys, argv, prefix: str) -> None:
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == ""
+    assert err.startswith(prefix), err
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_no_traceback_in_a_real_process(tmp_path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[notches]\ndepth = [1.0, 2.0]\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "app.cli", "solve", str(bad)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2
+    assert (
+        proc.stderr
+        == "error: notches.depth: list has 2 values; it needs 12 (one per notch: count = 12)\n"
+    )
+
+
+def test_compensate_json_and_table(tmp_path, capsys) -> None:
+    table = tmp_path / "lut.csv"
+    code, out, _ = run(
+        capsys,
+        "compensate",
+        "--target-angle",
+        "25",
+        "--gripper-tension",
+        "0.5",
+        "--json",
+        "--table",
+        str(table),
+    )
+    data = json.loads(out)
+    assert code == 0
+    assert data["compensated_angle_deg"] == pytest.approx(25.0, abs=0.05)
+    assert data["uncompensated_angle_deg"] > 25.0 and data["bending_tension_n"] > 0
+    assert table.read_text().startswith("target_angle_deg,gripper_tension_n,bending_tension_n\n")
+
+
+def test_calibrate_writes_design(tmp_path, capsys) -> None:
+    csv_path = tmp_path / "m.csv"
+    csv_path.write_text("tension_n,total_deg\n0.2,2.5\n0.5,6.4\n0.8,10.3\n1.0,13.0\n")
+    out_path = tmp_path / "cal.toml"
+    code, out, _ = run(
+        capsys,
+        "calibrate",
+        "default",
+        str(csv_path),
+        "--fit",
+        "youngs_modulus",
+        "--out",
+        str(out_path),
+        "--json",
+    )
+    data = json.loads(out)
+    assert code == 0 and data["points"] == 4 and "youngs_modulus" in data["fitted"]
+    assert Design.load(out_path).material.youngs_modulus == pytest.approx(
+        data["fitted"]["youngs_modulus"]
+    )
+
+
+def test_calibrate_bad_csv_line(tmp_path, capsys) -> None:
+    csv_path = tmp_path / "m.csv"
+    csv_path.write_text("tension_n,total_deg\n0.2,2.5\n0.5,x\n")
+    code, _, err = run(capsys, "calibrate", "default", str(csv_path))
+    assert code == 2 and err == "error: csv: line 3: total_deg = 'x' is not a number\n"
+
+
+def test_gripper_json(capsys) -> None:
+    code, out, _ = run(capsys, "gripper", "--input-force", "4", "--jaw-angle", "10", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["jaw_force_n"] == pytest.approx(4 * data["force_ratio"])
+    assert [n["diameter_mm"] for n in data["needles"]] == [0.4, 0.8]
+
+
+def test_parse_value() -> None:
+    assert parse_value("20") == 20 and parse_value("0.5") == 0.5
+    assert parse_value("[1.2, 1.3]") == [1.2, 1.3]
+    assert parse_value("unilateral") == "unilateral" and parse_value('"x y"') == "x y"
