@@ -480,3 +480,40 @@ def backbone_moments(state: State) -> np.ndarray:
         jaw = jaw_point(chain, state.design.gripper.length)
         out = out + load_moments(jaw[None, :], in_plane[None, :], mid)
     return out + state.gripper_moments
+
+
+@dataclass(frozen=True)
+class TensionSweep:
+    """Theta vs bending tension on the loading and unloading branches (for plots)."""
+
+    tensions: np.ndarray
+    """(K,) N bending-cable tension."""
+    loading: np.ndarray
+    """(K,) rad total angle on the loading branch."""
+    unloading: np.ndarray
+    """(K,) rad total angle on the unloading branch."""
+
+
+def tension_sweep(
+    design: Design, max_tension: float, samples: int = 41, gripper_tension: float = 0.0
+) -> TensionSweep:
+    """The loading/unloading loop Theta(F_b) from 0 to `max_tension` N (each solve seeded
+    with its neighbour, so a sweep costs about one solve per sample)."""
+    tensions = np.linspace(0.0, float(max_tension), samples)
+    branches = []
+    for unloading in (False, True):
+        seed = None
+        values = np.empty(samples)
+        for i, f_b in enumerate(tensions):
+            state = solve(
+                design,
+                f_b,
+                gripper_tension,
+                unloading=unloading,
+                initial=seed,
+                with_influence=False,
+            )
+            seed = state.angles
+            values[i] = state.bending_angle
+        branches.append(values)
+    return TensionSweep(tensions, branches[0], branches[1])

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from solvers import Design, DesignError
-from solvers.bending import backbone_moments, capstan, segment_model, solve
+from solvers.bending import backbone_moments, capstan, segment_model, solve, tension_sweep
 from solvers.sections import section_for
 
 LINEAR_60 = {"material.youngs_modulus": 60000.0, "material.plateau_modulus": 60000.0}
@@ -292,3 +292,11 @@ def test_no_nan_no_unconverged_no_crash(p: dict) -> None:
     model = segment_model(design)
     assert np.all(state.angles <= model.closure + 1e-12)
     assert np.all(state.angles >= -1e-12)
+
+
+def test_tension_sweep_is_a_hysteresis_loop() -> None:
+    sweep = tension_sweep(d1(), 4.0, samples=9)
+    assert sweep.loading[0] == 0.0 and sweep.unloading[0] == 0.0
+    assert np.all(np.diff(sweep.loading) > 0) and np.all(np.diff(sweep.unloading) > 0)
+    assert np.all(sweep.unloading[1:] > sweep.loading[1:])
+    assert sweep.loading[-1] == pytest.approx(solve(d1(), 4.0).bending_angle, rel=1e-9)
