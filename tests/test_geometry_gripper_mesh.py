@@ -1,0 +1,123 @@
+"""Tests of the gripper mesh: valid parts, loop closure, jaw pose, groove, mounting."""
+
+from __future__ import annotations
+
+import manifold3d as m3d
+import numpy as np
+import pytest
+import trimesh
+
+from geometry.errors import GeometryError
+from geometry.gripper_mesh import gripper_mesh
+from solvers.design import Design
+
+D1 = Design.default()
+
+
+def solid(part) -> m3d.Manifold:  # type: ignore[no-untyped-def]
+    return m3d.Manifold(m3d.Mesh64(np.array(part.vertices), part.faces.astype(np.uint64)))
+
+
+def probe(part, point) -> float:  # type: ignore[no-untyped-def]
+    """Volume of the part inside a 0.02 mm cube centred on `point` (mm^3)."""
+    cube = m3d.Manifold.cube((0.02, 0.02, 0.02), center=True).translate(tuple(point))
+    return (solid(part) ^ cube).volume()
+
+
+@pytest.mark.parametrize("psi", [0.0, 25.0, 60.0])
+@pytest.mark.parametrize("od", [3.0, 5.0])
+def test_parts_are_single_closed_solids(psi: float, od: float) -> None:
+    d = D1.with_values({"tube.outer_diameter": od, "tube.inner_diameter": od - 0.5})
+    g = gripper_mesh(d, psi)
+    assert [p.name for p in g.parts] == ["body", "moving_jaw", "coupler", "pull_rod"]
+    for part in g.parts:
+        m = solid(part)
+        assert m.status() == m3d.Error.NoError and len(m.decompose()) == 1
+        assert m.volume() == pytest.approx(part.volume_mm3, rel=1e-9)
+        tm = trimesh.Trimesh(part.vertices, part.faces, process=False)
+        assert tm.is_watertight and tm.is_winding_consistent and tm.volume > 0
+    radius = 0.5 * od
+    body = g.part("body").vertices
+    assert np.hypot(body[:, 0], body[:, 1]).max() <= radius + 1e-9
+    assert body[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("psi", [0.0, 17.0, 60.0])
+def test_loop_closure_and_pins(psi: float) -> None:
+    gr = D1.gripper
+    g = gripper_mesh(D1, psi)
+    o, c, b = g.pivot, g.tail_pin, g.rod_pin
+    assert o == pytest.approx([0.0, 0.0, gr.length - gr.jaw_length])
+    assert np.linalg.norm(c - o) == pytest.approx(gr.lever_arm)
+    assert np.linalg.norm(c - b) == pytest.approx(gr.coupler_length)
+    assert b[:2] == pytest.approx([0.0, 0.0])  # the pull-rod pin stays on the axis
+    gamma = np.arccos(np.dot(c - o, b - o) / np.linalg.norm(c - o) / np.linalg.norm(b - o))
+    assert np.degrees(gamma) == pytest.approx(gr.lever_angle + psi)
+    # a sin(gamma) = b sin(beta)
+    assert gr.lever_arm * np.sin(gamma) == pytest.approx(
+        gr.coupler_length * np.sin(np.radians(g.beta_deg))
+    )
+    # The coupler's pin bosses (radius 0.1 r_o) are centred on B and C, the rod's on B.
+    boss = 0.1 * D1.tube.outer_radius
+    for name, pins in (("coupler", (b, c)), ("pull_rod", (b,))):
+        xz = g.part(name).vertices[:, [0, 2]]
+        for pin in pins:
+            ring = np.abs(np.linalg.norm(xz - pin[[0, 2]], axis=1) - boss) < 1e-9
+            assert ring.sum() >= 16
+
+
+def test_moving_jaw_turns_rigidly_about_the_pivot() -> None:
+    closed, opened = gripper_mesh(D1, 0.0), gripper_mesh(D1, 35.0)
+    a, b = closed.part("moving_jaw").vertices, opened.part("moving_jaw").vertices
+    c, s = np.cos(np.radians(35.0)), np.sin(np.radians(35.0))
+    rot = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    assert np.allclose((a - closed.pivot) @ rot.T + closed.pivot, b, atol=1e-12)
+    # Opening moves the jaw tip towards +x and pushes the rod pin distally.
+    assert b[:, 0].max() > a[:, 0].max() + 1.0
+    assert opened.rod_pin[2] > closed.rod_pin[2]
+    assert np.array_equal(closed.part("body").vertices, opened.part("body").vertices)
+
+
+def test_closed_jaws_meet_on_the_contact_point_without_overlap() -> None:
+    g = gripper_mesh(D1, 0.0)
+    body, jaw = g.part("body"), g.part("moving_jaw")
+    assert g.contact_point == pytest.approx([0.0, 0.0, D1.gripper.length])
+    step = np.array([0.011, 0.0, 0.0])
+    below, above = g.contact_point - step, g.contact_point + step
+    assert probe(body, below) > 0.9 * 0.02**3 and probe(body, above) == 0.0
+    assert probe(jaw, above) > 0.9 * 0.02**3 and probe(jaw, below) == 0.0
+    for psi in (0.0, D1.gripper.max_jaw_angle):
+        pose = gripper_mesh(D1, psi)
+        assert (solid(pose.part("body")) ^ solid(pose.part("moving_jaw"))).volume() < 1e-9
+
+
+def test_needle_groove_in_the_fixed_jaw() -> None:
+    gr = D1.gripper
+    g = gripper_mesh(D1, 0.0)
+    depth = g.groove_depth_mm
+    # The solvers' groove: just deep enough for the largest needle, r cos^2(phi) / sin(phi).
+    phi = np.radians(gr.groove_half_angle)
+    assert depth == pytest.approx(0.4 * np.cos(phi) ** 2 / np.sin(phi))
+    apex_z = g.pivot[2] + gr.groove_position
+    body = g.part("body")
+    assert probe(body, [-0.5 * depth, 0.0, apex_z]) == 0.0  # inside the V: cut away
+    assert probe(body, [-depth - 0.02, 0.0, apex_z]) > 0.0  # below the apex: material
+    flank = (depth + 0.05) * np.tan(phi)
+    assert probe(body, [-0.5 * depth, 0.0, apex_z + flank]) > 0.0  # beside the V
+
+
+def test_mounting_on_a_frame() -> None:
+    frame = np.eye(4)
+    c, s = np.cos(0.7), np.sin(0.7)
+    frame[:3, :3] = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    frame[:3, 3] = [3.0, 0.0, 12.0]
+    g = gripper_mesh(D1)
+    mounted = g.mounted(frame)
+    assert mounted.contact_point == pytest.approx(frame[:3, :3] @ g.contact_point + frame[:3, 3])
+    for a, b in zip(g.parts, mounted.parts, strict=True):
+        assert np.allclose(b.vertices, a.vertices @ frame[:3, :3].T + frame[:3, 3])
+
+
+def test_jaw_angle_out_of_range_is_an_error() -> None:
+    with pytest.raises(GeometryError, match="jaw_angle"):
+        gripper_mesh(D1, 75.0)
