@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy.optimize import root
 
 from solvers.chain import Chain
 from solvers.design import Design, DesignError
@@ -310,6 +311,56 @@ def _replace(state: State, **changes: Any) -> State:
     return State(**values)
 
 
+def _fixed_point(
+    update: Any,
+    theta: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    omega: float,
+    tol: float,
+    budget: int,
+) -> tuple[np.ndarray, float, int, bool]:
+    """Relaxed fixed point theta = update(theta) with Aitken's delta-squared factor and the
+    halve-on-oscillation guard of model.md §5. Returns (theta, residual rad, iterations,
+    converged)."""
+    prev_r: np.ndarray | None = None
+    prev_norm = math.inf
+    residual = math.inf
+    iterations = 0
+    for iterations in range(1, budget + 1):
+        r = update(theta) - theta
+        residual = float(np.max(np.abs(r))) if len(r) else 0.0
+        if not math.isfinite(residual):
+            break
+        if residual < tol:
+            return theta + r, residual, iterations, True
+        if prev_r is not None:
+            dr = r - prev_r
+            denom = float(dr @ dr)
+            if denom > 0.0:
+                omega = -omega * float(prev_r @ dr) / denom
+            if residual > prev_norm:
+                omega *= 0.5
+            omega = min(max(omega, 0.02), 1.0)
+        theta = np.clip(theta + omega * r, lo, hi)
+        prev_r, prev_norm = r, residual
+    return theta, residual, iterations, False
+
+
+def _newton_fallback(
+    update: Any, theta: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float
+) -> tuple[np.ndarray, float, int]:
+    """Solve update(theta) = theta with scipy's hybrid Powell method (finite-difference
+    Jacobian); returns the clipped solution, its residual (rad) and the evaluations used."""
+    result = root(lambda t: update(t) - t, theta, method="hybr", options={"xtol": 1e-13})
+    best = np.clip(result.x, lo, hi)
+    residual = float(np.max(np.abs(update(best) - best))) if len(best) else 0.0
+    if not math.isfinite(residual):
+        return theta, math.inf, int(result.nfev)
+    polished = update(best)  # one plain step from a converged point tightens the residual
+    return polished, float(np.max(np.abs(update(polished) - polished))), int(result.nfev) + 2
+
+
 def _equilibrium(
     design: Design,
     model: SegmentModel,
@@ -324,7 +375,7 @@ def _equilibrium(
     gripper_length = design.gripper.length
     in_plane = np.array([load[0], load[2]])
     needs_geometry = f_g > 0.0 or bool(np.any(in_plane != 0.0))
-    lo, hi = -model.closure, model.closure
+    lo, hi = np.zeros_like(model.closure), model.closure
 
     def moments_of(
         theta: np.ndarray,
@@ -355,32 +406,25 @@ def _equilibrium(
         moment0 = f_b * model.arm
         theta = np.clip(model.rest + model.widths * model.curvature(moment0), lo, hi)
 
-    omega = settings.relaxation
     tol = settings.tolerance
-    prev_r: np.ndarray | None = None
-    prev_norm = math.inf
-    residual = math.inf
-    iterations = 0
-    converged = False
-    for iterations in range(1, settings.max_iterations + 1):  # noqa: B007
-        r = update(theta) - theta
-        residual = float(np.max(np.abs(r))) if len(r) else 0.0
-        if not math.isfinite(residual):
-            break
-        if residual < tol:
-            theta = theta + r
-            converged = True
-            break
-        if prev_r is not None:
-            dr = r - prev_r
-            denom = float(dr @ dr)
-            if denom > 0.0:
-                omega = -omega * float(prev_r @ dr) / denom  # Aitken's delta-squared
-            if residual > prev_norm:
-                omega *= 0.5  # oscillation guard of model.md §5
-            omega = min(max(omega, 0.02), 1.0)
-        theta = np.clip(theta + omega * r, lo, hi)
-        prev_r, prev_norm = r, residual
+    budget = settings.max_iterations
+    first = min(budget, 120) if needs_geometry else budget
+    theta, residual, iterations, converged = _fixed_point(
+        update, theta, lo, hi, settings.relaxation, tol, first
+    )
+    if not converged and needs_geometry:
+        # Past a fold of the small-angle branch (a gripper-cable pull near the segment's
+        # buckling load) that branch no longer exists: restart from the half-closed
+        # shape, which relaxes onto the wrapped branch the segment snaps to.
+        retry = _fixed_point(update, 0.5 * hi, lo, hi, settings.relaxation, tol, budget)
+        iterations += retry[2]
+        if retry[1] < residual:
+            theta, residual, _, converged = retry
+    if not converged:
+        # Powell's hybrid method (finite-difference Jacobian) finishes a stalled iteration.
+        theta, residual, extra = _newton_fallback(update, theta, lo, hi, tol)
+        iterations += extra
+        converged = residual < tol
 
     moment, grip, cable, path = moments_of(theta)
     kappa = model.curvature(moment)
