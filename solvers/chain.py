@@ -6,7 +6,7 @@ no mesh or UI imports. Frames live on the tube axis; notches bend about their ne
 
 from __future__ import annotations
 
-import math
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,10 +40,17 @@ class Chain:
     """(2N+1,) rad, bend of each piece (zero for rings)."""
     neutral_x: np.ndarray
     """(2N+1,) mm, x of the bending axis of each piece (zero for rings)."""
-    origins: np.ndarray
-    """(2N+1, 2) mm, (x, z) of each piece's proximal tube-axis point, bent."""
     headings: np.ndarray
     """(2N+1,) rad, rotation about y of each piece's proximal frame (cumulative angle)."""
+    points: np.ndarray
+    """(2N+1,) complex mm, each piece's proximal tube-axis point as z + i x, bent."""
+    rotations: np.ndarray
+    """(2N+1,) complex, exp(i heading): the unit axis direction as z + i x."""
+
+    @functools.cached_property
+    def origins(self) -> np.ndarray:
+        """(2N+1, 2) mm, (x, z) of each piece's proximal tube-axis point, bent."""
+        return np.column_stack((self.points.imag, self.points.real))
 
     @classmethod
     def build(
@@ -74,19 +81,19 @@ class Chain:
         nx[1::2] = xn
         headings = np.zeros(pieces)
         np.cumsum(angles[:-1], out=headings[1:])
-        # End of every piece's tube-axis point in its own proximal frame.
-        sin_t, cos_t = np.sin(theta), np.cos(theta)
-        safe = np.where(theta == 0.0, 1.0, theta)
-        half = np.sin(0.5 * theta)
-        dx = np.zeros(pieces)
-        dz = lengths.copy()
-        dx[1::2] = xn * (1.0 - cos_t) + widths * (2.0 * half * half / safe)
-        dz[1::2] = widths * np.where(theta == 0.0, 1.0, sin_t / safe) + xn * sin_t
-        c, s = np.cos(headings), np.sin(headings)
-        origins = np.zeros((pieces, 2))
-        np.cumsum((c * dx + s * dz)[:-1], out=origins[1:, 0])
-        np.cumsum((c * dz - s * dx)[:-1], out=origins[1:, 1])
-        return cls(starts, lengths, angles, nx, origins, headings)
+        # Every piece's step in the plane as a complex number z + i x: rigid pieces move
+        # along their axis; a notch moves its tube-axis point along the chord of an arc of
+        # radius h/theta + x_n, i.e. (h + x_n theta) sinc(theta/2) at half the notch angle.
+        half = 0.5 * theta
+        sinc = np.sin(half) / np.where(half == 0.0, 1.0, half)
+        sinc[half == 0.0] = 1.0
+        rotations = np.exp(1j * headings)
+        steps = lengths.astype(complex)
+        steps[1::2] = (widths + xn * theta) * sinc * np.exp(1j * half)
+        steps *= rotations
+        points = np.zeros(pieces, dtype=complex)
+        np.cumsum(steps[:-1], out=points[1:])
+        return cls(starts, lengths, angles, nx, headings, points, rotations)
 
     @classmethod
     def from_design(cls, design: object, angles_rad: np.ndarray) -> Chain:
@@ -173,27 +180,23 @@ class Chain:
 
     def tip_point(self) -> tuple[np.ndarray, np.ndarray]:
         """(x, z) mm of the distal face centre and the unit tip tangent (x, z)."""
-        head = float(self.headings[-1])
-        direction = np.array([math.sin(head), math.cos(head)])
-        return self.origins[-1] + self.lengths[-1] * direction, direction
+        rot = self.rotations[-1]
+        tip = self.points[-1] + self.lengths[-1] * rot
+        return np.array([tip.imag, tip.real]), np.array([rot.imag, rot.real])
+
+    def notch_midpoints_complex(self) -> np.ndarray:
+        """(N,) complex z + i x of each notch's neutral-axis midpoint."""
+        theta = self.angles[1::2]
+        quarter = 0.25 * theta
+        sinc = np.sin(quarter) / np.where(quarter == 0.0, 1.0, quarter)
+        sinc[quarter == 0.0] = 1.0
+        local = 1j * self.neutral_x[1::2] + 0.5 * self.lengths[1::2] * sinc * np.exp(1j * quarter)
+        return self.points[1::2] + self.rotations[1::2] * local
 
     def notch_midpoints(self) -> tuple[np.ndarray, np.ndarray]:
         """(N, 2) bent (x, z) of each notch's neutral-axis midpoint and (N,) heading there."""
-        head = self.headings[1::2]
-        theta = self.angles[1::2]
-        h = self.lengths[1::2]
-        xn = self.neutral_x[1::2]
-        phi = 0.5 * theta
-        safe = np.where(phi == 0.0, 1.0, phi)
-        quarter = np.sin(0.5 * phi)
-        lx = xn + 0.5 * h * (2.0 * quarter * quarter / safe)
-        lz = 0.5 * h * np.where(phi == 0.0, 1.0, np.sin(phi) / safe)
-        c, s = np.cos(head), np.sin(head)
-        origin = self.origins[1::2]
-        mid = np.empty((len(h), 2))
-        mid[:, 0] = origin[:, 0] + c * lx + s * lz
-        mid[:, 1] = origin[:, 1] - s * lx + c * lz
-        return mid, head + phi
+        mid = self.notch_midpoints_complex()
+        return np.column_stack((mid.imag, mid.real)), self.headings[1::2] + 0.5 * self.angles[1::2]
 
     @property
     def bending_angle(self) -> float:

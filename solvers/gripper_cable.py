@@ -97,20 +97,25 @@ class CablePath:
         if self.proximal is None or self.distal is None:
             return _line_moment(self.anchor, self.tension * _unit(self.actuator - self.anchor), mid)
         chain = self.chain
-        s_mid = np.arange(1, 2 * len(mid), 2) + 0.5
-        distal = s_mid >= self.distal.s
-        proximal = s_mid <= self.proximal.s
-        f_tip = self.tip_tension * _unit(self.distal.point - self.anchor)
-        f_base = self.tension * _unit(self.actuator - self.proximal.point)
-        out = np.where(
-            distal, _line_moment(self.anchor, f_tip, mid), _line_moment(self.actuator, f_base, mid)
-        )
-        inside = ~(distal | proximal)
-        if np.any(inside):
-            heading_mid = chain.headings[1::2] + 0.5 * chain.angles[1::2]
-            wrap = heading_mid[inside] - self.proximal.heading
-            arm = self.wall_offset - chain.neutral_x[1::2][inside]
-            out[inside] = self.tension * np.exp(-self.friction * wrap) * arm
+        n = len(mid)
+        # Notch j's middle sits at path parameter 2j + 1.5 (0-based j).
+        first_inside = min(max(math.ceil((self.proximal.s - 1.5) / 2.0), 0), n)
+        first_distal = min(max(math.ceil((self.distal.s - 1.5) / 2.0), 0), n)
+        if self.proximal.s == 2 * first_inside + 1.5:
+            first_inside += 1  # a middle exactly at the tangent point is proximal
+        first_inside = min(first_inside, first_distal)
+        out = np.empty(n)
+        if first_inside:
+            force = self.tension * _unit(self.actuator - self.proximal.point)
+            out[:first_inside] = _line_moment(self.actuator, force, mid[:first_inside])
+        if first_distal < n:
+            force = self.tip_tension * _unit(self.distal.point - self.anchor)
+            out[first_distal:] = _line_moment(self.anchor, force, mid[first_distal:])
+        if first_distal > first_inside:
+            inside = slice(2 * first_inside + 1, 2 * first_distal + 1, 2)
+            wrap = chain.headings[inside] + 0.5 * chain.angles[inside] - self.proximal.heading
+            arm = self.wall_offset - chain.neutral_x[inside]
+            out[first_inside:first_distal] = self.tension * np.exp(-self.friction * wrap) * arm
         return out
 
     def points(self, samples_per_notch: int = 6) -> np.ndarray:
@@ -171,7 +176,8 @@ def _tangent_on_arc(
     h = float(chain.lengths[piece])
     theta = float(chain.angles[piece])
     head = float(chain.headings[piece])
-    ox, oz = float(chain.origins[piece, 0]), float(chain.origins[piece, 1])
+    origin = complex(chain.points[piece])
+    ox, oz = origin.imag, origin.real
     xn = float(chain.neutral_x[piece])
     px, pz = float(external[0]), float(external[1])
     if abs(theta) < 1e-12:
@@ -215,23 +221,25 @@ def gripper_cable_path(chain: Chain, design: Any, tension: float) -> CablePath:
     """
     cables = design.cables
     wall = design.tube.inner_radius - 0.5 * cables.cable_diameter
-    tip_xz, tip_dir = chain.tip_point()
-    anchor = tip_xz + cables.gripper_anchor_offset * tip_dir
+    tip_rot = complex(chain.rotations[-1])
+    tip = complex(chain.points[-1]) + float(chain.lengths[-1]) * tip_rot
+    anchor_c = tip + cables.gripper_anchor_offset * tip_rot
+    actuator_c = complex(-cables.gripper_actuator_distance, 0.0)
+    anchor = np.array([anchor_c.imag, anchor_c.real])
     actuator = np.array([0.0, -cables.gripper_actuator_distance])
     n_pieces = len(chain.lengths)
-    # Wall points at every piece boundary: W = origin + r_w n, n = (cos H, -sin H).
-    heads = np.empty(n_pieces + 1)
-    heads[:-1] = chain.headings
-    heads[-1] = chain.headings[-1] + chain.angles[-1]
-    sin_h, cos_h = np.sin(heads), np.cos(heads)
-    bounds = np.empty((n_pieces + 1, 2))
-    bounds[:-1] = chain.origins
-    bounds[-1] = tip_xz
-    bounds[:, 0] += wall * cos_h
-    bounds[:, 1] -= wall * sin_h
-    # t x (A - W) and t x (W - B) with t = (sin H, cos H)
-    f_a = sin_h * (anchor[1] - bounds[:, 1]) - cos_h * (anchor[0] - bounds[:, 0])
-    f_b = sin_h * (bounds[:, 1] - actuator[1]) - cos_h * (bounds[:, 0] - actuator[0])
+    # Wall points at every piece boundary, as z + i x: W = origin + r_w * i * rotation.
+    rot = np.empty(n_pieces + 1, dtype=complex)
+    rot[:-1] = chain.rotations
+    rot[-1] = chain.rotations[-1]
+    bounds = np.empty(n_pieces + 1, dtype=complex)
+    bounds[:-1] = chain.points
+    bounds[-1] = tip
+    bounds += (1j * wall) * rot
+    # t x (A - W) and t x (W - B), t = rotation; for u = z + i x, a x b = -Im(conj(a) b)
+    t_conj = rot.conjugate()
+    f_a = -(t_conj * (anchor_c - bounds)).imag
+    f_b = -(t_conj * (bounds - actuator_c)).imag
     notch = np.arange(1, n_pieces, 2)
     dist_cands = notch[(f_a[notch] < 0.0) & (f_a[notch + 1] >= 0.0)]
     prox_cands = notch[(f_b[notch] < 0.0) & (f_b[notch + 1] >= 0.0)]
