@@ -1,0 +1,40 @@
+"""notchtube geometry: the as-cut tube mesh, its bent review copy, gripper, cut pattern, files.
+
+Uses manifold3d, trimesh and ezdxf on top of solvers/; never imports app/ or viser.
+"""
+
+from geometry.bend import BentTube, bend_tube, bending_strain, chain_for
+from geometry.colours import (
+    ColourScale,
+    Legend,
+    legend,
+    notch_field,
+    scalar_colours,
+    section_colours,
+    strain_scale,
+    utilisation_scale,
+)
+from geometry.errors import GeometryError
+from geometry.gripper_mesh import GripperMesh, gripper_mesh
+from geometry.tube import TubeMesh, expected_genus, tube_mesh
+
+__all__ = [
+    "BentTube",
+    "ColourScale",
+    "GeometryError",
+    "GripperMesh",
+    "Legend",
+    "TubeMesh",
+    "bend_tube",
+    "bending_strain",
+    "chain_for",
+    "expected_genus",
+    "gripper_mesh",
+    "legend",
+    "notch_field",
+    "scalar_colours",
+    "section_colours",
+    "strain_scale",
+    "tube_mesh",
+    "utilisation_scale",
+]

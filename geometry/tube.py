@@ -412,22 +412,33 @@ def _verify_manifold(vertices: np.ndarray, faces: np.ndarray) -> tuple[int, floa
         raise GeometryError("tube mesh: unreferenced vertices")
     tail = faces.ravel()
     head = faces[:, [1, 2, 0]].ravel()
-    forward = np.sort(tail * nv + head)
-    if np.any(forward[1:] == forward[:-1]):
+    # Undirected edge id times 2, plus 1 when it runs downhill: in a closed oriented
+    # manifold each edge appears exactly twice, once each way, so the sorted keys pair up
+    # as (2k, 2k + 1) with every k distinct.
+    key = np.sort((np.minimum(tail, head) * nv + np.maximum(tail, head)) * 2 + (tail > head))
+    even, odd = key[0::2], key[1::2]
+    if (
+        len(key) % 2
+        or np.any(even % 2)
+        or not np.array_equal(odd, even + 1)
+        or np.any(even[1:] == even[:-1])
+    ):
         raise GeometryError(
-            "tube mesh: not a closed oriented manifold (an edge is used twice "
-            "in the same direction)"
+            "tube mesh: not a closed oriented manifold (an edge is open, repeated or "
+            "used twice in the same direction)"
         )
-    # With unique forward edges, every edge has exactly one reverse iff the multisets agree.
-    if not np.array_equal(forward, np.sort(head * nv + tail)):
-        raise GeometryError("tube mesh: not a closed oriented manifold (open edges)")
     graph = coo_matrix((np.ones(len(tail), dtype=np.int8), (tail, head)), shape=(nv, nv))
     parts, _ = connected_components(graph, directed=False)
     if parts != 1:
         raise GeometryError(f"tube mesh: {parts} separate parts, expected one")
     euler = nv - len(tail) // 2 + len(faces)
-    p0, p1, p2 = vertices[a], vertices[b], vertices[c]
-    volume = float(np.einsum("ij,ij->", p0, np.cross(p1, p2))) / 6.0
+    x, y, z = vertices.T
+    triple = (
+        x[a] * (y[b] * z[c] - z[b] * y[c])
+        + y[a] * (z[b] * x[c] - x[b] * z[c])
+        + z[a] * (x[b] * y[c] - y[b] * x[c])
+    )
+    volume = float(triple.sum()) / 6.0
     return 1 - euler // 2, volume
 
 
