@@ -375,7 +375,7 @@ def _equilibrium(
     gripper_length = design.gripper.length
     in_plane = np.array([load[0], load[2]])
     needs_geometry = f_g > 0.0 or bool(np.any(in_plane != 0.0))
-    lo, hi = np.zeros_like(model.closure), model.closure
+    lo, hi = np.minimum(model.rest, 0.0), model.closure
 
     def moments_of(
         theta: np.ndarray,

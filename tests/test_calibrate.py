@@ -104,3 +104,15 @@ def test_unknown_fit_parameter() -> None:
     data = parse_measurements("tension_n,total_deg\n1,5\n2,10\n")
     with pytest.raises(DesignError, match="not a fit parameter"):
         calibrate(Design.default(), data, ["stiffness"])
+
+
+def test_per_notch_rest_angles_recovered() -> None:
+    start = Design.default().with_values({"notches.count": 4, **LINEAR})
+    rest = [0.8, -0.3, 0.5, 0.0]
+    truth = start.with_values({"notches.rest_angle": rest, "cables.friction": 0.2})
+    tensions = np.concatenate([np.linspace(0.0, 4.0, 6), np.linspace(3.5, 0.0, 5)])
+    data = parse_measurements(_loop_csv(truth, tensions, noise_deg=0.0, seed=0, per_notch=True), 4)
+    result = calibrate(start, data, ["rest_angle", "friction"])
+    np.testing.assert_allclose(result.fitted["rest_angle"], rest, atol=1e-4)
+    assert result.fitted["friction"] == pytest.approx(0.2, rel=1e-3)
+    assert result.design.notches.rest_angles_deg == pytest.approx(tuple(rest), abs=1e-4)
