@@ -1,6 +1,6 @@
 """Vertex colours of the review mesh on fixed, documented scales, and their legend (text + PNG).
 
-Pure numpy colour tables (no matplotlib) and a PIL legend image; must not move vertices or write files.
+Pure numpy colour tables (no matplotlib), a PIL legend image; must not move vertices or write files.
 """
 
 from __future__ import annotations

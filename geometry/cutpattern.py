@@ -1,6 +1,6 @@
 """The laser cut pattern: every notch window unrolled from the outer surface, as DXF, SVG and JSON.
 
-Plane geometry and file contents (bytes) only; must not build meshes or write files (export.py does).
+Plane geometry and file contents (bytes) only; must not build meshes or write files (export does).
 """
 
 from __future__ import annotations

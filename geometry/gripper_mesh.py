@@ -142,7 +142,8 @@ def _about(centre: np.ndarray, angle: float, shift: np.ndarray | None = None) ->
 @dataclass(frozen=True, eq=False)
 class _Shapes:
     """Part shapes in the home pose: jaw closed (psi = 0) with its pivot at `pivot`; the
-    coupler from B = origin along +z (length b); the pull-rod ending at B = origin."""
+    coupler from B = origin along +z (length b); the pull-rod ending at B = origin and
+    reaching back to the base at closed jaw (at least two pin radii long)."""
 
     parts: tuple[PartMesh, ...]
     pivot: np.ndarray
@@ -158,13 +159,15 @@ class _Shapes:
         jaw_half = y_in - gap
         r_pin, r_hub, r_boss, r_rod = 0.12 * r, 0.3 * r, 0.1 * r, 0.15 * r
         rod_home = z_o - float(linkage_pose(g, 0.0).slider_position_mm)
-        z_sleeve = float(np.clip(rod_home - 3 * r_boss, 0.1 * g.length, z_o - r_hub - gap))
+        # The sleeve stops short of the linkage, but is at least 0.1 r_o long (a pivot close
+        # to the base leaves the linkage reaching into the tube, rod pin B below z = 0).
+        z_sleeve = max(min(max(rod_home - 3 * r_boss, 0.1 * g.length), z_o - r_hub - gap), 0.1 * r)
         z_fixed = z_o + r_hub + gap
 
         cylinder_z = _cylinder_z(r, -1.0, g.length + r)
         sleeve = _box((-r, r), (-r, r), (0.0, z_sleeve)) - _cylinder_z(0.35 * r, -1.0, g.length)
         plates = [
-            _box((-r, r), (lo, hi), (z_sleeve - gap, z_fixed + 0.3 * r))
+            _box((-r, r), (lo, hi), (z_sleeve - gap, max(z_fixed + 0.3 * r, z_sleeve + r)))
             for lo, hi in ((y_in, y_out), (-y_out, -y_in))
         ]
         window = (z_sleeve + 0.15 * r, z_o - r_hub - gap)  # shows the linkage from the side
@@ -202,7 +205,10 @@ class _Shapes:
             ]
         )
         pull_rod = m3d.Manifold.batch_boolean(
-            [_cylinder_z(r_rod, -rod_home, 0.0), _cylinder_y(r_boss, 0.25 * r, (0.0, 0.0))],
+            [
+                _cylinder_z(r_rod, -max(rod_home, 2 * r_boss), 0.0),
+                _cylinder_y(r_boss, 0.25 * r, (0.0, 0.0)),
+            ],
             m3d.OpType.Add,
         )
         parts = tuple(

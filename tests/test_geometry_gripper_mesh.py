@@ -42,6 +42,47 @@ def test_parts_are_single_closed_solids(psi: float, od: float) -> None:
     assert body[:, 2].min() == pytest.approx(0.0, abs=1e-9)
 
 
+ODD_GRIPPERS = {
+    "linkage-reaching-into-the-tube": {
+        "tube.outer_diameter": 6.5,
+        "tube.inner_diameter": 5.2,
+        "cables.bending_cable_offset": 0.0,
+        "gripper.length": 3.0,
+        "gripper.jaw_length": 0.9,
+        "gripper.lever_arm": 2.5,
+        "gripper.coupler_length": 2.55,
+        "gripper.lever_angle": 63.9,
+        "gripper.max_jaw_angle": 23.0,
+        "gripper.groove_position": 0.16,
+        "gripper.jaw_angle": 10.0,
+    },
+    "pivot-next-to-the-base": {
+        "tube.outer_diameter": 6.8,
+        "tube.inner_diameter": 5.4,
+        "cables.bending_cable_offset": 0.0,
+        "gripper.length": 18.8,
+        "gripper.jaw_length": 18.1,
+        "gripper.lever_arm": 1.3,
+        "gripper.coupler_length": 3.07,
+        "gripper.lever_angle": 78.8,
+        "gripper.max_jaw_angle": 33.0,
+        "gripper.groove_position": 12.6,
+        "gripper.jaw_angle": 10.5,
+    },
+}
+
+
+@pytest.mark.parametrize("name", sorted(ODD_GRIPPERS))
+def test_unusual_proportions_still_build(name: str) -> None:
+    g = gripper_mesh(D1.with_values(ODD_GRIPPERS[name]))
+    for part in g.parts:
+        m = solid(part)
+        assert m.status() == m3d.Error.NoError and len(m.decompose()) == 1
+    assert np.linalg.norm(g.tail_pin - g.rod_pin) == pytest.approx(
+        ODD_GRIPPERS[name]["gripper.coupler_length"]
+    )
+
+
 @pytest.mark.parametrize("psi", [0.0, 17.0, 60.0])
 def test_loop_closure_and_pins(psi: float) -> None:
     gr = D1.gripper
