@@ -110,9 +110,10 @@ def tube_mesh(
 
 
 def clear_cache() -> None:
-    """Drop every cached tube mesh and notch module."""
+    """Drop every cached tube mesh, notch module and uncut module blank."""
     _CACHE.clear()
     _MODULES.clear()
+    _BLANKS.clear()
 
 
 def build_tube_mesh(
@@ -303,18 +304,9 @@ class _Module:
     ) -> _Module:
         """Cut the module with one manifold3d boolean and index it against the end loops."""
         n = ring.n
-        slices = margin + width * np.arange(subdivisions + 1) / subdivisions
-        slices[-1] = margin + width
-        height = width + 2.0 * margin
-        levels = np.concatenate([[0.0], slices, [height]])
-        faces = np.concatenate(
-            [
-                ring.band_faces(np.arange(len(levels) - 1), np.arange(1, len(levels))),
-                ring.cap_faces(0, top=False),
-                ring.cap_faces(len(levels) - 1, top=True),
-            ]
-        )
-        blank = m3d.Manifold(m3d.Mesh64(ring.loops(levels), faces.astype(np.uint64)))
+        key = (width, margin, subdivisions, n, ring.outer_radius, ring.inner_radius)
+        blank, levels = _BLANKS.get(key, lambda: _blank(width, margin, subdivisions, ring))
+        height = levels[-1]
         section = m3d.CrossSection(cut.cutter_polygons())
         cutter = m3d.Manifold.extrude(section, width).translate((0.0, 0.0, margin))
         result = m3d.Manifold.batch_boolean([blank, cutter], m3d.OpType.Subtract)
@@ -371,6 +363,27 @@ class _Module:
         end, slot = f // (2 * n), f % (2 * n)
         level = np.where(end == 0, low_level, high_level)
         return np.where(f < 4 * n, 2 * n * level + slot, f - 4 * n + offset)
+
+
+def _blank(
+    width: float, margin: float, subdivisions: int, ring: _Polygon
+) -> tuple[m3d.Manifold, np.ndarray]:
+    """The uncut module: a closed sliced annulus from 0 to width + 2 margin with full rings
+    at both notch ends and `subdivisions` bands between them; and its slice levels (mm)."""
+    slices = margin + width * np.arange(subdivisions + 1) / subdivisions
+    slices[-1] = margin + width
+    levels = np.concatenate([[0.0], slices, [width + 2.0 * margin]])
+    faces = np.concatenate(
+        [
+            ring.band_faces(np.arange(len(levels) - 1), np.arange(1, len(levels))),
+            ring.cap_faces(0, top=False),
+            ring.cap_faces(len(levels) - 1, top=True),
+        ]
+    )
+    blank = m3d.Manifold(m3d.Mesh64(ring.loops(levels), faces.astype(np.uint64)))
+    if blank.status() != m3d.Error.NoError:
+        raise GeometryError(f"tube module blank: invalid annulus ({blank.status().name})")
+    return blank, _frozen(levels)
 
 
 # ----------------------------------------------------------------------------------------
@@ -479,3 +492,4 @@ def _frozen(array: np.ndarray) -> np.ndarray:
 
 _CACHE: BuildCache[TubeMesh] = BuildCache(CACHE_SIZE)
 _MODULES: BuildCache[_Module] = BuildCache(MODULE_CACHE_SIZE)
+_BLANKS: BuildCache[tuple[m3d.Manifold, np.ndarray]] = BuildCache(16)
