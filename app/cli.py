@@ -256,6 +256,39 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    from geometry.errors import GeometryError
+    from geometry.export import export_files
+    from solvers.bending import solve
+
+    design = load_design(args)
+    targets = {
+        "stl": args.stl,
+        "threemf": args.threemf,
+        "glb": args.glb,
+        "dxf": args.dxf,
+        "svg": args.svg,
+    }
+    if not any(targets.values()):
+        raise UsageError("export: name at least one file: --stl, --3mf, --glb, --dxf or --svg")
+    chain = None
+    if args.deformed:
+        chain = solve(
+            design, args.bending_tension, args.gripper_tension, with_influence=False
+        ).chain
+    try:
+        result = export_files(design, deformed=args.deformed, chain=chain, **targets)
+    except GeometryError as exc:
+        raise DesignError("export", str(exc).removeprefix("export: ")) from None
+    data = {"files": result.files, "deformed": bool(args.deformed)}
+
+    def text() -> str:
+        return "\n".join(f"wrote {path} ({size} bytes)" for path, size in result.files.items())
+
+    emit(args, data, text)
+    return 0
+
+
 def cmd_serve(args: argparse.Namespace) -> int:
     from app.server import serve
 
@@ -312,6 +345,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--input-force", type=_number("--input-force"), metavar="N")
     p.add_argument("--jaw-angle", type=_number("--jaw-angle"), metavar="DEG")
     p.set_defaults(func=cmd_gripper)
+
+    p = sub.add_parser("export", help="manufacturing and review files")
+    _common(p)
+    p.add_argument("--stl", metavar="PATH", help="binary STL")
+    p.add_argument("--3mf", dest="threemf", metavar="PATH", help="3MF")
+    p.add_argument("--glb", metavar="PATH", help="coloured GLB (review)")
+    p.add_argument(
+        "--dxf", metavar="PATH", help="laser cut pattern, DXF (mm), with a .json sidecar"
+    )
+    p.add_argument(
+        "--svg", metavar="PATH", help="laser cut pattern, SVG (mm), with a .json sidecar"
+    )
+    p.add_argument(
+        "--deformed",
+        action="store_true",
+        help="the bent review assembly (tube + gripper) instead of the straight as-cut tube",
+    )
+    p.add_argument(
+        "--bending-tension",
+        type=_number("--bending-tension"),
+        metavar="N",
+        help="pose of --deformed (default: the design's cables.bending_tension)",
+    )
+    p.add_argument("--gripper-tension", type=_number("--gripper-tension"), metavar="N")
+    p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("bench", help="performance benchmark")
     p.add_argument("--json", action="store_true")

@@ -160,3 +160,43 @@ def test_parse_value() -> None:
     assert parse_value("20") == 20 and parse_value("0.5") == 0.5
     assert parse_value("[1.2, 1.3]") == [1.2, 1.3]
     assert parse_value("unilateral") == "unilateral" and parse_value('"x y"') == "x y"
+
+
+def test_export_writes_valid_files(tmp_path, capsys) -> None:
+    import ezdxf
+    import trimesh
+
+    paths = {
+        flag: tmp_path / f"seg.{ext}"
+        for flag, ext in (("--stl", "stl"), ("--dxf", "dxf"), ("--svg", "svg"))
+    }
+    argv = ["export", "--json", "--set", "notches.count=6"]
+    for flag, path in paths.items():
+        argv += [flag, str(path)]
+    code, out, _ = run(capsys, *argv)
+    assert code == 0
+    written = json.loads(out)["files"]
+    assert set(written) == {str(p) for p in paths.values()} | {str(tmp_path / "seg.json")}
+    mesh = trimesh.load(paths["--stl"])
+    assert mesh.is_watertight and mesh.volume > 0
+    doc = ezdxf.readfile(paths["--dxf"])
+    assert len(doc.modelspace().query("LWPOLYLINE[layer=='CUT']")) == 12  # 6 bilateral notches
+    sidecar = json.loads((tmp_path / "seg.json").read_text())
+    assert sidecar["design"]["notches"]["count"] == 6
+
+
+def test_export_deformed_tip_moves(tmp_path, capsys) -> None:
+    import trimesh
+
+    straight, bent = tmp_path / "s.stl", tmp_path / "b.stl"
+    assert run(capsys, "export", "--stl", str(straight))[0] == 0
+    assert (
+        run(capsys, "export", "--stl", str(bent), "--deformed", "--bending-tension", "1.0")[0] == 0
+    )
+    a, b = trimesh.load(straight), trimesh.load(bent)
+    assert b.bounds[1][0] > a.bounds[1][0] + 1.0  # the bent assembly reaches towards +x
+
+
+def test_export_needs_a_target(capsys) -> None:
+    code, _, err = run(capsys, "export")
+    assert code == 2 and err.startswith("error: export: name at least one file")
