@@ -26,6 +26,8 @@ FIRST_PASS_POSES = 24
 """Poses of the first pass (even in tension) that locate where Theta moves."""
 MAX_TENSION_N = 1000.0
 """Largest bending tension the sweep uses (the solver's range)."""
+LIMIT_TOLERANCE = 1e-9
+"""Relative slack of the pass/fail comparisons (floating-point round-off only)."""
 CORNERS = ("A", "B", "C", "D")
 BRANCHES = ("loading", "unloading")
 
@@ -971,24 +973,16 @@ def _curves(seg: _Segment, sweep: _Sweep, sampled: np.ndarray) -> tuple[BranchCu
 
 def _criteria(design: Design, r: dict[str, Any]) -> tuple[Criterion, ...]:
     opt = design.optimisation
-    eps_r = design.material.recoverable_strain
-    return (
-        Criterion("stress utilisation", r["utilisation"], 1.0, "", r["utilisation"] <= 1.0),
-        Criterion("closure strain", r["closure_strain"], eps_r, "", r["closure_strain"] <= eps_r),
-        Criterion(
-            "tip deflection",
-            r["tip_deflection"],
-            opt.max_tip_deflection,
-            "mm",
-            r["tip_deflection"] <= opt.max_tip_deflection,
-        ),
-        Criterion(
-            "closing tension",
-            r["closing_tension"],
-            opt.max_bending_tension,
-            "N",
-            r["closing_tension"] <= opt.max_bending_tension,
-        ),
+    rows = (
+        ("stress utilisation", r["utilisation"], 1.0, ""),
+        ("closure strain", r["closure_strain"], design.material.recoverable_strain, ""),
+        ("tip deflection", r["tip_deflection"], opt.max_tip_deflection, "mm"),
+        ("closing tension", r["closing_tension"], opt.max_bending_tension, "N"),
+    )
+    # A value on its limit up to rounding (e.g. a depth cut exactly to the strain limit) passes.
+    return tuple(
+        Criterion(name, value, limit, unit, value <= limit * (1.0 + LIMIT_TOLERANCE))
+        for name, value, limit, unit in rows
     )
 
 
