@@ -753,7 +753,9 @@ def optimise(
     if top.design is None:
         key = next((CONSTRAINT_KEYS[n] for n in CONSTRAINTS if n in top.message), "optimisation")
         raise DesignError(key, f"no stock tube gives a feasible design: {top.message}")
-    name = f"Optimised (passes {design.load.transverse_tip_force:g} N), {top.tube.name}"
+    name = f"Optimised (passes {design.load.transverse_tip_force:g} N)"
+    if len(tubes) > 1:
+        name += f", {top.tube.name}"
     best = top.design.with_values({"name": name})
     messages = [f"{c.tube.name}: {c.message}" for c in ranked]
     if math.isfinite(top.agreement):
@@ -769,3 +771,24 @@ def optimise(
         messages=tuple(messages),
         elapsed_ms=(time.perf_counter() - start) * 1e3,
     )
+
+
+def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """`notchtube bench` entries: one stock-tube optimisation (both methods, rounding and
+    re-check; target 3 s) and, unless `quick`, the whole shipped catalogue (target 30 s).
+    Section tables cached by earlier runs make repeats faster than a first run."""
+    from solvers.timing import timeit
+
+    design = Design.default()
+    out = {
+        "optimise_one_tube": {
+            **timeit(lambda: optimise_tube(design), 1 if quick else 3, warmup=0),
+            "target_ms": 3000.0,
+        }
+    }
+    if not quick:
+        out["optimise_catalogue"] = {
+            **timeit(lambda: optimise(design, "default"), 1, warmup=0),
+            "target_ms": 30000.0,
+        }
+    return out

@@ -1072,17 +1072,39 @@ def _strain_message(design: Design, seg: _Segment, closure: float) -> str:
     # Stop gap s that keeps the worst notch at a strain limit: strain = c_max s / (r_t h).
     per_gap = closure / np.where(design.notches.stop_gap > 0, design.notches.stop_gap, seg.widths)
     gap_y, gap_r = eps_y / float(per_gap.max()), eps_r / float(per_gap.max())
-    if closure <= eps_y:
+    kerf = design.manufacturing.kerf
+
+    def gap(value: float, goal: str) -> str:
+        if value < kerf:
+            return (
+                f"a stop gap to {goal} would have to be {value:.3f} mm, narrower than the "
+                f"{kerf:g} mm kerf"
+            )
+        return f"a stop gap of {value:.3f} mm or less would {goal}"
+
+    slack = 1.0 + LIMIT_TOLERANCE
+    if closure <= eps_y * slack:
         return f"{text} stays below first yield ({_pct(eps_y)}): the notches close elastically"
-    if closure <= eps_r:
+    if closure <= eps_r * slack:
         return (
             f"{text} is past first yield ({_pct(eps_y)}) but within the recoverable strain "
             f"({_pct(eps_r)}): fully closed notches work in the superelastic plateau, as plain "
-            f"notches usually do (model.md §4) — recoverable, with hysteresis; a stop gap of "
-            f"{gap_y:.3f} mm or less would close them before first yield"
+            f"notches usually do (model.md §4) — recoverable, with hysteresis; "
+            f"{gap(gap_y, 'close them before first yield')}"
         )
     return (
         f"{text} exceeds the recoverable strain ({_pct(eps_r)}): closing the notches fully would "
         f"leave permanent set; cut deeper notches (the closure strain of a plain notch, "
-        f"c_max / r_t, is set by the depth alone) or add a stop gap of {gap_r:.3f} mm or less"
+        f"c_max / r_t, is set by the depth alone); {gap(gap_r, 'keep them recoverable')}"
     )
+
+
+def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """`notchtube bench` entry: the full check of a 20-notch design (D1 stretched, friction
+    on), sweep of both branches, every notch, face and check point (target 20 ms median)."""
+    from solvers.timing import timeit
+
+    design = Design.default().with_values({"notches.count": 20, "cables.friction": 0.15})
+    check(design)  # builds the section tables once, as the dashboard does on a geometry edit
+    row = timeit(lambda: check(design), 20 if quick else 100)
+    return {"check_20_notches": {**row, "target_ms": 20.0}}
