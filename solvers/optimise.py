@@ -1,7 +1,5 @@
-"""Structural optimisation of the notched segment for stock tubes (model.md §10).
-
-Maximises the reachable bending angle over notch depth, width and spacing (count from the
-notched length) with two scipy methods, rounds, re-checks and ranks tubes. No mesh or UI.
+"""Structural optimisation of the notched segment over stock tubes (model.md §10).
+Pure numpy/scipy on solvers/stress.py's evaluation and check; never imports geometry/ or app/.
 """
 
 from __future__ import annotations

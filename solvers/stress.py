@@ -1,7 +1,5 @@
-"""Stress check under the transverse tip load, and tip deflection (model.md §7).
-
-Sweeps the poses the segment can reach with friction, evaluates torsion (restrained warping),
-transverse bending and shear at every notch and check point, vectorised. No mesh or UI imports.
+"""Transverse-load stress check over the reachable poses, and tip deflection (model.md §7).
+Pure numpy on solvers/bending.py's segment model; never imports geometry/, app/ or a UI.
 """
 
 from __future__ import annotations
@@ -119,7 +117,8 @@ def _coefficients(
 ) -> _Coefficients:
     """Stress coefficients at (K, 2) points (x, y) mm of a section; `along` in [-1, 1] is the
     position along the notch (+1 distal face, -1 proximal face: the warping moment is linear
-    along the beams and peaks at both faces with opposite signs)."""
+    along the beams and peaks at both faces with opposite signs). Signs are those of a load
+    along +y with the jaw on the +x side (T > 0); von Mises does not depend on them."""
     x, y = points[:, 0], points[:, 1]
     along = np.asarray(along, dtype=float)
     bend = -y / section.i_transverse  # F_t along +y compresses the +y side
@@ -1055,7 +1054,7 @@ def _messages(
             f"closing every notch takes {closing:.1f} N of bending tension, above the "
             f"{cap:g} N limit: cut deeper notches (more flexible beams) or lower the friction"
         )
-    if r["bending_angle_reached"] < r["bending_angle_max"] - 1e-9:
+    if math.isfinite(closing) and r["bending_angle_reached"] < r["bending_angle_max"] - 1e-9:
         out.append(
             f"the sweep stops at {MAX_TENSION_N:g} N, Θ = "
             f"{math.degrees(r['bending_angle_reached']):.0f}° of the "
