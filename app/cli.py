@@ -256,6 +256,72 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_check(args: argparse.Namespace) -> int:
+    from solvers.stress import check
+
+    design = load_design(args)
+    result = check(design, args.bending_tension, args.gripper_tension)
+    data = result.to_dict()
+
+    def text() -> str:
+        gov = data["governing"]
+        lines = [
+            f"{'PASSES' if data['passes'] else 'FAILS'}: utilisation {100 * data['utilisation']:.1f} % "
+            f"(max von Mises {data['max_von_mises_mpa']:.1f} MPa, allowable {data['allowable_stress_mpa']:.1f} MPa)",
+            f"governing: notch {gov['notch']}, corner {gov['corner']} at bending angle {gov['bending_angle_deg']:.1f} deg ({gov['branch']})",
+            f"bending range {data['bending_angle_max_deg']:.1f} deg; closure strain {100 * data['closure_strain']:.2f} %; "
+            f"tip deflection {data['tip_deflection_mm']:.4f} mm",
+        ]
+        lines += [f"- {m}" for m in data["messages"]]
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
+def _progress_bar() -> Callable[[float, str], None] | None:
+    """A one-line progress bar on stderr when it is a terminal, else nothing."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(fraction: float, message: str) -> None:
+        filled = int(30 * min(max(fraction, 0.0), 1.0))
+        sys.stderr.write(
+            f"\r[{'#' * filled}{'.' * (30 - filled)}] {100 * fraction:5.1f} % {message[:40]:40s}"
+        )
+        if fraction >= 1.0:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return show
+
+
+def cmd_optimise(args: argparse.Namespace) -> int:
+    from solvers.optimise import optimise
+
+    design = load_design(args)
+    result = optimise(design, args.stock, progress=_progress_bar())
+    data = result.to_dict()
+    if args.out:
+        result.design.save(args.out)
+        data["out"] = args.out
+
+    def text() -> str:
+        lines = [f"best: {data['name']}: bending range {data['bending_angle_max_deg']:.2f} deg"]
+        lines += [f"  {k} = {v}" for k, v in data["best"].items()]
+        for run in data["solvers"]:
+            lines.append(
+                f"  solver {run.get('method')}: {run.get('bending_angle_max_deg', float('nan')):.3f} deg, converged {run.get('converged')}"
+            )
+        lines += [f"- {m}" for m in data["messages"]]
+        if args.out:
+            lines.append(f"design written to {args.out}")
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     from geometry.errors import GeometryError
     from geometry.export import export_files
@@ -345,6 +411,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--input-force", type=_number("--input-force"), metavar="N")
     p.add_argument("--jaw-angle", type=_number("--jaw-angle"), metavar="DEG")
     p.set_defaults(func=cmd_gripper)
+
+    p = sub.add_parser("check", help="stress check over the whole bending range")
+    _common(p)
+    p.add_argument(
+        "--bending-tension",
+        type=_number("--bending-tension"),
+        metavar="N",
+        help="current pose (default: the design's cables.bending_tension)",
+    )
+    p.add_argument("--gripper-tension", type=_number("--gripper-tension"), metavar="N")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("optimise", help="structural optimisation of the notch pattern")
+    _common(p)
+    p.add_argument(
+        "--stock",
+        metavar="FILE",
+        help="stock-tube catalogue (TOML); 'default' = the shipped catalogue; "
+        "without it, the design's own tube",
+    )
+    p.add_argument("--out", metavar="FILE", help="write the best design")
+    p.set_defaults(func=cmd_optimise)
 
     p = sub.add_parser("export", help="manufacturing and review files")
     _common(p)

@@ -200,3 +200,34 @@ def test_export_deformed_tip_moves(tmp_path, capsys) -> None:
 def test_export_needs_a_target(capsys) -> None:
     code, _, err = run(capsys, "export")
     assert code == 2 and err.startswith("error: export: name at least one file")
+
+
+def test_check_json_keys_and_d1_fails(capsys) -> None:
+    code, out, _ = run(capsys, "check", "d1-earlier", "--json")
+    data = json.loads(out)
+    assert code == 0
+    for key in (
+        "passes",
+        "utilisation",
+        "max_von_mises_mpa",
+        "governing",
+        "bending_angle_max_deg",
+        "closure_strain",
+        "tip_deflection_mm",
+        "messages",
+    ):
+        assert key in data
+    assert data["passes"] is False and data["utilisation"] > 1.0
+    assert data["governing"]["notch"] == 1 and data["governing"]["corner"] in "ABCD"
+    assert any("notch 1" in m for m in data["messages"])
+
+
+def test_optimise_writes_a_design_that_passes(tmp_path, capsys) -> None:
+    out_path = tmp_path / "best.toml"
+    code, out, _ = run(capsys, "optimise", "--json", "--out", str(out_path))
+    data = json.loads(out)
+    assert code == 0 and len(data["solvers"]) == 2
+    assert all(run_["converged"] for run_ in data["solvers"])
+    code, out, _ = run(capsys, "check", str(out_path), "--json")
+    assert json.loads(out)["passes"] is True
+    assert Design.load(out_path).notches.count == data["best"]["notches.count"]
