@@ -325,6 +325,8 @@ def cmd_optimise(args: argparse.Namespace) -> int:
 def cmd_export(args: argparse.Namespace) -> int:
     from geometry.errors import GeometryError
     from geometry.export import export_files
+    from geometry.review import vertex_colours
+    from geometry.tube import tube_mesh
     from solvers.bending import solve
 
     design = load_design(args)
@@ -337,13 +339,16 @@ def cmd_export(args: argparse.Namespace) -> int:
     }
     if not any(targets.values()):
         raise UsageError("export: name at least one file: --stl, --3mf, --glb, --dxf or --svg")
-    chain = None
-    if args.deformed:
-        chain = solve(
-            design, args.bending_tension, args.gripper_tension, with_influence=False
-        ).chain
+    chain = colours = None
+    mode = args.colour or ("utilisation" if args.deformed else "sections")
     try:
-        result = export_files(design, deformed=args.deformed, chain=chain, **targets)
+        if args.deformed or mode != "sections":
+            state = solve(design, args.bending_tension, args.gripper_tension, with_influence=False)
+            chain = state.chain if args.deformed else None
+            colours = vertex_colours(tube_mesh(design), state, mode)
+        result = export_files(
+            design, deformed=args.deformed, chain=chain, colours=colours, **targets
+        )
     except GeometryError as exc:
         raise DesignError("export", str(exc).removeprefix("export: ")) from None
     data = {"files": result.files, "deformed": bool(args.deformed)}
@@ -457,6 +462,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="pose of --deformed (default: the design's cables.bending_tension)",
     )
     p.add_argument("--gripper-tension", type=_number("--gripper-tension"), metavar="N")
+    p.add_argument(
+        "--colour",
+        choices=("utilisation", "strain", "sections"),
+        help="vertex colours of the tube (default: utilisation when --deformed, else sections)",
+    )
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("bench", help="performance benchmark")

@@ -1,0 +1,77 @@
+"""Per-vertex fields and colours of the review mesh: stress utilisation, strain, sections.
+
+Evaluates solver results at the tube mesh's vertices (vectorised per notch); must not
+build or bend meshes itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from geometry.bend import bending_strain
+from geometry.colours import (
+    scalar_colours,
+    section_colours,
+    strain_scale,
+    utilisation_scale,
+)
+from geometry.errors import GeometryError
+from geometry.tube import TubeMesh
+from solvers.bending import State, segment_model
+
+COLOUR_MODES = ("utilisation", "strain", "sections")
+
+
+def beam_roots(mesh: TubeMesh) -> np.ndarray:
+    """(n,) int: for every ring vertex on a face shared with notch j's beams, the section
+    index 2j + 1 of that notch; -1 elsewhere. These vertices are the beams' roots, where
+    the guided-beam moment peaks (mesh vertices on a notch end belong to the ring)."""
+    section = mesh.section_index[mesh.faces]
+    odd = section % 2 == 1
+    notch_of_face = np.where(odd, section, -1).max(axis=1)
+    touch = (notch_of_face >= 0)[:, None] & ~odd
+    out = np.full(len(mesh.vertices), -1)
+    out[mesh.faces[touch]] = np.broadcast_to(notch_of_face[:, None], section.shape)[touch]
+    return out
+
+
+def vertex_utilisation(mesh: TubeMesh, state: State) -> np.ndarray:
+    """(n,) utilisation sigma_vm / (sigma_y / SF) under the transverse tip load at every
+    vertex of the notches' beams (roots included) for the pose of `state`; the rest of the
+    uncut rings (rigid in the model) get 0."""
+    from solvers.stress import section_stress
+
+    design = state.design
+    out = np.zeros(len(mesh.vertices))
+    lengths, starts = mesh.section_lengths, mesh.section_starts
+    roots = beam_roots(mesh)
+    z = mesh.vertices[:, 2]
+    for j in range(mesh.notch_count):
+        k = 2 * j + 1
+        inner = np.flatnonzero(mesh.section_index == k)
+        root = np.flatnonzero(roots == k)
+        index = np.concatenate([inner, root])
+        if not len(index):
+            continue
+        along = np.clip(2.0 * (z[index] - starts[k]) / lengths[k] - 1.0, -1.0, 1.0)
+        result = section_stress(design, state, j, mesh.vertices[index, :2], along)
+        out[index] = result.utilisation
+    return out
+
+
+def vertex_strain(mesh: TubeMesh, state: State) -> np.ndarray:
+    """(n,) axial bending strain at every vertex for the pose of `state`."""
+    neutral = segment_model(state.design).neutral_x
+    return bending_strain(mesh, state.angles, neutral)
+
+
+def vertex_colours(mesh: TubeMesh, state: State, mode: str = "utilisation") -> np.ndarray:
+    """(n, 4) uint8 RGBA of a colour mode ("utilisation", "strain" or "sections") on the
+    fixed, documented scales of geometry.colours."""
+    if mode == "utilisation":
+        return scalar_colours(vertex_utilisation(mesh, state), utilisation_scale(state.design))
+    if mode == "strain":
+        return scalar_colours(vertex_strain(mesh, state), strain_scale(state.design))
+    if mode == "sections":
+        return section_colours(mesh.section_index)
+    raise GeometryError(f"colour mode {mode!r} is not one of {', '.join(COLOUR_MODES)}")
