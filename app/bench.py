@@ -7,30 +7,10 @@ no assertions (this is a benchmark, not a test).
 from __future__ import annotations
 
 import importlib
-import time
-from collections.abc import Callable
-from typing import Any
-
-import numpy as np
 
 from solvers.bending import solve
 from solvers.design import Design
-
-
-def timeit(func: Callable[[], Any], repeat: int, warmup: int = 3) -> dict[str, float]:
-    """Median and p95 wall time of `func` in ms over `repeat` runs (after warm-up)."""
-    for _ in range(warmup):
-        func()
-    samples = np.empty(repeat)
-    for i in range(repeat):
-        start = time.perf_counter()
-        func()
-        samples[i] = (time.perf_counter() - start) * 1e3
-    return {
-        "median_ms": float(np.median(samples)),
-        "p95_ms": float(np.percentile(samples, 95)),
-        "runs": int(repeat),
-    }
+from solvers.timing import timeit
 
 
 def bench_design(count: int) -> Design:
@@ -39,23 +19,30 @@ def bench_design(count: int) -> Design:
 
 
 def solver_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
-    """Solve timings: 20 and 40 notches, friction and a tensioned gripper cable."""
+    """Solve timings: 20 and 40 notches, friction and a tensioned gripper cable, at a
+    mid-range pose (F_b = 1 N, F_g = 0.5 N: every notch open, the gripper cable wrapped)."""
     repeat = 40 if quick else 300
     out: dict[str, dict[str, float]] = {}
     for count, target in ((20, 2.0), (40, 5.0)):
         design = bench_design(count)
-        solve(design, 3.0, 2.0)  # builds and caches the section tables
-        row = timeit(lambda d=design: solve(d, 3.0, 2.0, with_influence=False), repeat)
+        solve(design, 1.0, 0.5)  # builds and caches the section tables
+        row = timeit(lambda d=design: solve(d, 1.0, 0.5, with_influence=False), repeat)
         row["target_ms"] = target
         out[f"solve_{count}_notches_friction_gripper"] = row
-        row = timeit(lambda d=design: solve(d, 3.0, 2.0), repeat)
+        row = timeit(lambda d=design: solve(d, 1.0, 0.5), repeat)
         out[f"solve_{count}_notches_with_gripper_influence"] = row
     return out
 
 
 # Benchmarks of later stages register here by module name: each module provides
 # `benchmarks(quick: bool) -> dict[str, dict[str, float]]`.
-OPTIONAL_BENCHMARKS = ("solvers.stress", "geometry.bench", "app.bench_server", "solvers.fea")
+OPTIONAL_BENCHMARKS = (
+    "solvers.stress",
+    "solvers.optimise",
+    "geometry.bench",
+    "app.bench_server",
+    "solvers.fea",
+)
 
 
 def run_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:

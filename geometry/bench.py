@@ -5,10 +5,6 @@ Measures wall time over repeated runs and reports median and p95 in ms; asserts 
 
 from __future__ import annotations
 
-import time
-from collections.abc import Callable
-from typing import Any
-
 import numpy as np
 
 from geometry.bend import bend_tube, bending_strain, chain_for
@@ -16,6 +12,7 @@ from geometry.colours import scalar_colours, strain_scale
 from geometry.cutpattern import cut_pattern, dxf_bytes
 from geometry.tube import build_tube_mesh, clear_cache, tube_mesh
 from solvers.design import Design
+from solvers.timing import timeit
 
 TARGETS_MS = {
     "geometry_tube_build_20_notches_64_segments": 60.0,
@@ -23,22 +20,6 @@ TARGETS_MS = {
     "geometry_dxf_export_20_notches": 50.0,
 }
 """Median targets, ms."""
-
-
-def timings(func: Callable[[], Any], repeat: int, warmup: int = 2) -> dict[str, float]:
-    """Median and p95 wall time of `func` in ms over `repeat` runs (after `warmup`)."""
-    for _ in range(warmup):
-        func()
-    samples = np.empty(repeat)
-    for i in range(repeat):
-        start = time.perf_counter()
-        func()
-        samples[i] = (time.perf_counter() - start) * 1e3
-    return {
-        "median_ms": float(np.median(samples)),
-        "p95_ms": float(np.percentile(samples, 95)),
-        "runs": int(repeat),
-    }
 
 
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
@@ -62,9 +43,9 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
         scalar_colours(bending_strain(mesh, angles, neutral), scale)
 
     out = {
-        "geometry_tube_build_20_notches_64_segments": timings(build, repeat),
-        "geometry_bend_recolour_20_notches": timings(bend_and_recolour, 5 * repeat),
-        "geometry_dxf_export_20_notches": timings(lambda: dxf_bytes(cut_pattern(design)), repeat),
+        "geometry_tube_build_20_notches_64_segments": timeit(build, repeat),
+        "geometry_bend_recolour_20_notches": timeit(bend_and_recolour, 5 * repeat),
+        "geometry_dxf_export_20_notches": timeit(lambda: dxf_bytes(cut_pattern(design)), repeat),
     }
     for name, row in out.items():
         row["target_ms"] = TARGETS_MS[name]

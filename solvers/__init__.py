@@ -3,6 +3,8 @@
 Pure numpy/scipy; never imports geometry/, app/, viser or manifold3d.
 """
 
+from solvers.bending import State, solve
 from solvers.design import Design, DesignError
+from solvers.stress import CheckResult, check
 
-__all__ = ["Design", "DesignError"]
+__all__ = ["CheckResult", "Design", "DesignError", "State", "check", "solve"]

@@ -4,6 +4,7 @@ Pure numpy geometry of one section; no material law, no bending chain, no mesh o
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -353,9 +354,18 @@ def _region(pattern: str, walls: str, r_o: float, r_i: float, shape: _Shape) -> 
     return _Region(-inf, inf, halves)
 
 
+@functools.lru_cache(maxsize=16)
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] (cached: numpy recomputes them)."""
+    nodes, weights = np.polynomial.legendre.leggauss(n)
+    nodes.flags.writeable = False
+    weights.flags.writeable = False
+    return nodes, weights
+
+
 def _quadrature(region: _Region, r_o: float, r_i: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Tensor Gauss-Legendre points (K, 2) and weights (K,) of the region, mm and mm^2."""
-    nodes, gauss = np.polynomial.legendre.leggauss(n)
+    nodes, gauss = _gauss_legendre(n)
     xs, ys, ws = [], [], []
     for a, b in region.intervals:
         theta = 0.5 * (b - a) * nodes + 0.5 * (a + b)
