@@ -319,12 +319,15 @@ def _fixed_point(
     omega: float,
     tol: float,
     budget: int,
+    memory: int = 3,
 ) -> tuple[np.ndarray, float, int, bool]:
-    """Relaxed fixed point theta = update(theta) with Aitken's delta-squared factor and the
-    halve-on-oscillation guard of model.md §5. Returns (theta, residual rad, iterations,
-    converged)."""
-    prev_r: np.ndarray | None = None
-    prev_norm = math.inf
+    """Fixed point theta = update(theta) by Anderson acceleration (type II, `memory`
+    previous steps), clipped to [lo, hi]; `omega` relaxes the plain step. When the residual
+    grows the history is dropped and omega halved (model.md §5's oscillation guard).
+    Returns (theta, residual rad, iterations, converged)."""
+    xs: list[np.ndarray] = []
+    rs: list[np.ndarray] = []
+    previous = math.inf
     residual = math.inf
     iterations = 0
     for iterations in range(1, budget + 1):
@@ -334,16 +337,22 @@ def _fixed_point(
             break
         if residual < tol:
             return theta + r, residual, iterations, True
-        if prev_r is not None:
-            dr = r - prev_r
-            denom = float(dr @ dr)
-            if denom > 0.0:
-                omega = -omega * float(prev_r @ dr) / denom
-            if residual > prev_norm:
-                omega *= 0.5
-            omega = min(max(omega, 0.02), 1.0)
-        theta = np.clip(theta + omega * r, lo, hi)
-        prev_r, prev_norm = r, residual
+        if residual > previous:
+            xs.clear()
+            rs.clear()
+            omega = max(0.5 * omega, 0.02)
+        previous = residual
+        xs.append(theta)
+        rs.append(r)
+        if len(xs) > memory + 1:
+            del xs[0], rs[0]
+        step = omega * r
+        if len(xs) > 1:
+            d_r = np.diff(np.array(rs), axis=0).T
+            d_x = np.diff(np.array(xs), axis=0).T
+            gamma = np.linalg.lstsq(d_r, r, rcond=None)[0]
+            step = step - (d_x + omega * d_r) @ gamma
+        theta = np.clip(theta + step, lo, hi)
     return theta, residual, iterations, False
 
 
