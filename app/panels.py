@@ -10,6 +10,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+import numpy as np
 import viser
 
 from app.controls import (
@@ -75,6 +76,10 @@ class Panels:
         self.status = gui.add_markdown("Starting…")
         with gui.add_folder("Results", expand_by_default=True):
             self.results = gui.add_markdown("Solving…")
+            self.legend_image = gui.add_image(
+                np.full((8, 320, 3), 255, np.uint8), label="Colour legend", format="png"
+            )
+            self.legend = gui.add_markdown("")
             with gui.add_folder("Per-notch", expand_by_default=False):
                 self.notch_table = gui.add_markdown("")
         with gui.add_folder("Actuation", expand_by_default=True):
@@ -101,7 +106,6 @@ class Panels:
             )
             self.show_ghost = gui.add_checkbox("Straight ghost", True)
             self.show_cables = gui.add_checkbox("Cables", True)
-            self.legend = gui.add_markdown("")
             for handle in (self.colour_mode, self.show_ghost, self.show_cables):
                 handle.on_update(lambda _e: changed())
         self.plots_folder = gui.add_folder("Plots", expand_by_default=False)
@@ -164,6 +168,12 @@ class Panels:
         """Make every control display `design` (after a preset/upload/apply)."""
         for control in self.controls.values():
             control.show(design)
+
+    def show_legend(self, image: np.ndarray, text: str) -> None:
+        """The colour legend (RGB image) and its explanation under the results."""
+        self.legend_image.image = image
+        if self.legend.content != text:
+            self.legend.content = text
 
     def show_status(self, text: str) -> None:
         """The one-line status/error message at the top of the panel."""

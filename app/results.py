@@ -10,6 +10,8 @@ import math
 from typing import Any
 
 from solvers.bending import State
+from solvers.design import Design
+from solvers.gripper import gripper_report
 
 
 def summary_markdown(state: State, check: dict[str, Any] | None, check_note: str) -> str:
@@ -69,3 +71,22 @@ def notch_table_markdown(state: State) -> str:
     ):
         rows.append(f"| {j + 1} | {angle:.2f} | {'●' if closed else ''} | {100 * strain:.2f} |")
     return "\n".join(rows)
+
+
+def gripper_markdown(design: Design) -> str:
+    """Jaw force at the design's input force and jaw angle, and needle seating."""
+    report = gripper_report(design.gripper).to_dict()
+    lines = [
+        f"**Jaw force: {report['jaw_force_n']:.2f} N** at F_in {report['input_force_n']:g} N, "
+        f"jaw {report['jaw_angle_deg']:g}° (ratio {report['force_ratio']:.3f})",
+        f"- Pull-rod stroke: {report['stroke_mm']:.2f} mm",
+    ]
+    for needle in report["needles"]:
+        seat = (
+            f"seated, contact at jaw {needle['contact_jaw_angle_deg']:.1f}°, "
+            f"{needle['jaw_force_n']:.2f} N"
+            if needle["seated"]
+            else "**not seated**"
+        )
+        lines.append(f"- Needle ⌀{needle['diameter_mm']:g} mm: {seat}")
+    return "\n".join(lines)

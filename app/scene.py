@@ -1,28 +1,53 @@
-"""The 3D scene of one browser tab: bent segment, cables, gripper, load arrow, ghost, grid.
+"""The 3D scene of one browser tab: the bent, coloured tube, gripper, cables, load arrow,
+straight ghost, millimetre grid and camera framing.
 
-`prepare` turns a solved state into plain arrays (worker thread, no viser calls);
-`SceneView.push` sends them to the client. Must not solve or validate designs.
+`prepare` turns a solved state into arrays on the worker thread (no viser calls);
+`SceneView.push` sends them, reusing nodes so a tension change only moves rings, bends
+the thin notches and recolours. Must not solve or validate designs.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import viser
 
+from app.sections import BentSections, SectionMeshes, bend_sections, cached_split
+from geometry import (
+    GripperMesh,
+    Legend,
+    TubeMesh,
+    gripper_mesh,
+    legend,
+    scalar_colours,
+    section_colours,
+    strain_scale,
+    tube_mesh,
+    utilisation_scale,
+)
+from geometry.cache import BuildCache
 from solvers.bending import State, bending_cable_points, jaw_point
 from solvers.design import Design
 
 BENDING_CABLE_RGB = (40, 90, 220)
 GRIPPER_CABLE_RGB = (230, 140, 20)
-WALL_RGB = (70, 70, 80)
-GHOST_RGB = (170, 170, 175)
+GHOST_RGB = (150, 150, 160)
+RING_RGB = (205, 205, 212)
+GHOST_OPACITY = 0.18
 LOAD_RGB = (200, 30, 160)
 LOAD_MM_PER_N = 2.0
 """Length of the transverse-load arrow per newton of tip force, mm/N."""
+SCENE_NOTE = (
+    f"Magenta arrow: transverse tip load at the jaw contact point, {LOAD_MM_PER_N:g} mm per N. "
+    "Blue line: bending cable; orange: gripper cable. Grid: 1 mm cells, 10 mm sections."
+)
+"""What the non-tube scene elements mean (shown with the colour legend)."""
+GRID_OFFSET_MM = 6.0
+"""The grid plane sits this far behind the bending plane (+y, away from the camera)."""
+GRIPPER_CABLE_POINTS = 96
+"""The gripper-cable polyline is resampled to this many points (fixed node size)."""
 
 
 @dataclass(frozen=True)
@@ -33,77 +58,122 @@ class Framing:
     """mm, centre of the region the segment can sweep."""
     position: tuple[float, float, float]
     """mm, camera position."""
+    reach_mm: float
+    """mm, straight length of segment plus gripper (the sweep radius)."""
 
 
 @dataclass(frozen=True)
-class SceneFrame:
-    """Everything the scene shows for one state, as arrays in mm (segment frame)."""
+class Colouring:
+    """One colour per section and what the colours mean."""
 
-    geometry_key: tuple[Any, ...]
-    """Design.geometry_key() of the state's design (mesh rebuild when it changes)."""
-    walls: np.ndarray
-    """(2, K, 3) bent outer-wall lines on the -x and +x sides (x-z plane)."""
-    centreline: np.ndarray
-    """(K, 3) bent tube axis."""
-    ghost: np.ndarray
-    """(2, 2, 3) straight as-cut outer-wall lines."""
+    rgb: np.ndarray
+    """(2N+1, 3) uint8, base first."""
+    legend: Legend
+    """Text and PNG legend."""
+    note: str
+    """Extra line shown with the legend (e.g. why utilisation is not shown)."""
+
+
+@dataclass(frozen=True, eq=False)
+class SceneFrame:
+    """Everything the scene shows for one state (mm, segment frame)."""
+
+    mesh: TubeMesh
+    """The straight as-cut tube (ghost; identity tells a geometry change)."""
+    split: SectionMeshes
+    """Its per-section submeshes."""
+    bent: BentSections
+    """Section poses and bent notch vertices."""
+    colouring: Colouring
+    gripper: GripperMesh
+    """Gripper in its own frame at the design's jaw angle."""
+    tip_frame: np.ndarray
+    """4x4 transform of the segment tip (mounts the gripper)."""
     bending_cable: np.ndarray
     """(K, 3) bending-cable polyline."""
     gripper_cable: np.ndarray | None
-    """(K, 3) gripper-cable polyline incl. the wrap, or None when unloaded."""
-    tip_frame: np.ndarray
-    """4x4 transform of the segment tip."""
+    """(GRIPPER_CABLE_POINTS, 3) gripper-cable polyline incl. the wrap, or None."""
     jaw: np.ndarray
     """(3,) jaw contact point."""
     load_n: float
     """Transverse tip force (N, along +y)."""
     framing: Framing
-    """Camera framing for this design."""
     cable_thickness_mm: float
-    """Drawn cable diameter, mm."""
 
 
 def framing_for(design: Design) -> Framing:
-    """Camera framing covering the straight segment plus gripper and its bent sweep."""
+    """Camera framing covering the straight segment plus gripper and its bent sweep, seen
+    from -y (the bending plane x-z faces the camera); the aim point sits right of the
+    sweep's centre so the segment stays clear of the control panel."""
     length = design.notches.segment_length + design.gripper.length
-    centre = (0.3 * length, 0.0, 0.55 * length)
-    distance = 1.9 * length + 4.0 * design.tube.outer_diameter
-    position = (centre[0] + 0.25 * distance, centre[1] - distance, centre[2] + 0.2 * distance)
-    return Framing(look_at=centre, position=position)
+    sweep = (0.35 * length, 0.0, 0.45 * length)
+    distance = 1.35 * length + 4.0 * design.tube.outer_diameter
+    aim = (sweep[0] + 0.3 * length, 0.0, sweep[2])
+    position = (aim[0] + 0.12 * distance, -distance, aim[2] + 0.22 * distance)
+    return Framing(look_at=aim, position=position, reach_mm=length)
 
 
-def _axis_samples(design: Design, per_mm: float = 8.0) -> np.ndarray:
-    """Straight z stations (mm) along the segment, dense enough to show each notch."""
-    n = design.notches
-    stations = [np.linspace(0.0, n.segment_length, max(2, int(n.segment_length * per_mm)))]
-    for start, width in zip(n.notch_starts, n.widths, strict=True):
-        stations.append(np.linspace(start, start + width, 5))
-    return np.unique(np.concatenate(stations))
+_LEGENDS: BuildCache[Legend] = BuildCache(16)
 
 
-def prepare(state: State) -> SceneFrame:
-    """Arrays for the scene of `state` (pure numpy; safe on the worker thread)."""
+def _legend(scale: Any) -> Legend:
+    return _LEGENDS.get(("legend", scale), lambda: legend(scale))
+
+
+def colouring(
+    state: State, mode: str, utilisation: np.ndarray | None, utilisation_note: str
+) -> Colouring:
+    """Section colours for a colour mode: per-notch utilisation (stress check), per-notch
+    max strain, or the sections palette. Rings are rigid and carry no strain."""
     design = state.design
+    count = 2 * len(state.angles) + 1
+    if mode == "sections":
+        return Colouring(section_colours(np.arange(count))[:, :3], _legend(None), "")
+    per_section = np.zeros(count)
+    if mode == "utilisation" and utilisation is not None:
+        scale = utilisation_scale(design)
+        per_section[1::2] = utilisation
+        note = "Each notch shows its largest utilisation over the section."
+    else:
+        scale = strain_scale(design)
+        per_section[1::2] = state.strains
+        note = "Each notch shows its largest bending strain at this pose."
+        if mode == "utilisation":
+            note = f"Utilisation: {utilisation_note}; showing strain instead. " + note
+    rgb = scalar_colours(per_section, scale)[:, :3]
+    rgb[0::2] = RING_RGB
+    note += " Base, rings and tip are rigid (no bending strain) and drawn light grey."
+    return Colouring(rgb, _legend(scale), note)
+
+
+def _resample(polyline: np.ndarray, count: int) -> np.ndarray:
+    """(count, 3) points evenly spaced by arc length along a (K, 3) polyline."""
+    steps = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    if s[-1] <= 0.0:
+        return np.repeat(polyline[:1], count, axis=0)
+    t = np.linspace(0.0, s[-1], count)
+    return np.column_stack([np.interp(t, s, polyline[:, i]) for i in range(3)])
+
+
+def prepare(state: State, colour: Colouring) -> SceneFrame:
+    """Arrays for the scene of `state` (numpy only; safe on the worker thread)."""
+    design = state.design
+    mesh = tube_mesh(design)
+    split = cached_split(mesh)
     chain = state.chain
-    z = _axis_samples(design)
-    r_o = design.tube.outer_radius
-    zeros = np.zeros_like(z)
-    walls = np.stack(
-        [chain.map_points(np.column_stack([zeros + sign * r_o, zeros, z])) for sign in (-1, 1)]
-    )
-    centreline = chain.map_points(np.column_stack([zeros, zeros, z]))
-    length = design.notches.segment_length
-    ghost = np.array([[[s * r_o, 0.0, 0.0], [s * r_o, 0.0, length]] for s in (-1, 1)])
     jaw_xz = jaw_point(chain, design.gripper.length)
-    gripper = state.gripper_path.points() if state.gripper_path is not None else None
+    path = state.gripper_path
+    gripper_cable = None if path is None else _resample(path.points(), GRIPPER_CABLE_POINTS)
     return SceneFrame(
-        geometry_key=design.geometry_key(),
-        walls=walls,
-        centreline=centreline,
-        ghost=ghost,
-        bending_cable=bending_cable_points(state),
-        gripper_cable=gripper,
+        mesh=mesh,
+        split=split,
+        bent=bend_sections(split, chain),
+        colouring=colour,
+        gripper=gripper_mesh(design),
         tip_frame=chain.tip_frame(),
+        bending_cable=bending_cable_points(state),
+        gripper_cable=gripper_cable,
         jaw=np.array([jaw_xz[0], 0.0, jaw_xz[1]]),
         load_n=design.load.transverse_tip_force,
         framing=framing_for(design),
@@ -112,12 +182,12 @@ def prepare(state: State) -> SceneFrame:
 
 
 def _segments(polyline: np.ndarray) -> np.ndarray:
-    """(K, 3) polyline -> (K-1, 2, 3) line segments."""
+    """(K, 3) polyline -> (K-1, 2, 3) float32 line segments."""
     return np.stack([polyline[:-1], polyline[1:]], axis=1).astype(np.float32)
 
 
-def _rotation_wxyz(matrix: np.ndarray) -> np.ndarray:
-    """Quaternion (w, x, y, z) of a 3x3 rotation."""
+def _wxyz(matrix: np.ndarray) -> np.ndarray:
+    """Quaternion (w, x, y, z) of the rotation part of a 4x4 transform."""
     return viser.transforms.SO3.from_matrix(matrix[:3, :3]).wxyz
 
 
@@ -128,57 +198,152 @@ class SceneView:
         self.scene = scene
         self.camera = camera
         self._framing: Framing | None = None
-        self._gripper_cable: Any = None
+        self._split: SectionMeshes | None = None
+        self._sections: list[Any] = []
+        self._section_rgb: list[tuple[int, int, int]] = []
+        self._ghost: Any = None
+        self._ghost_mesh: TubeMesh | None = None
+        self._gripper_frame: Any = None
+        self._gripper_parts: dict[str, Any] = {}
+        self._gripper: GripperMesh | None = None
+        self._lines: dict[str, Any] = {}
         self._load: Any = None
-        self.scene.add_grid(
-            "/grid",
-            width=60.0,
-            height=60.0,
-            plane="xz",
-            cell_size=1.0,
-            section_size=10.0,
-            position=(10.0, 6.0, 10.0),
-            cell_color=(215, 215, 220),
-            section_color=(160, 160, 170),
-        )
+        # Software WebGL (2 cores) pays per pixel for environment lighting, shadow maps,
+        # extra lights and the shader grid: one ambient and one key light, no shadows,
+        # and a grid only where the segment can reach (measured ~5x cheaper per frame).
+        scene.configure_environment_map(None)
+        scene.configure_default_lights(enabled=False, cast_shadow=False)
+        scene.add_light_ambient("/lights/ambient", intensity=1.1)
+        scene.add_light_directional("/lights/key", intensity=1.5, position=(15.0, -40.0, 40.0))
+        self._grid: Any = None
 
     def push(self, frame: SceneFrame, *, show_ghost: bool, show_cables: bool) -> None:
-        """Send a frame: wall lines, cables, load arrow, ghost; re-frame on a new design size."""
-        scene = self.scene
-        for side, line in zip(("minus_x", "plus_x"), frame.walls, strict=True):
-            scene.add_line_segments(
-                f"/segment/wall_{side}", _segments(line), WALL_RGB, thickness=0.08
-            )
-        scene.add_line_segments(
-            "/segment/centreline", _segments(frame.centreline), (120, 120, 130), thickness=0.03
-        )
-        ghost = scene.add_line_segments(
-            "/segment/ghost", frame.ghost.astype(np.float32), GHOST_RGB, thickness=0.05
-        )
-        ghost.visible = show_ghost
+        """Send a frame (node reuse: poses, vertices and colours are updated in place)."""
+        if frame.framing != self._framing:
+            self._push_grid(frame.framing)
+        self._push_tube(frame)
+        self._push_ghost(frame.mesh, show_ghost)
+        self._push_gripper(frame)
         thickness = max(frame.cable_thickness_mm, 0.05)
-        bending = scene.add_line_segments(
-            "/segment/bending_cable",
-            _segments(frame.bending_cable),
-            BENDING_CABLE_RGB,
-            thickness=thickness,
+        self._line(
+            "/segment/bending_cable", frame.bending_cable, BENDING_CABLE_RGB, thickness, show_cables
         )
-        bending.visible = show_cables
         if frame.gripper_cable is not None:
-            gripper = scene.add_line_segments(
+            self._line(
                 "/segment/gripper_cable",
-                _segments(frame.gripper_cable),
+                frame.gripper_cable,
                 GRIPPER_CABLE_RGB,
-                thickness=thickness,
+                thickness,
+                show_cables,
             )
-            gripper.visible = show_cables
-            self._gripper_cable = gripper
-        elif self._gripper_cable is not None:
-            self._gripper_cable.remove()
-            self._gripper_cable = None
+        elif "/segment/gripper_cable" in self._lines:
+            self._lines["/segment/gripper_cable"].visible = False
         self._push_load(frame)
         if frame.framing != self._framing:
             self._frame_camera(frame.framing)
+
+    # -- tube ---------------------------------------------------------------------------
+    def _push_tube(self, frame: SceneFrame) -> None:
+        split, bent, rgb = frame.split, frame.bent, frame.colouring.rgb
+        rebuild = split is not self._split
+        for k in range(split.count):
+            colour = (int(rgb[k, 0]), int(rgb[k, 1]), int(rgb[k, 2]))
+            rigid = split.is_rigid(k)
+            vertices = split.local(k) if rigid else bent.notch_vertices[k]
+            if k >= len(self._sections):
+                handle = self.scene.add_mesh_simple(
+                    f"/segment/tube/section_{k:03d}",
+                    vertices,
+                    split.faces[k],
+                    color=colour,
+                    cast_shadow=False,
+                    receive_shadow=False,
+                )
+                self._sections.append(handle)
+                self._section_rgb.append(colour)
+            else:
+                handle = self._sections[k]
+                if rebuild:
+                    handle.faces = split.faces[k]
+                if rebuild or not rigid:
+                    handle.vertices = vertices
+                if self._section_rgb[k] != colour:
+                    handle.color = colour
+                    self._section_rgb[k] = colour
+            handle.wxyz = bent.wxyz[k]
+            handle.position = bent.position[k]
+        for handle in self._sections[split.count :]:
+            handle.remove()
+        del self._sections[split.count :]
+        del self._section_rgb[split.count :]
+        self._split = split
+
+    def _push_ghost(self, mesh: TubeMesh, visible: bool) -> None:
+        if self._ghost is None:
+            self._ghost = self.scene.add_mesh_simple(
+                "/segment/ghost",
+                mesh.vertices,
+                mesh.faces,
+                color=GHOST_RGB,
+                opacity=GHOST_OPACITY,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+        elif mesh is not self._ghost_mesh:
+            self._ghost.faces = mesh.faces.astype(np.uint32)
+            self._ghost.vertices = mesh.vertices.astype(np.float32)
+        self._ghost_mesh = mesh
+        if self._ghost.visible != visible:
+            self._ghost.visible = visible
+
+    # -- gripper ------------------------------------------------------------------------
+    def _push_gripper(self, frame: SceneFrame) -> None:
+        if self._gripper_frame is None:
+            self._gripper_frame = self.scene.add_frame("/segment/gripper", show_axes=False)
+        self._gripper_frame.wxyz = _wxyz(frame.tip_frame)
+        self._gripper_frame.position = frame.tip_frame[:3, 3]
+        gripper = frame.gripper
+        if self._gripper is gripper:
+            return
+        for part in gripper.parts:
+            handle = self._gripper_parts.get(part.name)
+            if handle is None:
+                self._gripper_parts[part.name] = self.scene.add_mesh_simple(
+                    f"/segment/gripper/{part.name}",
+                    part.vertices,
+                    part.faces,
+                    color=part.colour[:3],
+                    cast_shadow=False,
+                    receive_shadow=False,
+                )
+            else:
+                handle.faces = part.faces.astype(np.uint32)
+                handle.vertices = part.vertices.astype(np.float32)
+        self._gripper = gripper
+
+    # -- cables and load ----------------------------------------------------------------
+    def _line(
+        self,
+        name: str,
+        polyline: np.ndarray,
+        rgb: tuple[int, int, int],
+        thickness: float,
+        visible: bool,
+    ) -> None:
+        segments = _segments(polyline)
+        handle = self._lines.get(name)
+        if handle is not None and handle.points.shape != segments.shape:
+            handle.remove()
+            handle = None
+        if handle is None:
+            handle = self.scene.add_line_segments(name, segments, rgb, thickness=thickness)
+            self._lines[name] = handle
+        else:
+            handle.points = segments
+            if handle.thickness != thickness:
+                handle.thickness = thickness
+        if handle.visible != visible:
+            handle.visible = visible
 
     def _push_load(self, frame: SceneFrame) -> None:
         length = frame.load_n * LOAD_MM_PER_N
@@ -188,14 +353,37 @@ class SceneView:
             return
         start = frame.jaw - np.array([0.0, length, 0.0])
         points = np.array([[start, frame.jaw]], dtype=np.float32)
-        radius = max(0.04, 0.02 * math.sqrt(length))
-        self._load = self.scene.add_arrows(
-            "/segment/load",
-            points,
-            LOAD_RGB,
-            shaft_radius=radius,
-            head_radius=2.5 * radius,
-            head_length=6.0 * radius,
+        if self._load is None:
+            radius = 0.08
+            self._load = self.scene.add_arrows(
+                "/segment/load",
+                points,
+                LOAD_RGB,
+                shaft_radius=radius,
+                head_radius=2.5 * radius,
+                head_length=6.0 * radius,
+            )
+        else:
+            self._load.points = points
+            self._load.visible = True
+
+    def _push_grid(self, framing: Framing) -> None:
+        """A millimetre grid behind the bending plane, sized to the reachable region."""
+        size = float(np.ceil(framing.reach_mm / 10.0) * 10.0 + 10.0)
+        centre = (framing.look_at[0], GRID_OFFSET_MM, framing.look_at[2])
+        if self._grid is not None:
+            self._grid.remove()
+        self._grid = self.scene.add_grid(
+            "/grid",
+            width=size,
+            height=size,
+            plane="xz",
+            cell_size=1.0,
+            section_size=10.0,
+            position=centre,
+            cell_color=(222, 222, 228),
+            section_color=(170, 170, 180),
+            shadow_opacity=0.0,
         )
 
     def _frame_camera(self, framing: Framing) -> None:

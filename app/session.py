@@ -7,6 +7,7 @@ callback threads, and a failed update never replaces the last good design.
 
 from __future__ import annotations
 
+import io
 import logging
 import threading
 import time
@@ -15,11 +16,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 import viser
 
 from app.panels import Panels, ViewOptions
-from app.results import notch_table_markdown, summary_markdown
-from app.scene import SceneView, prepare
+from app.plots import Plots, cached_theta_curves, curve_design
+from app.results import gripper_markdown, notch_table_markdown, summary_markdown
+from app.scene import SCENE_NOTE, SceneView, colouring, prepare
 from app.worker import LatestWinsWorker
 from solvers.bending import State, solve
 from solvers.design import Design, DesignError, parse_design_text, to_toml
@@ -28,6 +31,17 @@ log = logging.getLogger(__name__)
 
 DESIGN_UPLOAD_LIMIT = 1 << 20
 """Largest accepted design upload, bytes (1 MB)."""
+
+STRESS_NOTE = "not available (solvers/stress.py not yet built)"
+"""Shown where the stress check's numbers would be, until the module exists."""
+
+
+def png_pixels(png: bytes) -> np.ndarray:
+    """(h, w, 3) uint8 RGB pixels of a PNG image."""
+    from PIL import Image
+
+    with Image.open(io.BytesIO(png)) as image:
+        return np.asarray(image.convert("RGB"))
 
 
 @dataclass(frozen=True)
@@ -61,6 +75,7 @@ class Session:
         self._pending_load: tuple[Callable[[], Design], str] | None = None
         self._notice = ""
         self._shown: tuple[Design, ViewOptions] | None = None
+        self._legend: Any = None
         self._closed = False
 
         client.gui.configure_theme(control_width="large", show_share_button=False)
@@ -68,6 +83,12 @@ class Session:
         self.scene = SceneView(client.scene, client.camera)
         self.worker = LatestWinsWorker(
             self._update, name=f"notchtube-session-{client.client_id}", on_error=self._failed
+        )
+        self.plots = Plots(client.gui, self.panels.plots_folder)
+        self.analysis = LatestWinsWorker(
+            self._update_analysis,
+            name=f"notchtube-analysis-{client.client_id}",
+            on_error=self._failed,
         )
         self.worker.wake()
 
@@ -126,10 +147,18 @@ class Session:
         """Stop the worker (client disconnected)."""
         self._closed = True
         self.worker.close()
+        self.analysis.close()
 
     def wait_idle(self, timeout: float = 10.0) -> bool:
-        """Block until every requested update has been pushed (tests)."""
-        return self.worker.wait_idle(timeout)
+        """Block until every requested update (live view, then plots) has been pushed."""
+        deadline = time.monotonic() + timeout
+        while True:
+            if not self.worker.wait_idle(max(0.0, deadline - time.monotonic())):
+                return False
+            if not self.analysis.wait_idle(max(0.0, deadline - time.monotonic())):
+                return False
+            if not self.worker.pending:
+                return True
 
     # -- worker -------------------------------------------------------------------------
     def _set_notice(self, text: str) -> None:
@@ -178,19 +207,30 @@ class Session:
         if previous is not None and len(previous.angles) == design.notches.count:
             initial = previous.angles
         state = solve(design, unloading=options.unloading, initial=initial)
-        frame = prepare(state)
-        summary = summary_markdown(state, None, "not available (solvers/stress.py not yet built)")
+        colour = colouring(state, options.colour_mode, None, STRESS_NOTE)
+        frame = prepare(state, colour)
+        summary = summary_markdown(state, None, STRESS_NOTE)
         table = notch_table_markdown(state)
+        legend = None
+        if colour.legend is not self._legend:
+            legend = png_pixels(colour.legend.png)
+        legend_text = "\n\n".join(t for t in (colour.legend.text, colour.note, SCENE_NOTE) if t)
         computed = time.perf_counter()
         with self.client.atomic():
             self.scene.push(frame, show_ghost=options.show_ghost, show_cables=options.show_cables)
             self.panels.results.content = summary
             self.panels.notch_table.content = table
+            if legend is not None:
+                self.panels.show_legend(legend, legend_text)
+            elif self.panels.legend.content != legend_text:
+                self.panels.legend.content = legend_text
             self.panels.show_status(self._notice)
+        self._legend = colour.legend
         self.client.flush()
         done = time.perf_counter()
         geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         self.design, self.state, self._shown = design, state, (design, options)
+        self.analysis.wake()
         self.timings.append(
             Timing(
                 kind="geometry" if geometry else "update",
@@ -199,6 +239,30 @@ class Session:
                 push_ms=(done - computed) * 1e3,
             )
         )
+
+    def _yield_to_live(self) -> None:
+        """Pause the analysis worker while a live update is waiting or running."""
+        while self.worker.pending and not self._closed:
+            time.sleep(0.002)
+
+    def _update_analysis(self, since: float) -> None:
+        """Analysis worker job: plots and the gripper report for the newest state."""
+        state = self.state
+        if state is None:
+            return
+        curves = cached_theta_curves(state.design, pause=self._yield_to_live)
+        latest = self.state
+        if latest is None or curve_design(latest.design) != curve_design(state.design):
+            self.analysis.wake()  # the design moved on while the curves were computed
+            return
+        report = gripper_markdown(latest.design)
+        with self.client.atomic():
+            self.plots.update_theta(curves, latest)
+            self.plots.update_notches(latest, None)
+            self.plots.update_jaw(latest.design)
+            self.plots.show_deflection_note(STRESS_NOTE)
+            self.panels.gripper_report.content = report
+        self.client.flush()
 
     def _failed(self, exc: BaseException) -> None:
         self.errors += 1

@@ -1,0 +1,236 @@
+"""Live plots of one tab (uPlot): Θ vs bending tension on both branches with the current
+point, per-notch strain/utilisation, jaw force vs jaw angle, tip deflection vs Θ.
+
+Curve data are computed here from solver calls (cached per tension-independent design)
+on the session's plot worker; never on a callback thread, never invented.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import viser
+
+from geometry.cache import BuildCache
+from solvers.bending import State, solve
+from solvers.design import Design
+from solvers.gripper import jaw_force_curve
+
+CURVE_POINTS = 25
+"""Bending tensions per branch in the Θ–tension curve."""
+
+LOADING_RGB = "#1f5fd0"
+UNLOADING_RGB = "#d0701f"
+CURRENT_RGB = "#d01f6a"
+
+
+@dataclass(frozen=True)
+class ThetaCurves:
+    """Θ over bending tension on both friction branches (one design, one gripper tension)."""
+
+    tension_n: np.ndarray
+    """(m,) N, ascending from 0."""
+    loading_deg: np.ndarray
+    """(m,) deg, loading branch."""
+    unloading_deg: np.ndarray
+    """(m,) deg, unloading branch."""
+
+
+def curve_design(design: Design) -> Design:
+    """`design` with the bending tension zeroed: the key of its Θ–tension curves."""
+    return dataclasses.replace(
+        design, cables=dataclasses.replace(design.cables, bending_tension=0.0)
+    )
+
+
+def closing_tension(design: Design, pause: Callable[[], None] = lambda: None) -> float:
+    """N, smallest power-of-two tension (from 0.25 N) that closes every notch on the loading
+    branch, capped at twice optimisation.max_bending_tension."""
+    cap = 2.0 * design.optimisation.max_bending_tension
+    tension = 0.25
+    while tension < cap:
+        pause()
+        state = solve(design, tension, None, with_influence=False)
+        if bool(np.all(state.closed)):
+            return tension
+        tension *= 2.0
+    return cap
+
+
+def theta_curves(design: Design, pause: Callable[[], None] = lambda: None) -> ThetaCurves:
+    """Θ(F_b) on both branches over [0, 1.1 × closing tension] at the design's F_g."""
+    top = 1.1 * closing_tension(design, pause)
+    tensions = np.linspace(0.0, top, CURVE_POINTS)
+    out = {}
+    for unloading in (False, True):
+        angles, seed = [], None
+        for tension in tensions:
+            pause()
+            state = solve(
+                design,
+                float(tension),
+                None,
+                unloading=unloading,
+                initial=seed,
+                with_influence=False,
+            )
+            seed = state.angles
+            angles.append(math.degrees(state.bending_angle))
+        out[unloading] = np.array(angles)
+    return ThetaCurves(tensions, out[False], out[True])
+
+
+_CURVES: BuildCache[ThetaCurves] = BuildCache(32)
+
+
+def cached_theta_curves(design: Design, pause: Callable[[], None] = lambda: None) -> ThetaCurves:
+    """`theta_curves` cached per tension-independent design."""
+    key = curve_design(design)
+    return _CURVES.get(key, lambda: theta_curves(key, pause))
+
+
+def with_current_point(curves: ThetaCurves, state: State) -> tuple[np.ndarray, ...]:
+    """uPlot data (x, loading, unloading, current): the curves with the state's tension
+    inserted on the x axis; the current series is NaN except at that tension, where it is
+    the solved Θ of the state. The other branch's line is interpolated there (its drawn
+    line passes through that point anyway)."""
+    f = float(state.bending_tension)
+    theta = math.degrees(state.bending_angle)
+    x = np.append(curves.tension_n, f)
+    order = np.argsort(x, kind="stable")
+    loading = np.append(curves.loading_deg, np.interp(f, curves.tension_n, curves.loading_deg))
+    unloading = np.append(
+        curves.unloading_deg, np.interp(f, curves.tension_n, curves.unloading_deg)
+    )
+    (loading if not state.unloading else unloading)[-1] = theta
+    current = np.full(len(x), np.nan)
+    current[-1] = theta
+    return x[order], loading[order], unloading[order], current[order]
+
+
+def jaw_force_data(design: Design) -> tuple[tuple[np.ndarray, ...], tuple[float, ...]]:
+    """uPlot data (jaw angle, F_j per input force) for 0.5, 1 and 2 × the design's input
+    force (1, 2, 5 N when it is 0), and those forces."""
+    base = design.gripper.input_force
+    forces = (0.5 * base, base, 2.0 * base) if base > 0 else (1.0, 2.0, 5.0)
+    curve = jaw_force_curve(design.gripper, np.array(forces))
+    return (curve.jaw_angles_deg, *curve.jaw_force_n), forces
+
+
+def _series(label: str, stroke: str, **extra: Any) -> dict[str, Any]:
+    return {"label": label, "stroke": stroke, "width": 2, **extra}
+
+
+def _axes(x_label: str, y_label: str) -> tuple[dict[str, Any], ...]:
+    return ({"label": x_label}, {"label": y_label})
+
+
+class Plots:
+    """The uPlot handles in the Plots folder; created on the first update (worker thread)."""
+
+    def __init__(self, gui: viser.GuiApi, folder: Any) -> None:
+        self.gui = gui
+        self.folder = folder
+        self._theta: Any = None
+        self._notches: Any = None
+        self._jaw: Any = None
+        self._jaw_forces: tuple[float, ...] = ()
+        self._deflection_note: Any = None
+        self._notch_mode = ""
+
+    def update_theta(self, curves: ThetaCurves, state: State) -> None:
+        """Θ vs bending tension, loading and unloading, current point marked."""
+        data = with_current_point(curves, state)
+        if self._theta is None:
+            with self.folder:
+                self._theta = self.gui.add_uplot(
+                    data,
+                    (
+                        {"label": "F_b (N)"},
+                        _series("loading Θ (deg)", LOADING_RGB),
+                        _series("unloading Θ (deg)", UNLOADING_RGB, dash=(6, 4)),
+                        _series(
+                            "current",
+                            CURRENT_RGB,
+                            width=0,
+                            points={"show": True, "size": 10, "fill": CURRENT_RGB},
+                        ),
+                    ),
+                    title="Θ vs bending tension",
+                    axes=_axes("bending tension (N)", "Θ (deg)"),
+                    aspect=1.5,
+                )
+        else:
+            self._theta.data = data
+
+    def update_notches(self, state: State, utilisation: np.ndarray | None) -> None:
+        """Per-notch utilisation (stress check) or, without it, max strain vs first yield."""
+        n = len(state.angles)
+        x = np.arange(1, n + 1, dtype=float)
+        if utilisation is not None:
+            mode = "utilisation"
+            data = (x, np.asarray(utilisation, dtype=float), np.ones(n))
+            series = (
+                {"label": "notch"},
+                _series("utilisation", CURRENT_RGB),
+                _series("limit", "#888888", dash=(4, 4)),
+            )
+            title, y_label = "Utilisation per notch", "utilisation (-)"
+        else:
+            mode = "strain"
+            data = (
+                x,
+                100.0 * state.strains,
+                np.full(n, 100.0 * state.design.material.yield_strain),
+            )
+            series = (
+                {"label": "notch"},
+                _series("max strain (%)", CURRENT_RGB),
+                _series("first yield (%)", "#888888", dash=(4, 4)),
+            )
+            title, y_label = "Max strain per notch (stress check not available)", "strain (%)"
+        if self._notches is not None and mode != self._notch_mode:
+            self._notches.remove()
+            self._notches = None
+        if self._notches is None:
+            with self.folder:
+                self._notches = self.gui.add_uplot(
+                    data, series, title=title, axes=_axes("notch (base = 1)", y_label), aspect=1.5
+                )
+            self._notch_mode = mode
+        else:
+            self._notches.data = data
+
+    def update_jaw(self, design: Design) -> None:
+        """Jaw force vs jaw angle for three input forces."""
+        data, forces = jaw_force_data(design)
+        if self._jaw is not None and forces != self._jaw_forces:
+            self._jaw.remove()
+            self._jaw = None
+        if self._jaw is None:
+            colours = ("#6a9be0", "#1f5fd0", "#0b2c6b")
+            lines = (_series(f"F_in {f:g} N", c) for f, c in zip(forces, colours, strict=True))
+            series = ({"label": "jaw angle (deg)"}, *lines)
+            with self.folder:
+                self._jaw = self.gui.add_uplot(
+                    data,
+                    series,
+                    title="Jaw force vs jaw angle",
+                    axes=_axes("jaw angle (deg)", "jaw force (N)"),
+                    aspect=1.5,
+                )
+            self._jaw_forces = forces
+        else:
+            self._jaw.data = data
+
+    def show_deflection_note(self, note: str) -> None:
+        """Why the tip-deflection-vs-Θ plot is not shown (until solvers/stress.py exists)."""
+        if self._deflection_note is None:
+            with self.folder:
+                self._deflection_note = self.gui.add_markdown("")
+        self._deflection_note.content = f"*Tip deflection vs Θ: {note}*"

@@ -1,0 +1,162 @@
+"""Real-browser tests of the dashboard: Debian chromium driven by Playwright (software WebGL).
+
+Set NOTCHTUBE_SCREENSHOTS=1 to also save README screenshots into docs/screenshots/.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from app.server import Dashboard, start
+from solvers.design import Design
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+SCREENSHOTS = Path(__file__).resolve().parent.parent / "docs" / "screenshots"
+VIEWPORT = {"width": 1280, "height": 800}
+
+pytestmark = [
+    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"{CHROMIUM} is not installed"),
+    pytest.mark.filterwarnings("ignore::DeprecationWarning"),
+]
+
+
+@pytest.fixture(scope="module")
+def dashboard() -> Iterator[Dashboard]:
+    board = start(Design.default(), host="127.0.0.1", port=0)
+    yield board
+    board.stop()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield chromium
+        chromium.close()
+
+
+def open_tab(browser: Any, dashboard: Dashboard) -> Any:
+    """A fresh browser context and page on the dashboard, loaded and solved."""
+    context = browser.new_context(viewport=VIEWPORT, accept_downloads=True)
+    page = context.new_page()
+    page.goto(dashboard.url)
+    page.get_by_text("Bending angle Θ").first.wait_for(timeout=30_000)
+    page.locator("canvas").first.wait_for(timeout=30_000)
+    notice = page.get_by_text("Software WebGL rendering detected")
+    if notice.count():
+        close = page.locator(".mantine-Notification-root").get_by_role("button")
+        if close.count():
+            close.first.click()
+    return page
+
+
+@pytest.fixture
+def page(browser: Any, dashboard: Dashboard) -> Iterator[Any]:
+    tab = open_tab(browser, dashboard)
+    yield tab
+    tab.context.close()
+
+
+def number_box(page: Any, label: str) -> Any:
+    """The typed-entry box of the slider (or number) labelled `label`.
+
+    Keys go to this box, not the slider thumb: viser's camera also listens to arrow keys
+    when focus is not in a form element, so arrows on the thumb would rotate the view too.
+    """
+    return page.locator(
+        f"xpath=//label[normalize-space()='{label}']"
+        "/ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
+    ).first
+
+
+READOUT_JS = """() => {
+  let node = [...document.querySelectorAll('strong')]
+    .find((e) => e.textContent.includes('Bending angle'));
+  while (node && !node.innerText.includes('Solver:')) node = node.parentElement;
+  return node ? node.innerText : '';
+}"""
+
+
+def readout(page: Any) -> str:
+    """The whole Results summary as the browser shows it (angle, closure, solver line)."""
+    return page.evaluate(READOUT_JS)
+
+
+def canvas_pixels(page: Any) -> np.ndarray:
+    """RGB pixels of the 3D canvas as rendered."""
+    image = pytest.importorskip("PIL.Image")
+    png = page.locator("canvas").first.screenshot()
+    return np.asarray(image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def settle(page: Any, seconds: float = 0.6) -> None:
+    """Give software WebGL a few frames to draw the latest scene."""
+    page.wait_for_timeout(int(seconds * 1000))
+
+
+def save_screenshot(page: Any, name: str) -> None:
+    if os.environ.get("NOTCHTUBE_SCREENSHOTS") == "1":
+        SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(SCREENSHOTS / name))
+
+
+def test_page_loads_with_canvas_and_panels(page: Any) -> None:
+    assert page.locator("canvas").first.is_visible()
+    for label in ("Bending tension (N)", "Gripper tension (N)", "Notch count", "Branch"):
+        assert page.get_by_text(label, exact=True).first.is_visible()
+    assert "°" in readout(page)
+    settle(page)
+    save_screenshot(page, "dashboard.png")
+
+
+def test_tension_slider_changes_readout_and_rendered_image(page: Any) -> None:
+    settle(page)
+    before_text, before_pixels = readout(page), canvas_pixels(page)
+    box = number_box(page, "Bending tension (N)")
+    box.focus()
+    started = time.perf_counter()
+    for _ in range(10):  # 10 steps of 0.05 N, as fast as the keyboard repeats
+        page.keyboard.press("ArrowUp")
+    page.wait_for_function("() => document.body.innerText.includes('F_b 2.50 N')", timeout=10_000)
+    elapsed = time.perf_counter() - started
+    after_text = readout(page)
+    assert after_text != before_text
+    settle(page)
+    after_pixels = canvas_pixels(page)
+    changed = np.mean(np.any(np.abs(after_pixels - before_pixels) > 30, axis=2))
+    assert changed > 0.001, f"only {100 * changed:.3f} % of the canvas pixels changed"
+    assert elapsed < 10.0
+
+
+def test_two_tabs_hold_different_designs(browser: Any, dashboard: Dashboard) -> None:
+    first, second = open_tab(browser, dashboard), open_tab(browser, dashboard)
+    try:
+        count = number_box(first, "Notch count")
+        count.fill("8")
+        count.press("Enter")
+        first.wait_for_function("() => document.body.innerText.includes('of 8')", timeout=10_000)
+        second.wait_for_timeout(500)
+        assert "of 12" in readout(second)
+        assert number_box(second, "Notch count").input_value() == "12"
+    finally:
+        first.context.close()
+        second.context.close()
