@@ -6,6 +6,7 @@ moments, convergence). Pure numpy; no mesh or UI imports.
 
 from __future__ import annotations
 
+import functools
 import math
 import threading
 import time
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import root
 
-from solvers.chain import Chain
+from solvers.chain import Chain, ChainLayout
 from solvers.design import Design, DesignError
 from solvers.gripper_cable import CablePath, gripper_cable_path
 from solvers.material import TwoDomainLaw, moment_curvature
@@ -67,9 +68,14 @@ class SegmentModel:
             out[index] = table.curvature_at(moment[index])
         return out
 
+    @functools.cached_property
+    def layout(self) -> ChainLayout:
+        """The angle-independent part of the chain."""
+        return ChainLayout.of(self.starts, self.widths, self.neutral_x, self.length)
+
     def chain(self, angles: np.ndarray) -> Chain:
         """Kinematic chain for notch angles (rad)."""
-        return Chain.build(self.starts, self.widths, angles, self.neutral_x, self.length)
+        return self.layout.chain(np.asarray(angles, dtype=float))
 
 
 _MODEL_CACHE: OrderedDict[tuple[Any, ...], SegmentModel] = OrderedDict()
@@ -163,6 +169,17 @@ def capstan(tension: float, angles: np.ndarray, friction: float, unloading: bool
         normal=(tension_in + tension_out) * np.sin(half),
         friction=(tension_in - tension_out) * np.cos(half),
     )
+
+
+def _mean_tension(
+    tension: float, angles: np.ndarray, friction: float, unloading: bool
+) -> np.ndarray:
+    """(N,) N, mean bending-cable tension across each notch: the hot-loop part of `capstan`."""
+    decay = np.exp((friction if unloading else -friction) * np.cumsum(np.abs(angles)))
+    previous = np.empty_like(decay)
+    previous[0] = 1.0
+    previous[1:] = decay[:-1]
+    return (0.5 * tension) * (decay + previous)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -387,10 +404,10 @@ def _equilibrium(
     lo, hi = np.minimum(model.rest, 0.0), model.closure
 
     def moments_of(
-        theta: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, CableForces, CablePath | None]:
-        cable = capstan(f_b, theta, mu, unloading)
-        moment = cable.mean * model.arm
+        theta: np.ndarray, final: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, CableForces | None, CablePath | None]:
+        cable = capstan(f_b, theta, mu, unloading) if final else None
+        moment = _mean_tension(f_b, theta, mu, unloading) * model.arm
         grip = np.zeros_like(moment)
         path = None
         if needs_geometry:
@@ -435,7 +452,8 @@ def _equilibrium(
         iterations += extra
         converged = residual < tol
 
-    moment, grip, cable, path = moments_of(theta)
+    moment, grip, cable, path = moments_of(theta, final=True)
+    assert cable is not None
     kappa = model.curvature(moment)
     closed = np.abs(theta) >= model.closure * (1.0 - 1e-9)
     strains = np.abs(theta - model.rest) / model.widths * model.extreme_fibre

@@ -63,37 +63,9 @@ class Chain:
     ) -> Chain:
         """Chain from per-notch data (base first): straight start z (mm), width h (mm),
         angle theta (rad) and neutral-axis x (mm); the last piece ends at segment_length."""
-        n = len(widths)
-        pieces = 2 * n + 1
-        widths = np.asarray(widths, dtype=float)
-        theta = np.asarray(notch_angles, dtype=float)
-        xn = np.asarray(notch_neutral_x, dtype=float)
-        starts = np.empty(pieces)
-        starts[0] = 0.0
-        starts[1::2] = notch_starts
-        starts[2::2] = starts[1::2] + widths
-        lengths = np.empty(pieces)
-        lengths[:-1] = starts[1:] - starts[:-1]
-        lengths[-1] = segment_length - starts[-1]
-        angles = np.zeros(pieces)
-        angles[1::2] = theta
-        nx = np.zeros(pieces)
-        nx[1::2] = xn
-        headings = np.zeros(pieces)
-        np.cumsum(angles[:-1], out=headings[1:])
-        # Every piece's step in the plane as a complex number z + i x: rigid pieces move
-        # along their axis; a notch moves its tube-axis point along the chord of an arc of
-        # radius h/theta + x_n, i.e. (h + x_n theta) sinc(theta/2) at half the notch angle.
-        half = 0.5 * theta
-        sinc = np.sin(half) / np.where(half == 0.0, 1.0, half)
-        sinc[half == 0.0] = 1.0
-        rotations = np.exp(1j * headings)
-        steps = lengths.astype(complex)
-        steps[1::2] = (widths + xn * theta) * sinc * np.exp(1j * half)
-        steps *= rotations
-        points = np.zeros(pieces, dtype=complex)
-        np.cumsum(steps[:-1], out=points[1:])
-        return cls(starts, lengths, angles, nx, headings, points, rotations)
+        return ChainLayout.of(notch_starts, widths, notch_neutral_x, segment_length).chain(
+            np.asarray(notch_angles, dtype=float)
+        )
 
     @classmethod
     def from_design(cls, design: object, angles_rad: np.ndarray) -> Chain:
@@ -230,3 +202,69 @@ def _arc_offset(
         lz = np.where(rigid, extrapolate_z, lz)
         lx = np.where(rigid, x, lx)
     return lx, lz
+
+
+@dataclass(frozen=True)
+class ChainLayout:
+    """The angle-independent part of a chain (piece starts, lengths, neutral axes), so that
+    `chain(theta)` does only the work that changes with the notch angles."""
+
+    starts: np.ndarray
+    """(2N+1,) mm, straight z of each piece's proximal face."""
+    lengths: np.ndarray
+    """(2N+1,) mm, straight length of each piece."""
+    neutral_x: np.ndarray
+    """(2N+1,) mm, bending-axis x of each piece (0 for rings)."""
+    widths: np.ndarray
+    """(N,) mm, notch widths."""
+    notch_neutral_x: np.ndarray
+    """(N,) mm, neutral-axis x of each notch."""
+    steps: np.ndarray
+    """(2N+1,) complex mm, straight steps (z + i x) of the rigid pieces; notches filled per pose."""
+
+    @classmethod
+    def of(
+        cls,
+        notch_starts: np.ndarray,
+        widths: np.ndarray,
+        notch_neutral_x: np.ndarray,
+        segment_length: float,
+    ) -> ChainLayout:
+        """Layout from per-notch straight start z, width h and neutral-axis x (mm)."""
+        widths = np.asarray(widths, dtype=float)
+        xn = np.asarray(notch_neutral_x, dtype=float)
+        pieces = 2 * len(widths) + 1
+        starts = np.empty(pieces)
+        starts[0] = 0.0
+        starts[1::2] = notch_starts
+        starts[2::2] = starts[1::2] + widths
+        lengths = np.empty(pieces)
+        lengths[:-1] = starts[1:] - starts[:-1]
+        lengths[-1] = segment_length - starts[-1]
+        nx = np.zeros(pieces)
+        nx[1::2] = xn
+        return cls(starts, lengths, nx, widths, xn, lengths.astype(complex))
+
+    def chain(self, theta: np.ndarray) -> Chain:
+        """The chain for notch angles theta (rad, base first).
+
+        Every piece's step in the plane is a complex number z + i x: rigid pieces move along
+        their axis; a notch moves its tube-axis point along the chord of an arc of radius
+        h/theta + x_n, i.e. (h + x_n theta) sinc(theta/2), at half the notch angle.
+        """
+        pieces = len(self.lengths)
+        angles = np.zeros(pieces)
+        angles[1::2] = theta
+        headings = np.zeros(pieces)
+        np.cumsum(angles[:-1], out=headings[1:])
+        half = 0.5 * theta
+        flat = half == 0.0
+        sinc = np.sin(half) / np.where(flat, 1.0, half)
+        sinc[flat] = 1.0
+        rotations = np.exp(1j * headings)
+        steps = self.steps.copy()
+        steps[1::2] = (self.widths + self.notch_neutral_x * theta) * sinc * np.exp(1j * half)
+        steps *= rotations
+        points = np.zeros(pieces, dtype=complex)
+        np.cumsum(steps[:-1], out=points[1:])
+        return Chain(self.starts, self.lengths, angles, self.neutral_x, headings, points, rotations)
