@@ -76,6 +76,7 @@ class Panels:
         self.status = gui.add_markdown("Starting…")
         with gui.add_folder("Results", expand_by_default=True):
             self.results = gui.add_markdown("Solving…")
+            self.check_text = gui.add_markdown("*Stress check: running…*")
             self.legend_image = gui.add_image(
                 np.full((8, 320, 3), 255, np.uint8), label="Colour legend", format="png"
             )

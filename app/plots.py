@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import viser
 
+from app.analysis import PoseStress
 from geometry.cache import BuildCache
 from solvers.bending import State, solve
 from solvers.design import Design
@@ -141,6 +142,7 @@ class Plots:
         self._jaw: Any = None
         self._jaw_forces: tuple[float, ...] = ()
         self._deflection_note: Any = None
+        self._deflection: Any = None
         self._notch_mode = ""
 
     def update_theta(self, curves: ThetaCurves, state: State) -> None:
@@ -168,17 +170,26 @@ class Plots:
         else:
             self._theta.data = data
 
-    def update_notches(self, state: State, utilisation: np.ndarray | None) -> None:
-        """Per-notch utilisation (stress check) or, without it, max strain vs first yield."""
+    def update_notches(
+        self, state: State, pose: PoseStress | None, check: dict[str, Any] | None
+    ) -> None:
+        """Per-notch utilisation (at this pose and the max over all poses), or, without
+        the stress module, the max strain against first yield."""
         n = len(state.angles)
         x = np.arange(1, n + 1, dtype=float)
-        if utilisation is not None:
+        if pose is not None and check is not None:
             mode = "utilisation"
-            data = (x, np.asarray(utilisation, dtype=float), np.ones(n))
+            data = (
+                x,
+                pose.utilisation,
+                np.asarray(check["notch_utilisation_max"], float),
+                np.ones(n),
+            )
             series = (
                 {"label": "notch"},
-                _series("utilisation", CURRENT_RGB),
-                _series("limit", "#888888", dash=(4, 4)),
+                _series("this pose", CURRENT_RGB),
+                _series("max over poses", LOADING_RGB, dash=(6, 4)),
+                _series("limit", "#888888", dash=(2, 4)),
             )
             title, y_label = "Utilisation per notch", "utilisation (-)"
         else:
@@ -194,17 +205,86 @@ class Plots:
                 _series("first yield (%)", "#888888", dash=(4, 4)),
             )
             title, y_label = "Max strain per notch (stress check not available)", "strain (%)"
-        if self._notches is not None and mode != self._notch_mode:
-            self._notches.remove()
-            self._notches = None
-        if self._notches is None:
-            with self.folder:
-                self._notches = self.gui.add_uplot(
-                    data, series, title=title, axes=_axes("notch (base = 1)", y_label), aspect=1.5
+        self._notches = self._plot(
+            self._notches,
+            mode != self._notch_mode,
+            data,
+            series,
+            title,
+            ("notch (base = 1)", y_label),
+        )
+        self._notch_mode = mode
+
+    def update_deflection(
+        self, check: dict[str, Any] | None, pose: PoseStress | None, state: State, note: str
+    ) -> None:
+        """Tip deflection vs Θ under the transverse load on both branches (from the check's
+        sweep), with the current pose marked."""
+        if check is None or pose is None:
+            if self._deflection_note is None:
+                with self.folder:
+                    self._deflection_note = self.gui.add_markdown("")
+            self._deflection_note.content = f"*Tip deflection vs Θ: {note}*"
+            return
+        curves = check["curves"]
+        theta = math.degrees(state.bending_angle)
+        x = [theta]
+        for c in curves.values():
+            x.extend(c["bending_angle_deg"])
+        x_axis = np.unique(np.array(x))
+        columns = []
+        for branch in ("loading", "unloading"):
+            if branch in curves:
+                c = curves[branch]
+                columns.append(
+                    np.interp(
+                        x_axis,
+                        c["bending_angle_deg"],
+                        c["tip_deflection_mm"],
+                        left=np.nan,
+                        right=np.nan,
+                    )
                 )
-            self._notch_mode = mode
-        else:
-            self._notches.data = data
+            else:
+                columns.append(np.full(len(x_axis), np.nan))
+        current = np.where(x_axis == theta, pose.tip_deflection_mm, np.nan)
+        series = (
+            {"label": "Θ (deg)"},
+            _series("loading (mm)", LOADING_RGB),
+            _series("unloading (mm)", UNLOADING_RGB, dash=(6, 4)),
+            _series(
+                "this pose",
+                CURRENT_RGB,
+                width=0,
+                points={"show": True, "size": 10, "fill": CURRENT_RGB},
+            ),
+        )
+        self._deflection = self._plot(
+            self._deflection,
+            False,
+            (x_axis, *columns, current),
+            series,
+            f"Tip deflection vs Θ under {pose.force_n:g} N",
+            ("Θ (deg)", "tip deflection (mm)"),
+        )
+
+    def _plot(
+        self,
+        handle: Any,
+        replace: bool,
+        data: tuple[np.ndarray, ...],
+        series: tuple[dict[str, Any], ...],
+        title: str,
+        axes: tuple[str, str],
+    ) -> Any:
+        """Update a plot's data, or (re)create it when it is new or its series changed."""
+        if handle is not None and not replace:
+            handle.data = data
+            return handle
+        if handle is not None:
+            handle.remove()
+        with self.folder:
+            return self.gui.add_uplot(data, series, title=title, axes=_axes(*axes), aspect=1.5)
 
     def update_jaw(self, design: Design) -> None:
         """Jaw force vs jaw angle for three input forces."""
@@ -227,10 +307,3 @@ class Plots:
             self._jaw_forces = forces
         else:
             self._jaw.data = data
-
-    def show_deflection_note(self, note: str) -> None:
-        """Why the tip-deflection-vs-Θ plot is not shown (until solvers/stress.py exists)."""
-        if self._deflection_note is None:
-            with self.folder:
-                self._deflection_note = self.gui.add_markdown("")
-        self._deflection_note.content = f"*Tip deflection vs Θ: {note}*"

@@ -6,16 +6,18 @@ number (a missing analysis is reported as not available).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
+import numpy as np
+
+from app.analysis import PoseStress
 from solvers.bending import State
 from solvers.design import Design
 from solvers.gripper import gripper_report
 
 
-def summary_markdown(state: State, check: dict[str, Any] | None, check_note: str) -> str:
-    """The Results summary for a state and an optional stress check (`check --json` keys)."""
+def summary_markdown(state: State, pose: PoseStress | None, note: str) -> str:
+    """The live Results summary: angle, closure, strain, stress at this pose, solver."""
     data = state.to_dict()
     design = state.design
     closed = sum(data["notch_closed"])
@@ -26,40 +28,55 @@ def summary_markdown(state: State, check: dict[str, Any] | None, check_note: str
         f"F_b {state.bending_tension:.2f} N, F_g {state.gripper_tension:.2f} N)",
         "",
         f"- Notches closed: {closed} of {count}",
-        f"- Max strain: {100 * data['max_strain']:.2f} % (first yield {yield_pct:.2f} %)",
+        f"- Max strain: {100 * data['max_strain']:.2f} % (first yield {yield_pct:.2f} %, "
+        f"recoverable {100 * design.material.recoverable_strain:.1f} %)",
+    ]
+    if pose is None:
+        lines.append(f"- Utilisation and tip deflection at this pose: {note}")
+    else:
+        worst = int(np.argmax(pose.utilisation))
+        lines += [
+            f"- Utilisation at this pose: {pose.utilisation[worst]:.2f} (notch {worst + 1}) "
+            f"under {pose.force_n:g} N transverse",
+            f"- Tip deflection under {pose.force_n:g} N: {pose.tip_deflection_mm:.3f} mm",
+        ]
+    lines += [
         f"- Gripper influence: {data['gripper_influence_deg']:+.2f}°",
         f"- Tip position: x {data['tip_position_mm'][0]:.2f}, z {data['tip_position_mm'][2]:.2f} mm",
         f"- Solver: {'converged' if data['converged'] else '**NOT converged**'} in "
         f"{data['iterations']} iterations, {data['solve_ms']:.1f} ms",
     ]
-    lines.append("")
-    lines.extend(check_lines(check, check_note))
     return "\n".join(lines)
 
 
-def check_lines(check: dict[str, Any] | None, note: str) -> list[str]:
-    """Stress-check lines: pass/fail, utilisation, governing point, tip deflection."""
+def check_markdown(check: dict[str, Any] | None, note: str) -> str:
+    """The stress check over the reachable poses (`check --json` keys): pass/fail,
+    governing notch/corner/pose, tip deflection, criteria and the check's messages."""
     if check is None:
-        return [f"*Stress check: {note}*"]
-    governing = check.get("governing") or {}
-    verdict = "PASS" if check.get("passes") else "FAIL"
-    out = [
-        f"**Stress check: {verdict}** — utilisation {check['utilisation']:.2f}"
-        + (
-            f" at notch {governing.get('notch')} corner {governing.get('corner')}, "
-            f"Θ {governing.get('bending_angle_deg', math.nan):.1f}°"
-            if governing
-            else ""
-        ),
+        return f"*Stress check: {note}*"
+    g = check["governing"]
+    verdict = "PASS ✅" if check["passes"] else "FAIL ❌"
+    lines = [
+        f"**Stress check: {verdict}** — max utilisation {check['utilisation']:.2f} "
+        f"({check['max_von_mises_mpa']:.0f} MPa vs {check['allowable_stress_mpa']:.0f} MPa "
+        "allowed)",
+        f"- Governing: notch {g['notch']}, corner {g['corner']} ({g['beam']} beam, "
+        f"{g['face']} face), Θ {g['bending_angle_deg']:.1f}° on {g['branch']}",
+        f"- Tip deflection under the load: up to {check['tip_deflection_mm']:.3f} mm over "
+        "the bending range",
+        f"- Reachable Θ: {check['bending_angle_max_deg']:.1f}° (all notches closed)",
     ]
-    if "max_von_mises_mpa" in check:
-        out.append(f"- Max von Mises: {check['max_von_mises_mpa']:.0f} MPa")
-    if "tip_deflection_mm" in check:
-        out.append(f"- Tip deflection under the load: {check['tip_deflection_mm']:.3f} mm")
-    if "bending_angle_max_deg" in check:
-        out.append(f"- Reachable bending angle: {check['bending_angle_max_deg']:.1f}°")
-    out.extend(f"- {message}" for message in check.get("messages", ()))
-    return out
+    for criterion in check["criteria"]:
+        value = criterion["value"]
+        shown = "unreachable" if value is None else f"{value:.4g}"
+        mark = "✅" if criterion["ok"] else "❌"
+        lines.append(
+            f"- {mark} {criterion['name']}: {shown} (limit {criterion['limit']:.4g}"
+            f"{' ' + criterion['unit'] if criterion['unit'] else ''})"
+        )
+    lines.append("")
+    lines.extend(f"> {message}" + "\n" for message in check["messages"])
+    return "\n".join(lines)
 
 
 def notch_table_markdown(state: State) -> str:

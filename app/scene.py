@@ -69,9 +69,9 @@ class Colouring:
     rgb: np.ndarray
     """(2N+1, 3) uint8, base first."""
     legend: Legend
-    """Text and PNG legend."""
-    note: str
-    """Extra line shown with the legend (e.g. why utilisation is not shown)."""
+    """PNG legend (geometry.colours)."""
+    text: str
+    """What the colours mean in this view."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,22 +128,24 @@ def colouring(
     design = state.design
     count = 2 * len(state.angles) + 1
     if mode == "sections":
-        return Colouring(section_colours(np.arange(count))[:, :3], _legend(None), "")
+        sections = _legend(None)
+        return Colouring(section_colours(np.arange(count))[:, :3], sections, sections.text)
     per_section = np.zeros(count)
     if mode == "utilisation" and utilisation is not None:
         scale = utilisation_scale(design)
         per_section[1::2] = utilisation
-        note = "Each notch shows its largest utilisation over the section."
+        what = "Each notch is drawn in the colour of its largest utilisation at this pose."
     else:
         scale = strain_scale(design)
         per_section[1::2] = state.strains
-        note = "Each notch shows its largest bending strain at this pose."
+        what = "Each notch is drawn in the colour of its largest bending strain at this pose."
         if mode == "utilisation":
-            note = f"Utilisation: {utilisation_note}; showing strain instead. " + note
+            what = f"Utilisation {utilisation_note}; showing strain instead. {what}"
     rgb = scalar_colours(per_section, scale)[:, :3]
     rgb[0::2] = RING_RGB
-    note += " Base, rings and tip are rigid (no bending strain) and drawn light grey."
-    return Colouring(rgb, _legend(scale), note)
+    bands = scale.describe().replace(" Rings are rigid and show 0.", "")
+    text = f"{bands}\n\n{what} Base, rings and tip are rigid (no strain) and drawn light grey."
+    return Colouring(rgb, _legend(scale), text)
 
 
 def _resample(polyline: np.ndarray, count: int) -> np.ndarray:
@@ -216,6 +218,11 @@ class SceneView:
         scene.add_light_ambient("/lights/ambient", intensity=1.1)
         scene.add_light_directional("/lights/key", intensity=1.5, position=(15.0, -40.0, 40.0))
         self._grid: Any = None
+
+    @property
+    def section_nodes(self) -> int:
+        """Number of tube section nodes in the scene (2N + 1 once a frame is pushed)."""
+        return len(self._sections)
 
     def push(self, frame: SceneFrame, *, show_ghost: bool, show_cables: bool) -> None:
         """Send a frame (node reuse: poses, vertices and colours are updated in place)."""

@@ -19,21 +19,21 @@ from typing import Any
 import numpy as np
 import viser
 
+from app.analysis import UNAVAILABLE, PoseStress, pose_stress, stress_check
+from app.downloads import design_file, export_file
 from app.panels import Panels, ViewOptions
-from app.plots import Plots, cached_theta_curves, curve_design
-from app.results import gripper_markdown, notch_table_markdown, summary_markdown
-from app.scene import SCENE_NOTE, SceneView, colouring, prepare
+from app.plots import Plots, cached_theta_curves
+from app.results import check_markdown, gripper_markdown, notch_table_markdown, summary_markdown
+from app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
+from app.tools import ToolsPanel
 from app.worker import LatestWinsWorker
 from solvers.bending import State, solve
-from solvers.design import Design, DesignError, parse_design_text, to_toml
+from solvers.design import Design, DesignError, parse_design_text
 
 log = logging.getLogger(__name__)
 
 DESIGN_UPLOAD_LIMIT = 1 << 20
 """Largest accepted design upload, bytes (1 MB)."""
-
-STRESS_NOTE = "not available (solvers/stress.py not yet built)"
-"""Shown where the stress check's numbers would be, until the module exists."""
 
 
 def png_pixels(png: bytes) -> np.ndarray:
@@ -42,6 +42,20 @@ def png_pixels(png: bytes) -> np.ndarray:
 
     with Image.open(io.BytesIO(png)) as image:
         return np.asarray(image.convert("RGB"))
+
+
+@dataclass(frozen=True, eq=False)
+class _View:
+    """What one live update computed, ready to push."""
+
+    state: State
+    pose: PoseStress | None
+    frame: SceneFrame
+    summary: str
+    table: str
+    legend_pixels: np.ndarray | None
+    """New legend image, or None when the legend did not change."""
+    legend_text: str
 
 
 @dataclass(frozen=True)
@@ -67,6 +81,8 @@ class Session:
         """Last good design: what the scene and results show."""
         self.state: State | None = None
         """Last solved state of `design`."""
+        self.pose: PoseStress | None = None
+        """Transverse-load stress at the state's pose (None without solvers.stress)."""
         self.timings: deque[Timing] = deque(maxlen=2000)
         """Recent update latencies (newest last)."""
         self.errors = 0
@@ -85,6 +101,9 @@ class Session:
             self._update, name=f"notchtube-session-{client.client_id}", on_error=self._failed
         )
         self.plots = Plots(client.gui, self.panels.plots_folder)
+        self.tools = ToolsPanel(
+            client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"
+        )
         self.analysis = LatestWinsWorker(
             self._update_analysis,
             name=f"notchtube-analysis-{client.client_id}",
@@ -126,21 +145,29 @@ class Session:
         self.load(make, f"uploaded {filename!r}")
 
     def download_design(self, json_format: bool) -> None:
-        """Send the last good design to the browser (generated in memory)."""
-        import json
-
-        design = self.design
-        if json_format:
-            data = (json.dumps(design.to_dict(), indent=2) + "\n").encode()
-            self.client.send_file_download("design.json", data, save_immediately=True)
-        else:
-            self.client.send_file_download(
-                "design.toml", to_toml(design.to_dict()).encode(), save_immediately=True
-            )
+        """Send the last good design file to the browser (generated in memory)."""
+        filename, data = design_file(self.design, json_format)
+        self.client.send_file_download(filename, data, save_immediately=True)
 
     def export(self, fmt: str) -> None:
-        """Manufacturing files: not available until geometry/export.py exists."""
-        self._set_notice(f"⚠️ {fmt.upper()} export is not available yet (geometry/export.py).")
+        """Build a manufacturing/review file in the background and send it."""
+        design = self.design
+
+        def job() -> None:
+            self.panels.files_status.content = f"Building {fmt.upper()}…"
+            try:
+                filename, data = export_file(design, fmt)
+            except Exception as exc:  # shown and logged; the session carries on
+                log.exception("export %s failed", fmt)
+                self.panels.files_status.content = f"⚠️ {fmt.upper()} export failed: {exc}"
+                return
+            self.client.send_file_download(filename, data, save_immediately=True)
+            self.panels.files_status.content = f"Sent {filename} ({len(data) / 1024:.0f} kB)."
+
+        if not self.tools.tasks.start(f"export {fmt}", job):
+            self.panels.files_status.content = (
+                f"⚠️ {self.tools.tasks.running} is still running; try again when it is done."
+            )
 
     # -- lifecycle ----------------------------------------------------------------------
     def close(self) -> None:
@@ -203,33 +230,25 @@ class Session:
             return
         start = time.perf_counter()
         previous = self.state
-        initial = None
-        if previous is not None and len(previous.angles) == design.notches.count:
-            initial = previous.angles
-        state = solve(design, unloading=options.unloading, initial=initial)
-        colour = colouring(state, options.colour_mode, None, STRESS_NOTE)
-        frame = prepare(state, colour)
-        summary = summary_markdown(state, None, STRESS_NOTE)
-        table = notch_table_markdown(state)
-        legend = None
-        if colour.legend is not self._legend:
-            legend = png_pixels(colour.legend.png)
-        legend_text = "\n\n".join(t for t in (colour.legend.text, colour.note, SCENE_NOTE) if t)
+        view = self._compute(design, options, previous)
         computed = time.perf_counter()
         with self.client.atomic():
-            self.scene.push(frame, show_ghost=options.show_ghost, show_cables=options.show_cables)
-            self.panels.results.content = summary
-            self.panels.notch_table.content = table
-            if legend is not None:
-                self.panels.show_legend(legend, legend_text)
-            elif self.panels.legend.content != legend_text:
-                self.panels.legend.content = legend_text
+            self.scene.push(
+                view.frame, show_ghost=options.show_ghost, show_cables=options.show_cables
+            )
+            self.panels.results.content = view.summary
+            self.panels.notch_table.content = view.table
+            if view.legend_pixels is not None:
+                self.panels.show_legend(view.legend_pixels, view.legend_text)
+            elif self.panels.legend.content != view.legend_text:
+                self.panels.legend.content = view.legend_text
             self.panels.show_status(self._notice)
-        self._legend = colour.legend
         self.client.flush()
         done = time.perf_counter()
+        self._legend = view.frame.colouring.legend
         geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
-        self.design, self.state, self._shown = design, state, (design, options)
+        self.design, self.state, self._shown = design, view.state, (design, options)
+        self.pose = view.pose
         self.analysis.wake()
         self.timings.append(
             Timing(
@@ -240,27 +259,51 @@ class Session:
             )
         )
 
+    def _compute(self, design: Design, options: ViewOptions, previous: State | None) -> _View:
+        """Solve and prepare everything the live view shows (no viser calls)."""
+        initial = None
+        if previous is not None and len(previous.angles) == design.notches.count:
+            initial = previous.angles
+        state = solve(design, unloading=options.unloading, initial=initial)
+        pose = pose_stress(state)
+        utilisation = None if pose is None else pose.utilisation
+        colour = colouring(state, options.colour_mode, utilisation, UNAVAILABLE)
+        legend = None if colour.legend is self._legend else png_pixels(colour.legend.png)
+        return _View(
+            state=state,
+            pose=pose,
+            frame=prepare(state, colour),
+            summary=summary_markdown(state, pose, UNAVAILABLE),
+            table=notch_table_markdown(state),
+            legend_pixels=legend,
+            legend_text=f"{colour.text}\n\n{SCENE_NOTE}",
+        )
+
     def _yield_to_live(self) -> None:
         """Pause the analysis worker while a live update is waiting or running."""
         while self.worker.pending and not self._closed:
             time.sleep(0.002)
 
     def _update_analysis(self, since: float) -> None:
-        """Analysis worker job: plots and the gripper report for the newest state."""
+        """Analysis worker job: stress check, plots and gripper report for the newest state."""
         state = self.state
         if state is None:
             return
         curves = cached_theta_curves(state.design, pause=self._yield_to_live)
-        latest = self.state
-        if latest is None or curve_design(latest.design) != curve_design(state.design):
-            self.analysis.wake()  # the design moved on while the curves were computed
+        self._yield_to_live()
+        check = stress_check(state.design)
+        latest, pose = self.state, self.pose
+        if latest is None or latest.design != state.design:
+            self.analysis.wake()  # the design moved on while this was computed
             return
         report = gripper_markdown(latest.design)
+        text = check_markdown(check, UNAVAILABLE)
         with self.client.atomic():
+            self.panels.check_text.content = text
             self.plots.update_theta(curves, latest)
-            self.plots.update_notches(latest, None)
+            self.plots.update_notches(latest, pose, check)
+            self.plots.update_deflection(check, pose, latest, UNAVAILABLE)
             self.plots.update_jaw(latest.design)
-            self.plots.show_deflection_note(STRESS_NOTE)
             self.panels.gripper_report.content = report
         self.client.flush()
 

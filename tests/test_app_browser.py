@@ -160,3 +160,18 @@ def test_two_tabs_hold_different_designs(browser: Any, dashboard: Dashboard) -> 
     finally:
         first.context.close()
         second.context.close()
+
+
+def test_stl_download_arrives_and_is_watertight(page: Any, tmp_path: Path) -> None:
+    trimesh = pytest.importorskip("trimesh")
+    page.get_by_text("Files", exact=True).first.click()
+    button = page.get_by_role("button", name="Download STL")
+    button.wait_for(timeout=10_000)
+    with page.expect_download(timeout=60_000) as info:
+        button.click()
+    download = info.value
+    assert download.suggested_filename.endswith(".stl")
+    target = tmp_path / download.suggested_filename
+    download.save_as(str(target))
+    mesh = trimesh.load(str(target), file_type="stl")
+    assert mesh.is_watertight and mesh.volume > 0.0

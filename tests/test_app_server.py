@@ -109,11 +109,16 @@ def test_drag_of_twenty_events_last_value_wins(tab: Tab) -> None:
 
 
 def test_notch_count_change_rebuilds(tab: Tab) -> None:
+    assert tab.session.scene.section_nodes == 2 * 12 + 1
     tab.set("notches.count", 20)
     state = tab.session.state
     assert len(state.angles) == 20 and tab.session.design.notches.count == 20
     assert tab.session.timings[-1].kind == "geometry"
+    assert tab.session.scene.section_nodes == 2 * 20 + 1
     assert "of 20" in tab.results
+    tab.set("cables.bending_tension", 1.0)  # tension only: same mesh, no rebuild
+    assert tab.session.timings[-1].kind == "update"
+    assert tab.session.scene.section_nodes == 41
 
 
 def test_tabs_hold_their_own_designs(dashboard: Dashboard) -> None:
@@ -183,6 +188,61 @@ def test_design_download_round_trips(tab: Tab) -> None:
 
     tab.set("notches.count", 9)
     tab.session.download_design(False)
-    assert tab.probe.wait_for(lambda p: "design.toml" in p.downloads)
-    data = parse_design_text(tab.probe.downloads["design.toml"], json_format=False)
+    name = "D1-reference-segment.toml"
+    assert tab.probe.wait_for(lambda p: name in p.downloads)
+    data = parse_design_text(tab.probe.downloads[name], json_format=False)
     assert Design.from_dict(data) == tab.session.design
+
+
+def _download(tab: Tab, fmt: str) -> bytes:
+    tab.session.export(fmt)
+    assert tab.session.tools.tasks.join(60)
+    name = f"D1-reference-segment.{fmt}"
+    assert tab.probe.wait_for(lambda p: name in p.downloads, 30), (
+        tab.session.panels.files_status.content
+    )
+    return tab.probe.downloads[name]
+
+
+def test_exports_are_valid_files(tab: Tab) -> None:
+    import io
+    import xml.etree.ElementTree as ElementTree
+    import zipfile
+
+    import ezdxf
+    import trimesh
+
+    from geometry import tube_mesh
+
+    expected = tube_mesh(tab.session.design)
+    stl = trimesh.load(io.BytesIO(_download(tab, "stl")), file_type="stl")
+    assert stl.is_watertight
+    assert stl.volume == pytest.approx(expected.volume_mm3, rel=1e-6)
+    glb = trimesh.load(io.BytesIO(_download(tab, "glb")), file_type="glb", force="mesh")
+    assert glb.is_watertight
+    with zipfile.ZipFile(io.BytesIO(_download(tab, "3mf"))) as archive:
+        assert "3D/3dmodel.model" in archive.namelist()
+    doc = ezdxf.read(io.StringIO(_download(tab, "dxf").decode()))
+    assert len(doc.modelspace()) > 0
+    assert ElementTree.fromstring(_download(tab, "svg")).tag.endswith("svg")
+
+
+def test_compensate_and_calibrate_tools(tab: Tab) -> None:
+    tools = tab.session.tools
+    tools.target.value, tools.grip.value = 60.0, 1.0
+    tools.compensate()
+    assert tools.tasks.join(30)
+    assert "Bending tension" in tools.compensate_text.content
+    tools._apply("compensated")
+    assert tab.session.wait_idle()
+    assert math.degrees(tab.session.state.bending_angle) == pytest.approx(60.0, abs=0.01)
+    assert tab.session.state.gripper_tension == 1.0
+
+    tools.calibrate("bad.csv", b"tension_n,total_deg\n0.5,abc\n")
+    assert tools.tasks.join(30)
+    assert (
+        "line 2" in tools.calibrate_text.content
+        and "Nothing was fitted" in tools.calibrate_text.content
+    )
+    tools.calibrate("huge.csv", b"0" * (10 * 1024 * 1024 + 1))
+    assert "limited to 10 MB" in tools.calibrate_text.content

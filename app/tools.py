@@ -1,0 +1,309 @@
+"""The Tools folder of one tab: compensate (target angle while gripping), calibrate
+(upload measured CSV, fit, draw the fit over the data) and optimise (background, progress
+bar, result beside the current design, one click to apply).
+
+Callbacks only start background tasks; results are applied through the session's load
+path so validation and the latest-wins worker stay in charge of the design.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import numpy as np
+import viser
+
+from app.tasks import TaskRunner
+from solvers.design import Design, DesignError
+
+CSV_UPLOAD_LIMIT = 10 * 1024 * 1024
+"""Largest accepted measurement upload, bytes (10 MB)."""
+
+FIT_CHOICES = ("youngs_modulus", "friction", "first_yield_stress", "plateau_modulus")
+"""Design keys calibration can fit (interfaces.md)."""
+
+COMPARED_KEYS = (
+    "tube.outer_diameter",
+    "tube.inner_diameter",
+    "notches.count",
+    "notches.depth",
+    "notches.width",
+    "notches.spacing",
+    "cables.bending_cable_offset",
+)
+"""Keys shown side by side for the optimum and the current design."""
+
+
+class ToolHost(Protocol):
+    """What the tools need from their session."""
+
+    @property
+    def design(self) -> Design:
+        """The last good design."""
+
+    def load(self, make: Callable[[], Design], source: str) -> None:
+        """Replace the design on the worker (validated there)."""
+
+
+def _value(design: Design, key: str) -> Any:
+    section, _, name = key.partition(".")
+    return getattr(getattr(design, section), name)
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, tuple):
+        return f"list of {len(value)} (mean {sum(value) / len(value):.4g})"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def changes(before: Design, after: Design) -> dict[str, Any]:
+    """Dotted keys whose values differ from `before` to `after` (name excluded)."""
+    out: dict[str, Any] = {}
+    old, new = before.to_dict(), after.to_dict()
+    for section, values in new.items():
+        if not isinstance(values, dict):
+            continue
+        for key, value in values.items():
+            if old[section][key] != value:
+                out[f"{section}.{key}"] = value
+    return out
+
+
+def comparison_markdown(
+    current: Design, best: Design, angle_deg: float, current_deg: float | None
+) -> str:
+    """Optimum beside the current design: key | current | optimised, and Θ_max."""
+    rows = ["| key | current | optimised |", "|---|---:|---:|"]
+    for key in COMPARED_KEYS:
+        rows.append(f"| {key} | {_show(_value(current, key))} | {_show(_value(best, key))} |")
+    now = "—" if current_deg is None else f"{current_deg:.1f}"
+    rows.append(f"| Θ_max (deg) | {now} | {angle_deg:.1f} |")
+    return "\n".join(rows)
+
+
+class ToolsPanel:
+    """GUI and background jobs of the Tools folder."""
+
+    def __init__(self, gui: viser.GuiApi, folder: Any, host: ToolHost, name: str) -> None:
+        self.gui = gui
+        self.host = host
+        self.tasks = TaskRunner(f"{name}-tools", self._task_failed)
+        """Short jobs (compensate, calibrate); one at a time."""
+        self.optimiser = TaskRunner(f"{name}-optimiser", self._task_failed)
+        """The optimisation (long; runs beside the short jobs)."""
+        self._results: dict[str, dict[str, Any]] = {}
+        """Tool name -> dotted-key changes its result would apply to the current design."""
+        self._fit_plot: Any = None
+        design = host.design
+        with folder:
+            with gui.add_folder("Compensate", expand_by_default=False):
+                self.target = gui.add_number(
+                    "Target angle (deg)", 60.0, min=0.1, max=359.0, step=0.5
+                )
+                self.grip = gui.add_number(
+                    "Gripping tension (N)",
+                    float(design.cables.gripper_tension) or 1.0,
+                    min=0.0,
+                    max=1000.0,
+                    step=0.1,
+                )
+                gui.add_button("Compensate").on_click(lambda _e: self.compensate())
+                self.compensate_text = gui.add_markdown("")
+                self.apply_compensation = gui.add_button(
+                    "Apply compensated tensions", disabled=True
+                )
+                self.apply_compensation.on_click(lambda _e: self._apply("compensated"))
+            with gui.add_folder("Calibrate", expand_by_default=False):
+                self.fit = {
+                    key: gui.add_checkbox(f"Fit {key}", key in ("youngs_modulus", "friction"))
+                    for key in FIT_CHOICES
+                }
+                self.csv = gui.add_upload_button(
+                    "Upload measured CSV (≤ 10 MB)", mime_type=".csv,text/csv,text/plain"
+                )
+                self.csv.on_upload(
+                    lambda _e: self.calibrate(self.csv.value.name, self.csv.value.content)
+                )
+                self.calibrate_text = gui.add_markdown(
+                    "Columns: `tension_n` and `total_deg` or `notch1_deg` … (optional "
+                    "`trial`, `branch`, `gripper_tension_n`)."
+                )
+                self.fit_folder = gui.add_folder("Fit over data", expand_by_default=True)
+                self.apply_calibration = gui.add_button("Apply calibrated values", disabled=True)
+                self.apply_calibration.on_click(lambda _e: self._apply("calibrated"))
+            with gui.add_folder("Optimise", expand_by_default=False):
+                self.stock = gui.add_dropdown(
+                    "Tubes", ("design tube", "stock catalogue"), initial_value="design tube"
+                )
+                self.optimise_button = gui.add_button("Optimise")
+                self.optimise_button.on_click(lambda _e: self.optimise())
+                self.progress = gui.add_progress_bar(0.0, animated=False)
+                self.optimise_text = gui.add_markdown("")
+                self.apply_optimum = gui.add_button("Apply optimum", disabled=True)
+                self.apply_optimum.on_click(lambda _e: self._apply("optimum"))
+
+    # -- compensate ---------------------------------------------------------------------
+    def compensate(self) -> None:
+        """Bending tension that holds the target angle with the gripping tension."""
+        design, target, grip = self.host.design, float(self.target.value), float(self.grip.value)
+
+        def job() -> None:
+            from solvers.compensation import compensate
+
+            self.compensate_text.content = "Computing…"
+            try:
+                result = compensate(design, target, grip).to_dict()
+            except DesignError as exc:
+                self.compensate_text.content = f"⚠️ {exc}"
+                return
+            self._results["compensated"] = {
+                "cables.bending_tension": result["bending_tension_n"],
+                "cables.gripper_tension": grip,
+            }
+            self.compensate_text.content = (
+                f"**Bending tension {result['bending_tension_n']:.3f} N** holds "
+                f"{result['compensated_angle_deg']:.2f}° with {grip:g} N on the gripper cable.\n\n"
+                f"Without compensation ({result['uncompensated_bending_tension_n']:.3f} N) the "
+                f"segment goes to {result['uncompensated_angle_deg']:.2f}° "
+                f"(change {result['tension_change_n']:+.3f} N)."
+            )
+            self.apply_compensation.disabled = False
+
+        self._start(self.tasks, "compensate", job, self.compensate_text)
+
+    # -- calibrate ----------------------------------------------------------------------
+    def calibrate(self, filename: str, content: bytes) -> None:
+        """Fit the checked constants to an uploaded measurement CSV (data only)."""
+        if len(content) > CSV_UPLOAD_LIMIT:
+            self.calibrate_text.content = (
+                f"⚠️ {filename!r} is {len(content) / 1e6:.1f} MB; measurement files are "
+                "limited to 10 MB. Nothing was fitted."
+            )
+            return
+        design = self.host.design
+        names = [key for key, box in self.fit.items() if box.value]
+
+        def job() -> None:
+            from solvers.calibrate import calibrate, parse_measurements
+
+            self.calibrate_text.content = f"Fitting {', '.join(names) or 'nothing'}…"
+            try:
+                data = parse_measurements(content, design.notches.count)
+                result = calibrate(design, data, fit=names)
+            except DesignError as exc:
+                self.calibrate_text.content = f"⚠️ {filename}: {exc}. Nothing was fitted."
+                return
+            self._results["calibrated"] = changes(design, result.design)
+            report = result.to_dict()
+            fitted = ", ".join(
+                f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
+                for k, v in report["fitted"].items()
+            )
+            self.calibrate_text.content = (
+                f"**Fitted** {fitted}\n\nRMSE {report['rmse_deg']:.3f}° over {report['points']} "
+                f"points; model error {100 * report['model_error']:.1f} % "
+                f"({'converged' if report['success'] else 'not converged: ' + report['message']})"
+            )
+            self._draw_fit(report)
+            self.apply_calibration.disabled = False
+
+        self._start(self.tasks, "calibrate", job, self.calibrate_text)
+
+    def _draw_fit(self, report: dict[str, Any]) -> None:
+        """Measured and fitted Θ vs tension, per branch (points: data; lines: model)."""
+        tension = np.asarray(report["tension_n"], dtype=float)
+        measured = np.asarray(report["measured_total_deg"], dtype=float)
+        model = np.asarray(report["model_total_deg"], dtype=float)
+        unloading = np.array([b == "unloading" for b in report["branch"]])
+        order = np.argsort(tension, kind="stable")
+        columns = []
+        for values in (measured, model):
+            for branch in (False, True):
+                column = np.where(unloading == branch, values, np.nan)[order]
+                columns.append(column)
+        data = (tension[order], *columns)
+        dots = {"show": True, "size": 7}
+        series = (
+            {"label": "F_b (N)"},
+            {"label": "measured, loading", "stroke": "#1f5fd0", "width": 0, "points": dots},
+            {"label": "measured, unloading", "stroke": "#d0701f", "width": 0, "points": dots},
+            {"label": "fit, loading", "stroke": "#1f5fd0", "width": 2, "spanGaps": True},
+            {
+                "label": "fit, unloading",
+                "stroke": "#d0701f",
+                "width": 2,
+                "spanGaps": True,
+                "dash": (6, 4),
+            },
+        )
+        if self._fit_plot is not None:
+            self._fit_plot.remove()
+        with self.fit_folder:
+            self._fit_plot = self.gui.add_uplot(
+                data,
+                series,
+                title="Θ: measured and fitted",
+                axes=({"label": "bending tension (N)"}, {"label": "Θ (deg)"}),
+                aspect=1.5,
+            )
+
+    # -- optimise -----------------------------------------------------------------------
+    def optimise(self) -> None:
+        """Maximise Θ_max in the background; the result is shown, not applied."""
+        design = self.host.design
+        stock = "default" if self.stock.value == "stock catalogue" else None
+
+        def progress(fraction: float, message: str) -> None:
+            self.progress.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
+            self.optimise_text.content = f"Optimising… {message}"
+
+        def job() -> None:
+            from solvers.optimise import optimise
+            from solvers.stress import check
+
+            self.optimise_button.disabled = True
+            self.progress.animated = True
+            try:
+                result = optimise(design, stock=stock, progress=progress)
+            except DesignError as exc:
+                self.optimise_text.content = f"⚠️ {exc}"
+                return
+            finally:
+                self.optimise_button.disabled = False
+                self.progress.animated = False
+            current = math.degrees(check(design).bending_angle_max)
+            self._results["optimum"] = changes(design, result.design)
+            self.progress.value = 100.0
+            self.optimise_text.content = (
+                comparison_markdown(
+                    design, result.design, math.degrees(result.bending_angle_max), current
+                )
+                + "\n\n"
+                + "\n\n".join(f"- {m}" for m in result.messages)
+            )
+            self.apply_optimum.disabled = False
+
+        self._start(self.optimiser, "optimise", job, self.optimise_text)
+
+    # -- shared -------------------------------------------------------------------------
+    def _start(self, runner: TaskRunner, label: str, job: Callable[[], None], text: Any) -> None:
+        if not runner.start(label, job):
+            text.content = f"⚠️ {runner.running} is still running; try again when it is done."
+
+    def _apply(self, which: str) -> None:
+        """Apply a tool's result to the current design (other edits are kept)."""
+        values = self._results.get(which)
+        if values:
+            host = self.host
+            self.host.load(lambda: host.design.with_values(values), f"the {which} values")
+
+    def _task_failed(self, label: str, exc: BaseException) -> None:
+        text = {
+            "compensate": self.compensate_text,
+            "calibrate": self.calibrate_text,
+            "optimise": self.optimise_text,
+        }.get(label)
+        if text is not None:
+            text.content = f"⚠️ {label} failed ({type(exc).__name__}: {exc}); see the server log."
