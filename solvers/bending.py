@@ -367,7 +367,9 @@ def _fixed_point(
         if len(xs) > 1:
             d_r = np.diff(np.array(rs), axis=0).T
             d_x = np.diff(np.array(xs), axis=0).T
-            gamma = np.linalg.lstsq(d_r, r, rcond=None)[0]
+            normal = d_r.T @ d_r
+            normal.flat[:: len(normal) + 1] += 1e-30 + 1e-12 * np.trace(normal)
+            gamma = np.linalg.solve(normal, d_r.T @ r)
             step = step - (d_x + omega * d_r) @ gamma
         theta = np.clip(theta + step, lo, hi)
     return theta, residual, iterations, False

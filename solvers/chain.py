@@ -160,9 +160,11 @@ class Chain:
         """(N,) complex z + i x of each notch's neutral-axis midpoint."""
         theta = self.angles[1::2]
         quarter = 0.25 * theta
-        sinc = np.sin(quarter) / np.where(quarter == 0.0, 1.0, quarter)
-        sinc[quarter == 0.0] = 1.0
-        local = 1j * self.neutral_x[1::2] + 0.5 * self.lengths[1::2] * sinc * np.exp(1j * quarter)
+        flat = quarter == 0.0
+        turn = np.exp(1j * quarter)
+        sinc = turn.imag / np.where(flat, 1.0, quarter)
+        sinc[flat] = 1.0
+        local = 1j * self.neutral_x[1::2] + 0.5 * self.lengths[1::2] * sinc * turn
         return self.points[1::2] + self.rotations[1::2] * local
 
     def notch_midpoints(self) -> tuple[np.ndarray, np.ndarray]:
@@ -259,11 +261,12 @@ class ChainLayout:
         np.cumsum(angles[:-1], out=headings[1:])
         half = 0.5 * theta
         flat = half == 0.0
-        sinc = np.sin(half) / np.where(flat, 1.0, half)
+        turn = np.exp(1j * half)
+        sinc = turn.imag / np.where(flat, 1.0, half)
         sinc[flat] = 1.0
         rotations = np.exp(1j * headings)
         steps = self.steps.copy()
-        steps[1::2] = (self.widths + self.notch_neutral_x * theta) * sinc * np.exp(1j * half)
+        steps[1::2] = (self.widths + self.notch_neutral_x * theta) * sinc * turn
         steps *= rotations
         points = np.zeros(pieces, dtype=complex)
         np.cumsum(steps[:-1], out=points[1:])

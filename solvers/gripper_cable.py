@@ -222,31 +222,27 @@ def gripper_cable_path(chain: Chain, design: Any, tension: float) -> CablePath:
     cables = design.cables
     wall = design.tube.inner_radius - 0.5 * cables.cable_diameter
     tip_rot = complex(chain.rotations[-1])
-    tip = complex(chain.points[-1]) + float(chain.lengths[-1]) * tip_rot
-    anchor_c = tip + cables.gripper_anchor_offset * tip_rot
+    anchor_c = (
+        complex(chain.points[-1])
+        + (float(chain.lengths[-1]) + cables.gripper_anchor_offset) * tip_rot
+    )
     actuator_c = complex(-cables.gripper_actuator_distance, 0.0)
     anchor = np.array([anchor_c.imag, anchor_c.real])
     actuator = np.array([0.0, -cables.gripper_actuator_distance])
-    n_pieces = len(chain.lengths)
-    # Wall points at every piece boundary, as z + i x: W = origin + r_w * i * rotation.
-    rot = np.empty(n_pieces + 1, dtype=complex)
-    rot[:-1] = chain.rotations
-    rot[-1] = chain.rotations[-1]
-    bounds = np.empty(n_pieces + 1, dtype=complex)
-    bounds[:-1] = chain.points
-    bounds[-1] = tip
-    bounds += (1j * wall) * rot
-    # t x (A - W) and t x (W - B), t = rotation; for u = z + i x, a x b = -Im(conj(a) b)
+    # Wall points at the start of every piece, as z + i x: W = origin + i r_w rotation
+    # (the end of notch j is the start of the ring after it).
+    rot = chain.rotations
     t_conj = rot.conjugate()
-    f_a = -(t_conj * (anchor_c - bounds)).imag
-    f_b = -(t_conj * (bounds - actuator_c)).imag
-    notch = np.arange(1, n_pieces, 2)
-    dist_cands = notch[(f_a[notch] < 0.0) & (f_a[notch + 1] >= 0.0)]
-    prox_cands = notch[(f_b[notch] < 0.0) & (f_b[notch + 1] >= 0.0)]
+    bounds = chain.points + (1j * wall) * rot
+    # t x (A - W) and t x (W - B), t = rotation; for u = z + i x, a x b = -Im(conj(a) b)
+    f_a = (t_conj * (bounds - anchor_c)).imag
+    f_b = (t_conj * (actuator_c - bounds)).imag
+    dist_cands = np.flatnonzero((f_a[1::2] < 0.0) & (f_a[2::2] >= 0.0))
+    prox_cands = np.flatnonzero((f_b[1::2] < 0.0) & (f_b[2::2] >= 0.0))
     proximal = distal = None
     if len(dist_cands) and len(prox_cands):
-        d = _tangent_on_arc(chain, int(dist_cands[-1]), wall, anchor, ahead=True)
-        p = _tangent_on_arc(chain, int(prox_cands[0]), wall, actuator, ahead=False)
+        d = _tangent_on_arc(chain, 2 * int(dist_cands[-1]) + 1, wall, anchor, ahead=True)
+        p = _tangent_on_arc(chain, 2 * int(prox_cands[0]) + 1, wall, actuator, ahead=False)
         if p.s < d.s:
             proximal, distal = p, d
     return CablePath(
