@@ -8,15 +8,14 @@ from __future__ import annotations
 
 import functools
 import math
-import threading
 import time
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from scipy.optimize import root
 
+from solvers.cache import BuildCache
 from solvers.chain import Chain, ChainLayout
 from solvers.design import Design, DesignError
 from solvers.gripper_cable import CablePath, gripper_cable_path
@@ -78,8 +77,7 @@ class SegmentModel:
         return self.layout.chain(np.asarray(angles, dtype=float))
 
 
-_MODEL_CACHE: OrderedDict[tuple[Any, ...], SegmentModel] = OrderedDict()
-_MODEL_LOCK = threading.Lock()
+_MODELS: BuildCache[SegmentModel] = BuildCache(64)
 
 
 def segment_model(design: Design) -> SegmentModel:
@@ -90,17 +88,7 @@ def segment_model(design: Design) -> SegmentModel:
         design.cables.bending_cable_offset,
         design.notches.rest_angles_deg,
     )
-    with _MODEL_LOCK:
-        model = _MODEL_CACHE.get(key)
-        if model is not None:
-            _MODEL_CACHE.move_to_end(key)
-            return model
-    model = _build_model(design)
-    with _MODEL_LOCK:
-        _MODEL_CACHE[key] = model
-        while len(_MODEL_CACHE) > 64:
-            _MODEL_CACHE.popitem(last=False)
-    return model
+    return _MODELS.get(key, lambda: _build_model(design))
 
 
 def _build_model(design: Design) -> SegmentModel:

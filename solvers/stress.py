@@ -5,15 +5,14 @@ Pure numpy on solvers/bending.py's segment model; never imports geometry/, app/ 
 from __future__ import annotations
 
 import math
-import threading
 import time
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from solvers.bending import State, segment_model, solve
+from solvers.cache import BuildCache
 from solvers.design import Design
 from solvers.material import TwoDomainLaw, moment_curvature
 from solvers.sections import NotchSection
@@ -216,23 +215,12 @@ class _Segment:
         return len(self.widths)
 
 
-_SEGMENTS: OrderedDict[Design, _Segment] = OrderedDict()
-_SEGMENTS_LOCK = threading.Lock()
+_SEGMENTS: BuildCache[_Segment] = BuildCache(256)
 
 
 def _segment(design: Design) -> _Segment:
     """The cached `_Segment` of a design."""
-    with _SEGMENTS_LOCK:
-        seg = _SEGMENTS.get(design)
-        if seg is not None:
-            _SEGMENTS.move_to_end(design)
-            return seg
-    seg = _build_segment(design)
-    with _SEGMENTS_LOCK:
-        _SEGMENTS[design] = seg
-        while len(_SEGMENTS) > 256:
-            _SEGMENTS.popitem(last=False)
-    return seg
+    return _SEGMENTS.get(design, lambda: _build_segment(design))
 
 
 def _tension_nodes(
