@@ -7,6 +7,7 @@ no viser calls, no formatting.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from dataclasses import dataclass
 from types import ModuleType
@@ -42,12 +43,19 @@ class PoseStress:
     """N, the transverse tip force."""
 
 
+def pose_key(design: Design) -> Design:
+    """`design` with both cable tensions zeroed: the load response of a pose depends on
+    the notch angles, not on the tensions that made them, so this keys its caches."""
+    cables = dataclasses.replace(design.cables, bending_tension=0.0, gripper_tension=0.0)
+    return dataclasses.replace(design, cables=cables)
+
+
 def pose_stress(state: State) -> PoseStress | None:
     """Stress at the state's pose (its branch and gripper tension), or None."""
     module = stress_module()
     if module is None:
         return None
-    response = module.load_response(state.design, state.angles)
+    response = module.load_response(pose_key(state.design), state.angles)
     return PoseStress(
         utilisation=np.asarray(response.utilisation, dtype=float),
         tip_deflection_mm=float(response.tip_deflection),

@@ -107,7 +107,7 @@ def framing_for(design: Design) -> Framing:
     sweep's centre so the segment stays clear of the control panel."""
     length = design.notches.segment_length + design.gripper.length
     sweep = (0.35 * length, 0.0, 0.45 * length)
-    distance = 1.35 * length + 4.0 * design.tube.outer_diameter
+    distance = 1.0 * length + 3.0 * design.tube.outer_diameter
     aim = (sweep[0] + 0.3 * length, 0.0, sweep[2])
     position = (aim[0] + 0.12 * distance, -distance, aim[2] + 0.22 * distance)
     return Framing(look_at=aim, position=position, reach_mm=length)
@@ -201,8 +201,8 @@ class SceneView:
         self.camera = camera
         self._framing: Framing | None = None
         self._split: SectionMeshes | None = None
-        self._sections: list[Any] = []
-        self._section_rgb: list[tuple[int, int, int]] = []
+        self._tube: dict[str, Any] = {}
+        self._tube_rgb: dict[str, tuple[int, int, int]] = {}
         self._ghost: Any = None
         self._ghost_mesh: TubeMesh | None = None
         self._gripper_frame: Any = None
@@ -220,9 +220,9 @@ class SceneView:
         self._grid: Any = None
 
     @property
-    def section_nodes(self) -> int:
-        """Number of tube section nodes in the scene (2N + 1 once a frame is pushed)."""
-        return len(self._sections)
+    def notch_nodes(self) -> int:
+        """Number of notch nodes in the scene (N once a frame is pushed)."""
+        return sum(name.startswith("/segment/tube/notch_") for name in self._tube)
 
     def push(self, frame: SceneFrame, *, show_ghost: bool, show_cables: bool) -> None:
         """Send a frame (node reuse: poses, vertices and colours are updated in place)."""
@@ -251,39 +251,46 @@ class SceneView:
 
     # -- tube ---------------------------------------------------------------------------
     def _push_tube(self, frame: SceneFrame) -> None:
+        """Notch parts (own colour each) and the merged ring groups, bent in place."""
         split, bent, rgb = frame.split, frame.bent, frame.colouring.rgb
         rebuild = split is not self._split
-        for k in range(split.count):
-            colour = (int(rgb[k, 0]), int(rgb[k, 1]), int(rgb[k, 2]))
-            rigid = split.is_rigid(k)
-            vertices = split.local(k) if rigid else bent.notch_vertices[k]
-            if k >= len(self._sections):
-                handle = self.scene.add_mesh_simple(
-                    f"/segment/tube/section_{k:03d}",
-                    vertices,
-                    split.faces[k],
-                    color=colour,
-                    cast_shadow=False,
-                    receive_shadow=False,
-                )
-                self._sections.append(handle)
-                self._section_rgb.append(colour)
-            else:
-                handle = self._sections[k]
-                if rebuild:
-                    handle.faces = split.faces[k]
-                if rebuild or not rigid:
-                    handle.vertices = vertices
-                if self._section_rgb[k] != colour:
-                    handle.color = colour
-                    self._section_rgb[k] = colour
-            handle.wxyz = bent.wxyz[k]
-            handle.position = bent.position[k]
-        for handle in self._sections[split.count :]:
-            handle.remove()
-        del self._sections[split.count :]
-        del self._section_rgb[split.count :]
+        parts = [
+            (f"/segment/tube/ring_{g}", part, bent.rings[g], rgb[2 * g])
+            for g, part in enumerate(split.rings)
+        ] + [
+            (f"/segment/tube/notch_{j + 1:03d}", part, bent.notches[j], rgb[2 * j + 1])
+            for j, part in enumerate(split.notches)
+        ]
+        for name, part, vertices, colour in parts:
+            self._mesh_node(name, vertices, part.faces, tuple(int(c) for c in colour), rebuild)
+        for name in set(self._tube) - {name for name, *_ in parts}:
+            self._tube.pop(name).remove()
+            self._tube_rgb.pop(name)
         self._split = split
+
+    def _mesh_node(
+        self,
+        name: str,
+        vertices: np.ndarray,
+        faces: np.ndarray,
+        colour: tuple[int, ...],
+        rebuild: bool,
+    ) -> None:
+        """Create a mesh node, or update its vertices (and faces/colour when changed)."""
+        handle = self._tube.get(name)
+        rgb = (colour[0], colour[1], colour[2])
+        if handle is None:
+            self._tube[name] = self.scene.add_mesh_simple(
+                name, vertices, faces, color=rgb, cast_shadow=False, receive_shadow=False
+            )
+            self._tube_rgb[name] = rgb
+            return
+        if rebuild:
+            handle.faces = faces
+        handle.vertices = vertices
+        if self._tube_rgb[name] != rgb:
+            handle.color = rgb
+            self._tube_rgb[name] = rgb
 
     def _push_ghost(self, mesh: TubeMesh, visible: bool) -> None:
         if self._ghost is None:

@@ -1,7 +1,9 @@
-"""The tube mesh cut into one submesh per chain piece, so a live update sends poses for the
-rigid rings, vertices only for the thin notches, and one colour per section.
+"""The tube mesh cut into scene parts: one submesh per notch (each gets its own colour)
+and the rigid base, rings and tip merged into two alternating groups.
 
-Pure numpy on `geometry.TubeMesh` and `solvers.chain.Chain`; no viser calls, no meshing.
+A live update then sends bent vertices for a handful of nodes instead of a pose per ring
+(viser's per-node pose update costs ~0.1 ms in Python and a scene-tree update in the
+browser). Pure numpy on `geometry.TubeMesh` and `solvers.chain.Chain`; no viser calls.
 """
 
 from __future__ import annotations
@@ -14,30 +16,32 @@ from geometry import TubeMesh
 from geometry.cache import BuildCache
 from solvers.chain import Chain
 
+RING_GROUPS = 2
+"""Rigid sections alternate between this many merged nodes (sections colour mode)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """One scene node's share of the straight tube mesh."""
+
+    straight: np.ndarray
+    """(n, 3) float64 mm straight vertex positions."""
+    faces: np.ndarray
+    """(m, 3) uint32 faces indexing `straight`."""
+
 
 @dataclass(frozen=True, eq=False)
 class SectionMeshes:
-    """Submeshes of a straight tube mesh, one per section (base, notch 1, ring 1, …, tip)."""
+    """Scene parts of a straight tube mesh."""
 
-    straight: tuple[np.ndarray, ...]
-    """Per section: (n_k, 3) float64 mm straight vertex positions."""
-    faces: tuple[np.ndarray, ...]
-    """Per section: (m_k, 3) uint32 faces indexing that section's vertices."""
-    starts: np.ndarray
-    """(2N+1,) mm, straight z of each section's proximal face."""
-
-    @property
-    def count(self) -> int:
-        """Number of sections, 2N + 1."""
-        return len(self.faces)
-
-    def is_rigid(self, k: int) -> bool:
-        """Base, rings and tip (even k) move rigidly; notches (odd k) bend."""
-        return k % 2 == 0
-
-    def local(self, k: int) -> np.ndarray:
-        """(n_k, 3) float32 vertices of rigid section k relative to its proximal face."""
-        return (self.straight[k] - np.array([0.0, 0.0, self.starts[k]])).astype(np.float32)
+    notches: tuple[Part, ...]
+    """Notch j (0-based, base first) = section 2j + 1."""
+    rings: tuple[Part, ...]
+    """RING_GROUPS merged groups of base, rings and tip (section 2k in group k % 2)."""
+    straight: np.ndarray
+    """(n, 3) every part's vertices stacked (notches, then rings): one map per update."""
+    bounds: np.ndarray
+    """(parts + 1,) row offsets of each part in `straight`."""
 
 
 def face_sections(section_index: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -50,17 +54,24 @@ def face_sections(section_index: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return np.where(notch >= 0, notch, np.where(hi > lo, lo + 1, lo))
 
 
+def _part(vertices: np.ndarray, faces: np.ndarray) -> Part:
+    used, local = np.unique(faces, return_inverse=True)
+    return Part(vertices[used], local.reshape(-1, 3).astype(np.uint32))
+
+
 def split_sections(mesh: TubeMesh) -> SectionMeshes:
-    """Cut `mesh` into per-section submeshes (boundary vertices are duplicated)."""
+    """Cut `mesh` into notch parts and merged ring groups (boundary vertices duplicated)."""
     owner = face_sections(mesh.section_index, mesh.faces)
     count = len(mesh.section_starts)
-    straight, faces = [], []
-    for k in range(count):
-        own = mesh.faces[owner == k]
-        used, local = np.unique(own, return_inverse=True)
-        straight.append(mesh.vertices[used])
-        faces.append(local.reshape(-1, 3).astype(np.uint32))
-    return SectionMeshes(tuple(straight), tuple(faces), np.asarray(mesh.section_starts))
+    notches = tuple(_part(mesh.vertices, mesh.faces[owner == k]) for k in range(1, count, 2))
+    even = owner % 2 == 0
+    rings = tuple(
+        _part(mesh.vertices, mesh.faces[even & ((owner // 2) % RING_GROUPS == g)])
+        for g in range(RING_GROUPS)
+    )
+    parts = notches + rings
+    bounds = np.cumsum([0] + [len(p.straight) for p in parts])
+    return SectionMeshes(notches, rings, np.vstack([p.straight for p in parts]), bounds)
 
 
 _SPLITS: BuildCache[SectionMeshes] = BuildCache(4)
@@ -68,35 +79,20 @@ _SPLITS: BuildCache[SectionMeshes] = BuildCache(4)
 
 def cached_split(mesh: TubeMesh) -> SectionMeshes:
     """`split_sections`, cached per mesh object (tube meshes are cached per geometry)."""
-    return _SPLITS.get(id(mesh), lambda: split_sections(mesh))
+    return _SPLITS.get(mesh, lambda: split_sections(mesh))  # keyed by identity (eq=False)
 
 
 @dataclass(frozen=True, eq=False)
 class BentSections:
-    """Where every section goes for one chain."""
+    """Bent vertices of every scene part for one chain (float32 mm)."""
 
-    wxyz: np.ndarray
-    """(2N+1, 4) node orientation (identity for notches, whose vertices are bent)."""
-    position: np.ndarray
-    """(2N+1, 3) mm node position (zero for notches)."""
-    notch_vertices: dict[int, np.ndarray]
-    """Notch section k -> (n_k, 3) float32 bent vertices, mm."""
+    notches: tuple[np.ndarray, ...]
+    rings: tuple[np.ndarray, ...]
 
 
 def bend_sections(split: SectionMeshes, chain: Chain) -> BentSections:
-    """Rigid poses for rings and bent vertices for notches (`Chain.map_points` semantics)."""
-    count = split.count
-    heading = chain.headings
-    half = 0.5 * heading
-    wxyz = np.zeros((count, 4))
-    wxyz[:, 0] = np.cos(half)
-    wxyz[:, 2] = np.sin(half)  # rotation about +y by the piece heading
-    position = np.zeros((count, 3))
-    position[:, 0] = chain.origins[:, 0]
-    position[:, 2] = chain.origins[:, 1]
-    notch = {}
-    for k in range(1, count, 2):
-        wxyz[k] = (1.0, 0.0, 0.0, 0.0)
-        position[k] = 0.0
-        notch[k] = chain.map_points(split.straight[k]).astype(np.float32)
-    return BentSections(wxyz, position, notch)
+    """Map every part through the chain (`Chain.map_points` semantics), in one call."""
+    bent = chain.map_points(split.straight).astype(np.float32)
+    parts = np.split(bent, split.bounds[1:-1])
+    count = len(split.notches)
+    return BentSections(tuple(parts[:count]), tuple(parts[count:]))

@@ -11,6 +11,7 @@ import io
 import logging
 import threading
 import time
+import weakref
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,7 +27,7 @@ from app.plots import Plots, cached_theta_curves
 from app.results import check_markdown, gripper_markdown, notch_table_markdown, summary_markdown
 from app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
 from app.tools import ToolsPanel
-from app.worker import LatestWinsWorker
+from app.worker import FairLock, LatestWinsWorker, Wake
 from solvers.bending import State, solve
 from solvers.design import Design, DesignError, parse_design_text
 
@@ -34,6 +35,16 @@ log = logging.getLogger(__name__)
 
 DESIGN_UPLOAD_LIMIT = 1 << 20
 """Largest accepted design upload, bytes (1 MB)."""
+ANALYSIS_INTERVAL_S = 0.3
+"""Shortest time between two runs of the check/plots worker, s."""
+ANALYSIS_MAX_DEFER_S = 1.0
+"""The check/plots worker waits at most this long for live updates of any tab, s."""
+
+LIVE_LOCK = FairLock()
+"""One live update computes at a time in this process: with the GIL, concurrent updates
+of several tabs only slow each other down (measured: 8 dragging tabs, median compute
+6 ms alone, 170 ms interleaved)."""
+_SESSIONS: weakref.WeakSet[Session] = weakref.WeakSet()
 
 
 def png_pixels(png: bytes) -> np.ndarray:
@@ -65,7 +76,12 @@ class Timing:
     kind: str
     """"geometry" when the as-cut geometry changed (mesh rebuilt), else "update"."""
     latency_ms: float
-    """ms from the oldest GUI event served to the flush of the update."""
+    """ms from the oldest GUI event served to the flush of the update (conservative:
+    includes the wait of events a newer one superseded)."""
+    newest_ms: float
+    """ms from the newest GUI event served (the values shown) to the flush."""
+    events: int
+    """GUI events coalesced into this update."""
     compute_ms: float
     """ms spent solving and preparing the scene (no viser calls)."""
     push_ms: float
@@ -92,6 +108,7 @@ class Session:
         self._notice = ""
         self._shown: tuple[Design, ViewOptions] | None = None
         self._legend: Any = None
+        self._analysed = 0.0
         self._closed = False
 
         client.gui.configure_theme(control_width="large", show_share_button=False)
@@ -109,6 +126,7 @@ class Session:
             name=f"notchtube-analysis-{client.client_id}",
             on_error=self._failed,
         )
+        _SESSIONS.add(self)
         self.worker.wake()
 
     # -- PanelActions (callback threads: record and wake only) ---------------------------
@@ -212,7 +230,7 @@ class Session:
         self.panels.show_design(design)  # fires on_update -> one more, empty, pass
         self._set_notice(f"Loaded {source}: {design.name}")
 
-    def _update(self, since: float) -> None:
+    def _update(self, wake: Wake) -> None:
         """Worker job: read the panels, validate, solve, prepare, push atomically."""
         self._apply_load()
         try:
@@ -228,6 +246,12 @@ class Session:
         if self._shown == (design, options):
             self.panels.show_status(self._notice)
             return
+        with LIVE_LOCK:
+            if not self._closed:
+                self._push(wake, design, options)
+
+    def _push(self, wake: Wake, design: Design, options: ViewOptions) -> None:
+        """Compute and push one live update (under LIVE_LOCK)."""
         start = time.perf_counter()
         previous = self.state
         view = self._compute(design, options, previous)
@@ -253,7 +277,9 @@ class Session:
         self.timings.append(
             Timing(
                 kind="geometry" if geometry else "update",
-                latency_ms=(done - since) * 1e3,
+                latency_ms=(done - wake.first) * 1e3,
+                newest_ms=(done - wake.last) * 1e3,
+                events=wake.count,
                 compute_ms=(computed - start) * 1e3,
                 push_ms=(done - computed) * 1e3,
             )
@@ -280,12 +306,22 @@ class Session:
         )
 
     def _yield_to_live(self) -> None:
-        """Pause the analysis worker while a live update is waiting or running."""
-        while self.worker.pending and not self._closed:
+        """Pause the analysis worker while a live update of any tab is waiting or running
+        (at most ANALYSIS_MAX_DEFER_S, so plots still follow under continuous drags)."""
+        deadline = time.monotonic() + ANALYSIS_MAX_DEFER_S
+        while not self._closed and time.monotonic() < deadline:
+            if not any(s.worker.pending for s in list(_SESSIONS)):
+                return
             time.sleep(0.002)
 
-    def _update_analysis(self, since: float) -> None:
-        """Analysis worker job: stress check, plots and gripper report for the newest state."""
+    def _update_analysis(self, wake: Wake) -> None:
+        """Analysis worker job: stress check, plots and gripper report for the newest state
+        (at most every ANALYSIS_INTERVAL_S, so a drag spends its CPU on the live view)."""
+        wait = self._analysed + ANALYSIS_INTERVAL_S - time.monotonic()
+        if wait > 0.0:
+            time.sleep(wait)
+        self._yield_to_live()
+        self._analysed = time.monotonic()
         state = self.state
         if state is None:
             return
@@ -298,6 +334,8 @@ class Session:
             return
         report = gripper_markdown(latest.design)
         text = check_markdown(check, UNAVAILABLE)
+        if self._closed:
+            return
         with self.client.atomic():
             self.panels.check_text.content = text
             self.plots.update_theta(curves, latest)

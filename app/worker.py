@@ -9,22 +9,63 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
+from dataclasses import dataclass
 
 log = logging.getLogger(__name__)
 
 
-class LatestWinsWorker:
-    """One daemon thread that runs `job(first_event_time)` whenever it has been marked dirty.
+@dataclass(frozen=True)
+class Wake:
+    """The wake-ups one run serves (`time.perf_counter()` seconds)."""
 
-    `job` receives the `time.perf_counter()` of the oldest wake-up it serves (seconds), so
-    it can measure event-to-result latency. Exceptions from `job` are logged and passed to
+    first: float
+    """The oldest wake-up (latency of a superseded event is measured from here)."""
+    last: float
+    """The newest wake-up (the event whose values the run shows)."""
+    count: int
+    """How many wake-ups were coalesced into this run."""
+
+
+class FairLock:
+    """A mutex granted in arrival order (threading.Lock is not fair), so that when several
+    tabs queue for the CPU each waits for at most one update of every other tab."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._queue: deque[threading.Event] = deque()
+        self._held = False
+
+    def __enter__(self) -> FairLock:
+        with self._lock:
+            if not self._held and not self._queue:
+                self._held = True
+                return self
+            turn = threading.Event()
+            self._queue.append(turn)
+        turn.wait()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        with self._lock:
+            if self._queue:
+                self._queue.popleft().set()  # hand over; stays held
+            else:
+                self._held = False
+
+
+class LatestWinsWorker:
+    """One daemon thread that runs `job(wake)` whenever it has been marked dirty.
+
+    `job` receives the times of the oldest and newest wake-up it serves, so it can
+    measure event-to-result latency. Exceptions from `job` are logged and passed to
     `on_error`; the worker keeps running.
     """
 
     def __init__(
         self,
-        job: Callable[[float], None],
+        job: Callable[[Wake], None],
         *,
         name: str,
         on_error: Callable[[BaseException], None] | None = None,
@@ -33,6 +74,8 @@ class LatestWinsWorker:
         self._on_error = on_error
         self._cond = threading.Condition()
         self._dirty_since: float | None = None
+        self._dirty_last = 0.0
+        self._dirty_count = 0
         self._busy = False
         self._closed = False
         self.runs = 0
@@ -42,9 +85,12 @@ class LatestWinsWorker:
 
     def wake(self) -> None:
         """Mark dirty (cheap; safe from any thread, including viser's callback pool)."""
+        now = time.perf_counter()
         with self._cond:
             if self._dirty_since is None:
-                self._dirty_since = time.perf_counter()
+                self._dirty_since = now
+            self._dirty_last = now
+            self._dirty_count += 1
             self._cond.notify_all()
 
     @property
@@ -74,11 +120,12 @@ class LatestWinsWorker:
                 self._cond.wait_for(lambda: self._closed or self._dirty_since is not None)
                 if self._closed:
                     return
-                since = self._dirty_since or time.perf_counter()
-                self._dirty_since = None
+                first = self._dirty_since or time.perf_counter()
+                wake = Wake(first, max(first, self._dirty_last), self._dirty_count)
+                self._dirty_since, self._dirty_count = None, 0
                 self._busy = True
             try:
-                self._job(since)
+                self._job(wake)
             except Exception as exc:  # a failed run must never kill the worker
                 log.exception("%s: job failed", self._thread.name)
                 if self._on_error is not None:

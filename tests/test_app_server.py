@@ -109,16 +109,16 @@ def test_drag_of_twenty_events_last_value_wins(tab: Tab) -> None:
 
 
 def test_notch_count_change_rebuilds(tab: Tab) -> None:
-    assert tab.session.scene.section_nodes == 2 * 12 + 1
+    assert tab.session.scene.notch_nodes == 12
     tab.set("notches.count", 20)
     state = tab.session.state
     assert len(state.angles) == 20 and tab.session.design.notches.count == 20
     assert tab.session.timings[-1].kind == "geometry"
-    assert tab.session.scene.section_nodes == 2 * 20 + 1
+    assert tab.session.scene.notch_nodes == 20
     assert "of 20" in tab.results
     tab.set("cables.bending_tension", 1.0)  # tension only: same mesh, no rebuild
     assert tab.session.timings[-1].kind == "update"
-    assert tab.session.scene.section_nodes == 41
+    assert tab.session.scene.notch_nodes == 20
 
 
 def test_tabs_hold_their_own_designs(dashboard: Dashboard) -> None:
@@ -246,3 +246,47 @@ def test_compensate_and_calibrate_tools(tab: Tab) -> None:
     )
     tools.calibrate("huge.csv", b"0" * (10 * 1024 * 1024 + 1))
     assert "limited to 10 MB" in tools.calibrate_text.content
+
+
+def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
+    import threading
+    import time
+
+    from app.worker import FairLock, LatestWinsWorker, Wake
+
+    seen: list[Wake] = []
+    gate = threading.Event()
+
+    def job(wake: Wake) -> None:
+        gate.wait(5)
+        seen.append(wake)
+        if len(seen) == 1:
+            raise RuntimeError("first run fails")
+
+    errors: list[BaseException] = []
+    worker = LatestWinsWorker(job, name="test-worker", on_error=errors.append)
+    worker.wake()
+    time.sleep(0.05)  # the first run is blocked in the job
+    for _ in range(20):
+        worker.wake()
+    gate.set()
+    assert worker.wait_idle(5)
+    assert len(seen) == 2 and seen[1].count == 20  # 20 wake-ups, one run
+    assert seen[1].first <= seen[1].last
+    assert len(errors) == 1 and worker.runs == 2
+    worker.close()
+
+    lock, order = FairLock(), []
+    lock.__enter__()
+    threads = []
+    for i in range(5):
+        thread = threading.Thread(
+            target=lambda i=i: (lock.__enter__(), order.append(i), lock.__exit__())
+        )
+        thread.start()
+        threads.append(thread)
+        time.sleep(0.02)  # queue them in a known order
+    lock.__exit__()
+    for thread in threads:
+        thread.join(5)
+    assert order == [0, 1, 2, 3, 4]

@@ -1,0 +1,169 @@
+"""`notchtube bench` entries of the dashboard: GUI event -> update flushed for tension and
+geometry changes, a 20-event drag, and (when Debian chromium is there) key press ->
+readout visible in a real headless browser.
+
+Runs a real server on 127.0.0.1 port 0 with protocol-level probe tabs; measures only,
+asserts nothing.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import numpy as np
+
+from app.probe import ProbeClient
+from app.server import Dashboard, start
+from app.session import Session
+from solvers.design import Design
+
+TARGETS_MS = {
+    "dashboard_tension_change_event_to_flush": 30.0,
+    "dashboard_geometry_change_event_to_flush": 120.0,
+    "dashboard_drag_20_events_to_last_readout": 300.0,
+    "dashboard_browser_keypress_to_readout": 300.0,
+}
+"""Median targets, ms (issue 5)."""
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = (
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+)  # fmt: skip
+BENCH_NOTCHES = 20
+
+
+def summary(samples: list[float], target: float | None = None) -> dict[str, float]:
+    """median/p95 (ms) of samples, with the target when there is one."""
+    values = np.asarray(samples, dtype=float)
+    out = {
+        "median_ms": float(np.median(values)),
+        "p95_ms": float(np.percentile(values, 95)),
+        "runs": len(values),
+    }
+    if target is not None:
+        out["target_ms"] = target
+    return out
+
+
+@contextmanager
+def bench_tab(count: int = BENCH_NOTCHES) -> Iterator[tuple[Dashboard, ProbeClient, Session]]:
+    """A dashboard on a free local port with one probe tab, opened on `count` notches."""
+    board = start(Design.default().with_values({"notches.count": count}))
+    probe = ProbeClient(board.url)
+    try:
+        session = board.wait_for_session()
+        session.wait_idle(60)
+        probe.wait_for(lambda p: "Bending tension (N)" in p.labels)
+        yield board, probe, session
+    finally:
+        probe.close()
+        board.stop()
+
+
+def _event_latencies(
+    probe: ProbeClient, session: Session, label: str, values: list[Any]
+) -> list[float]:
+    """Server-side ms (event received -> flushed) for one probe event per value."""
+    out = []
+    for value in values:
+        before = len(session.timings)
+        probe.set_value(label, value)
+        deadline = time.monotonic() + 30.0
+        while len(session.timings) == before and time.monotonic() < deadline:
+            time.sleep(0.001)
+        session.wait_idle(30)
+        if len(session.timings) > before:
+            out.append(session.timings[before].latency_ms)
+    return out
+
+
+def server_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """Tension change, geometry change and a 20-event drag on a 20-notch design."""
+    repeat = 10 if quick else 40
+    out: dict[str, dict[str, float]] = {}
+    with bench_tab() as (_board, probe, session):
+        tensions = [round(1.0 + 0.05 * (i % 20), 2) for i in range(repeat + 1)][1:]
+        samples = _event_latencies(probe, session, "Bending tension (N)", tensions)
+        out["dashboard_tension_change_event_to_flush"] = summary(
+            samples, TARGETS_MS["dashboard_tension_change_event_to_flush"]
+        )
+        depths = [round(1.30 + 0.002 * i, 4) for i in range(1, repeat // 2 + 1)]
+        samples = _event_latencies(probe, session, "Notch depth (mm)", depths)
+        out["dashboard_geometry_change_event_to_flush"] = summary(
+            samples, TARGETS_MS["dashboard_geometry_change_event_to_flush"]
+        )
+        drags, runs = [], []
+        for trial in range(3 if quick else 8):
+            values = [round(0.5 + 0.05 * i + 0.01 * trial, 2) for i in range(20)]
+            before = session.worker.runs
+            started = time.perf_counter()
+            for value in values:
+                probe.set_value("Bending tension (N)", value)
+            last = f"F_b {values[-1]:.2f} N"
+            probe.wait_for(lambda p, last=last: last in (p.markdown_containing("Bending") or ""))
+            drags.append((time.perf_counter() - started) * 1e3)
+            session.wait_idle(30)
+            runs.append(session.worker.runs - before)
+        row = summary(drags, TARGETS_MS["dashboard_drag_20_events_to_last_readout"])
+        row["updates_per_drag"] = float(statistics.median(runs))
+        out["dashboard_drag_20_events_to_last_readout"] = row
+    return out
+
+
+BOX_XPATH = (
+    "xpath=//label[normalize-space()='{label}']"
+    "/ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
+)
+
+
+def browser_benchmark(presses: int = 15) -> dict[str, dict[str, float]]:
+    """Key press in the bending-tension box of a real headless chromium -> the new
+    readout visible (ms); empty when chromium or playwright is missing."""
+    if not os.path.exists(CHROMIUM):
+        return {}
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return {}
+    with bench_tab() as (board, _probe, _session), sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS))
+        try:
+            page = browser.new_context(viewport={"width": 1280, "height": 800}).new_page()
+            page.goto(board.url)
+            page.get_by_text("Bending angle Θ").first.wait_for(timeout=60_000)
+            page.wait_for_timeout(3000)
+            box = page.locator(BOX_XPATH.format(label="Bending tension (N)")).first
+            box.focus()
+            samples = []
+            tension = float(box.input_value())
+            for _ in range(presses):
+                tension = round(tension + 0.05, 2)
+                started = time.perf_counter()
+                page.keyboard.press("ArrowUp")
+                page.wait_for_function(
+                    f"() => document.body.innerText.includes('F_b {tension:.2f} N')",
+                    timeout=10_000,
+                    polling=5,
+                )
+                samples.append((time.perf_counter() - started) * 1e3)
+                page.wait_for_timeout(250)
+        finally:
+            browser.close()
+    return {
+        "dashboard_browser_keypress_to_readout": summary(
+            samples, TARGETS_MS["dashboard_browser_keypress_to_readout"]
+        )
+    }
+
+
+def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """Every dashboard benchmark (the browser one only when not quick)."""
+    out = server_benchmarks(quick)
+    if not quick:
+        out.update(browser_benchmark())
+    return out
