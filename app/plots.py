@@ -123,6 +123,34 @@ def jaw_force_data(design: Design) -> tuple[tuple[np.ndarray, ...], tuple[float,
     return (curve.jaw_angles_deg, *curve.jaw_force_n), forces
 
 
+MARKER = {"show": True, "size": 10, "fill": CURRENT_RGB}
+"""uPlot points style of the current-pose marker."""
+
+
+def xy_scales(data: tuple[np.ndarray, ...]) -> dict[str, Any]:
+    """uPlot scales: a numeric x axis (not uPlot's default time axis) and an explicit y
+    range over the finite values (+5 %). NaN marks 'no value here' (the current-pose
+    marker, a branch outside its range); uPlot's own auto-range breaks on NaN."""
+    values = np.concatenate([np.asarray(column, dtype=float) for column in data[1:]])
+    finite = values[np.isfinite(values)]
+    lo, hi = (float(finite.min()), float(finite.max())) if len(finite) else (0.0, 1.0)
+    pad = 0.05 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.05
+    return {"x": {"time": False}, "y": {"auto": False, "range": (lo - pad, hi + pad)}}
+
+
+def add_xy_plot(
+    gui: viser.GuiApi,
+    data: tuple[np.ndarray, ...],
+    series: tuple[dict[str, Any], ...],
+    title: str,
+    axes: tuple[str, str],
+) -> Any:
+    """A uPlot x-y chart in the current GUI container (see `xy_scales`)."""
+    return gui.add_uplot(
+        data, series, title=title, axes=_axes(*axes), aspect=1.5, scales=xy_scales(data)
+    )
+
+
 def _series(label: str, stroke: str, **extra: Any) -> dict[str, Any]:
     return {"label": label, "stroke": stroke, "width": 2, **extra}
 
@@ -147,28 +175,20 @@ class Plots:
 
     def update_theta(self, curves: ThetaCurves, state: State) -> None:
         """Θ vs bending tension, loading and unloading, current point marked."""
-        data = with_current_point(curves, state)
-        if self._theta is None:
-            with self.folder:
-                self._theta = self.gui.add_uplot(
-                    data,
-                    (
-                        {"label": "F_b (N)"},
-                        _series("loading Θ (deg)", LOADING_RGB),
-                        _series("unloading Θ (deg)", UNLOADING_RGB, dash=(6, 4)),
-                        _series(
-                            "current",
-                            CURRENT_RGB,
-                            width=0,
-                            points={"show": True, "size": 10, "fill": CURRENT_RGB},
-                        ),
-                    ),
-                    title="Θ vs bending tension",
-                    axes=_axes("bending tension (N)", "Θ (deg)"),
-                    aspect=1.5,
-                )
-        else:
-            self._theta.data = data
+        series = (
+            {"label": "F_b (N)"},
+            _series("loading Θ (deg)", LOADING_RGB),
+            _series("unloading Θ (deg)", UNLOADING_RGB, dash=(6, 4)),
+            _series("this pose", CURRENT_RGB, width=0, points=MARKER),
+        )
+        self._theta = self._plot(
+            self._theta,
+            False,
+            with_current_point(curves, state),
+            series,
+            "Θ vs bending tension",
+            ("bending tension (N)", "Θ (deg)"),
+        )
 
     def update_notches(
         self, state: State, pose: PoseStress | None, check: dict[str, Any] | None
@@ -279,31 +299,27 @@ class Plots:
     ) -> Any:
         """Update a plot's data, or (re)create it when it is new or its series changed."""
         if handle is not None and not replace:
+            scales = xy_scales(data)
+            if handle.scales != scales:
+                handle.scales = scales
             handle.data = data
             return handle
         if handle is not None:
             handle.remove()
         with self.folder:
-            return self.gui.add_uplot(data, series, title=title, axes=_axes(*axes), aspect=1.5)
+            return add_xy_plot(self.gui, data, series, title, axes)
 
     def update_jaw(self, design: Design) -> None:
         """Jaw force vs jaw angle for three input forces."""
         data, forces = jaw_force_data(design)
-        if self._jaw is not None and forces != self._jaw_forces:
-            self._jaw.remove()
-            self._jaw = None
-        if self._jaw is None:
-            colours = ("#6a9be0", "#1f5fd0", "#0b2c6b")
-            lines = (_series(f"F_in {f:g} N", c) for f, c in zip(forces, colours, strict=True))
-            series = ({"label": "jaw angle (deg)"}, *lines)
-            with self.folder:
-                self._jaw = self.gui.add_uplot(
-                    data,
-                    series,
-                    title="Jaw force vs jaw angle",
-                    axes=_axes("jaw angle (deg)", "jaw force (N)"),
-                    aspect=1.5,
-                )
-            self._jaw_forces = forces
-        else:
-            self._jaw.data = data
+        colours = ("#6a9be0", "#1f5fd0", "#0b2c6b")
+        lines = (_series(f"F_in {f:g} N", c) for f, c in zip(forces, colours, strict=True))
+        self._jaw = self._plot(
+            self._jaw,
+            forces != self._jaw_forces,
+            data,
+            ({"label": "jaw angle (deg)"}, *lines),
+            "Jaw force vs jaw angle",
+            ("jaw angle (deg)", "jaw force (N)"),
+        )
+        self._jaw_forces = forces

@@ -55,7 +55,7 @@ def check_markdown(check: dict[str, Any] | None, note: str) -> str:
     if check is None:
         return f"*Stress check: {note}*"
     g = check["governing"]
-    verdict = "PASS ✅" if check["passes"] else "FAIL ❌"
+    verdict = "PASS" if check["passes"] else "FAIL"
     lines = [
         f"**Stress check: {verdict}** — max utilisation {check['utilisation']:.2f} "
         f"({check['max_von_mises_mpa']:.0f} MPa vs {check['allowable_stress_mpa']:.0f} MPa "
@@ -69,13 +69,13 @@ def check_markdown(check: dict[str, Any] | None, note: str) -> str:
     for criterion in check["criteria"]:
         value = criterion["value"]
         shown = "unreachable" if value is None else f"{value:.4g}"
-        mark = "✅" if criterion["ok"] else "❌"
+        mark = "ok" if criterion["ok"] else "**fails**"
         lines.append(
-            f"- {mark} {criterion['name']}: {shown} (limit {criterion['limit']:.4g}"
-            f"{' ' + criterion['unit'] if criterion['unit'] else ''})"
+            f"- {criterion['name']}: {shown} (limit {criterion['limit']:.4g}"
+            f"{' ' + criterion['unit'] if criterion['unit'] else ''}) {mark}"
         )
-    lines.append("")
-    lines.extend(f"> {message}" + "\n" for message in check["messages"])
+    lines += ["", "**Check messages:**"]
+    lines.extend(f"- {message}" for message in check["messages"])
     return "\n".join(lines)
 
 
@@ -86,7 +86,7 @@ def notch_table_markdown(state: State) -> str:
     for j, (angle, closed, strain) in enumerate(
         zip(data["notch_angles_deg"], data["notch_closed"], data["notch_strains"], strict=True)
     ):
-        rows.append(f"| {j + 1} | {angle:.2f} | {'●' if closed else ''} | {100 * strain:.2f} |")
+        rows.append(f"| {j + 1} | {angle:.2f} | {'yes' if closed else ''} | {100 * strain:.2f} |")
     return "\n".join(rows)
 
 

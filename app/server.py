@@ -7,6 +7,7 @@ hold design state of its own (each tab owns its design) nor do per-update work.
 from __future__ import annotations
 
 import logging
+import signal
 import sys
 import threading
 import time
@@ -118,10 +119,16 @@ def serve(design: Design, host: str, port: int) -> None:
             f"warning: listening on {host}: anyone who can reach port {dashboard.port} "
             "can use this dashboard\n"
         )
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)  # `kill` stops as cleanly as Ctrl-C
     try:
         while True:
             time.sleep(3600)
     except KeyboardInterrupt:
-        sys.stderr.write("stopping\n")
+        sys.stderr.write("notchtube dashboard: stopping\n")
     finally:
         dashboard.stop()
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt

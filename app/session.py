@@ -149,7 +149,7 @@ class Session:
         """Load an uploaded TOML/JSON design (≤ 1 MB, parsed as data only)."""
         if len(content) > DESIGN_UPLOAD_LIMIT:
             self._set_notice(
-                f"⚠️ Upload rejected: {filename!r} is {len(content) / 1e6:.1f} MB; design "
+                f"**Error:** Upload rejected: {filename!r} is {len(content) / 1e6:.1f} MB; design "
                 f"files are limited to {DESIGN_UPLOAD_LIMIT / 1e6:.0f} MB. Kept the last good design."
             )
             return
@@ -177,14 +177,14 @@ class Session:
                 filename, data = export_file(design, fmt)
             except Exception as exc:  # shown and logged; the session carries on
                 log.exception("export %s failed", fmt)
-                self.panels.files_status.content = f"⚠️ {fmt.upper()} export failed: {exc}"
+                self.panels.files_status.content = f"**Error:** {fmt.upper()} export failed: {exc}"
                 return
             self.client.send_file_download(filename, data, save_immediately=True)
             self.panels.files_status.content = f"Sent {filename} ({len(data) / 1024:.0f} kB)."
 
         if not self.tools.tasks.start(f"export {fmt}", job):
             self.panels.files_status.content = (
-                f"⚠️ {self.tools.tasks.running} is still running; try again when it is done."
+                f"**Busy:** {self.tools.tasks.running} is still running; try again when it is done."
             )
 
     # -- lifecycle ----------------------------------------------------------------------
@@ -224,7 +224,9 @@ class Session:
         try:
             design = make()
         except DesignError as exc:
-            self._set_notice(f"⚠️ Could not load {source}: {exc}. Kept the last good design.")
+            self._set_notice(
+                f"**Error:** Could not load {source}: {exc}. Kept the last good design."
+            )
             return
         self.design = design
         self.panels.show_design(design)  # fires on_update -> one more, empty, pass
@@ -237,7 +239,7 @@ class Session:
             overrides = self.panels.overrides(self.design)
             design = self.design.with_values(overrides) if overrides else self.design
         except DesignError as exc:
-            self.panels.show_status(f"⚠️ {exc} — kept the last good design.")
+            self.panels.show_status(f"**Error:** {exc} — kept the last good design.")
             return
         if overrides:
             with self._lock:
@@ -348,7 +350,7 @@ class Session:
     def _failed(self, exc: BaseException) -> None:
         self.errors += 1
         self.panels.show_status(
-            f"⚠️ Update failed ({type(exc).__name__}: {exc}). Still showing the last good "
+            f"**Error:** Update failed ({type(exc).__name__}: {exc}). Still showing the last good "
             "design; the next change retries."
         )
 

@@ -15,6 +15,7 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
+from app.plots import add_xy_plot
 from app.tasks import TaskRunner
 from solvers.design import Design, DesignError
 
@@ -156,7 +157,7 @@ class ToolsPanel:
             try:
                 result = compensate(design, target, grip).to_dict()
             except DesignError as exc:
-                self.compensate_text.content = f"⚠️ {exc}"
+                self.compensate_text.content = f"**Error:** {exc}"
                 return
             self._results["compensated"] = {
                 "cables.bending_tension": result["bending_tension_n"],
@@ -178,7 +179,7 @@ class ToolsPanel:
         """Fit the checked constants to an uploaded measurement CSV (data only)."""
         if len(content) > CSV_UPLOAD_LIMIT:
             self.calibrate_text.content = (
-                f"⚠️ {filename!r} is {len(content) / 1e6:.1f} MB; measurement files are "
+                f"**Error:** {filename!r} is {len(content) / 1e6:.1f} MB; measurement files are "
                 "limited to 10 MB. Nothing was fitted."
             )
             return
@@ -193,7 +194,7 @@ class ToolsPanel:
                 data = parse_measurements(content, design.notches.count)
                 result = calibrate(design, data, fit=names)
             except DesignError as exc:
-                self.calibrate_text.content = f"⚠️ {filename}: {exc}. Nothing was fitted."
+                self.calibrate_text.content = f"**Error:** {filename}: {exc}. Nothing was fitted."
                 return
             self._results["calibrated"] = changes(design, result.design)
             report = result.to_dict()
@@ -241,12 +242,8 @@ class ToolsPanel:
         if self._fit_plot is not None:
             self._fit_plot.remove()
         with self.fit_folder:
-            self._fit_plot = self.gui.add_uplot(
-                data,
-                series,
-                title="Θ: measured and fitted",
-                axes=({"label": "bending tension (N)"}, {"label": "Θ (deg)"}),
-                aspect=1.5,
+            self._fit_plot = add_xy_plot(
+                self.gui, data, series, "Θ: measured and fitted", ("bending tension (N)", "Θ (deg)")
             )
 
     # -- optimise -----------------------------------------------------------------------
@@ -268,7 +265,7 @@ class ToolsPanel:
             try:
                 result = optimise(design, stock=stock, progress=progress)
             except DesignError as exc:
-                self.optimise_text.content = f"⚠️ {exc}"
+                self.optimise_text.content = f"**Error:** {exc}"
                 return
             finally:
                 self.optimise_button.disabled = False
@@ -290,7 +287,9 @@ class ToolsPanel:
     # -- shared -------------------------------------------------------------------------
     def _start(self, runner: TaskRunner, label: str, job: Callable[[], None], text: Any) -> None:
         if not runner.start(label, job):
-            text.content = f"⚠️ {runner.running} is still running; try again when it is done."
+            text.content = (
+                f"**Busy:** {runner.running} is still running; try again when it is done."
+            )
 
     def _apply(self, which: str) -> None:
         """Apply a tool's result to the current design (other edits are kept)."""
@@ -306,4 +305,6 @@ class ToolsPanel:
             "optimise": self.optimise_text,
         }.get(label)
         if text is not None:
-            text.content = f"⚠️ {label} failed ({type(exc).__name__}: {exc}); see the server log."
+            text.content = (
+                f"**Error:** {label} failed ({type(exc).__name__}: {exc}); see the server log."
+            )

@@ -123,9 +123,24 @@ def test_page_loads_with_canvas_and_panels(page: Any) -> None:
     assert page.locator("canvas").first.is_visible()
     for label in ("Bending tension (N)", "Gripper tension (N)", "Notch count", "Branch"):
         assert page.get_by_text(label, exact=True).first.is_visible()
-    assert "°" in readout(page)
+    text = readout(page)
+    assert "°" in text and "Solver: converged" in text
+    page.get_by_text("Stress check:").first.wait_for(timeout=30_000)
     settle(page)
     save_screenshot(page, "dashboard.png")
+    if os.environ.get("NOTCHTUBE_SCREENSHOTS") == "1":
+        box = number_box(page, "Gripper tension (N)")
+        box.fill("1.5")
+        box.press("Enter")
+        page.wait_for_function(
+            "() => document.body.innerText.includes('F_g 1.50 N')", timeout=10_000
+        )
+        for folder in ("Results", "Actuation", "Design", "Plots"):  # fold to reach the plots
+            page.get_by_text(folder, exact=True).first.click()
+        page.get_by_text("Θ vs bending tension").first.wait_for(timeout=30_000)
+        page.get_by_text("Θ vs bending tension").first.scroll_into_view_if_needed()
+        settle(page, 1.5)
+        save_screenshot(page, "dashboard-plots.png")
 
 
 def test_tension_slider_changes_readout_and_rendered_image(page: Any) -> None:

@@ -95,7 +95,7 @@ def test_invalid_value_is_rejected_and_last_good_design_kept(tab: Tab) -> None:
     assert tab.probe.wait_for(lambda p: p.markdown_containing("tube.inner_diameter") is not None)
     tab.set("tube.inner_diameter", 2.6)  # a valid value works again and clears the message
     assert tab.session.design.tube.inner_diameter == 2.6
-    assert "⚠️" not in tab.status
+    assert "Error" not in tab.status
 
 
 def test_drag_of_twenty_events_last_value_wins(tab: Tab) -> None:
@@ -157,7 +157,7 @@ def test_exception_in_an_update_is_shown_and_the_next_change_works(
     assert tab.session.design == good and tab.session.errors == 1
     tab.set("cables.bending_tension", 0.8)
     assert tab.session.design.cables.bending_tension == 0.8
-    assert "⚠️" not in tab.status
+    assert "Error" not in tab.status
 
 
 def test_preset_and_design_upload(tab: Tab) -> None:
