@@ -1,0 +1,247 @@
+"""Linear elasticity on a `TubeMesh`: stiffness, wrench loads, clamped solve, stress and rigid fits.
+scikit-fem bases with a vectorised isotropic kernel and scipy's sparse LU; no design or analytic model.
+
+Vector degrees of freedom are interleaved, 3 node + component (as scikit-fem's
+ElementVector numbers them); displacements in mm, forces in N, stresses in MPa.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
+from skfem import CellBasis, ElementHex2
+from skfem.models.elasticity import lame_parameters
+
+from solvers.fea.mesh import TubeMesh
+
+INTORDER = 4
+"""Quadrature order of the stiffness: 3 x 3 x 3 Gauss points (full integration of Hex2)."""
+CHUNK = 256
+"""Cells per block of the vectorised element-matrix kernel (bounds its memory)."""
+ELEMENT = ElementHex2
+"""Displacement element (27-node triquadratic, the mesh's own geometry element)."""
+_EYE = np.eye(3)
+_VERTICES = ElementHex2.doflocs[:8].T.copy()
+"""(3, 8) reference vertices of a cell, in the order of `mesh.t`."""
+
+
+@dataclass(frozen=True, eq=False)
+class ElasticModel:
+    """Assembled linear-elastic model of a mesh (isotropic, E and ν)."""
+
+    tube: TubeMesh
+    basis: CellBasis
+    """Scalar basis of ELEMENT with INTORDER quadrature (gradients reused for loads, fits)."""
+    stiffness: sp.csr_matrix
+    """(3N, 3N) N/mm."""
+    youngs_modulus: float
+    """E, MPa."""
+    poisson_ratio: float
+    """ν."""
+
+    @property
+    def dofs(self) -> int:
+        """Number of displacement unknowns (before the clamp)."""
+        return self.stiffness.shape[0]
+
+    @property
+    def nodal(self) -> int:
+        """Nodes (scalar basis functions) per cell."""
+        return int(self.basis.Nbfun)
+
+    def cell_displacements(self, u: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """(nodal, C, 3) mm, nodal displacements of `cells`."""
+        return u.reshape(-1, 3)[self.basis.element_dofs[:, cells]]
+
+
+def element_dofs(basis: CellBasis) -> np.ndarray:
+    """(3 n, E) interleaved vector dofs of every cell (node a, component c -> row 3 a + c)."""
+    scalar = basis.element_dofs
+    return (3 * scalar[:, None, :] + np.arange(3)[None, :, None]).reshape(-1, scalar.shape[1])
+
+
+def assemble(
+    tube: TubeMesh, youngs: float, poisson: float, cell_scale: np.ndarray | None = None
+) -> ElasticModel:
+    """Stiffness of the isotropic linear-elastic body (E, ν in MPa, -) on the tube mesh;
+    `cell_scale` (E,) optionally multiplies the modulus cell by cell (e.g. rigid rings).
+
+    Equals ``asm(linear_elasticity(*lame_parameters(E, ν)), ElementVector(ElementHex2()))``
+    (a test checks it) but contracts the scalar gradients in blocks with einsum: scikit-fem
+    loops over all 81 x 81 local basis pairs, ~40x slower here.
+    """
+    lam, mu = lame_parameters(youngs, poisson)
+    basis = CellBasis(tube.mesh, ELEMENT(), intorder=INTORDER)
+    grads = np.stack([b[0].grad for b in basis.basis]).transpose(2, 3, 0, 1)  # E, Q, n, 3
+    count, points, nodal = grads.shape[:3]
+    size = 3 * nodal
+    data = np.empty((count, size, size))
+    for s in range(0, count, CHUNK):
+        g = grads[s : s + CHUNK].reshape(-1, points, size)
+        outer = np.einsum("eqa,eqb->eab", g * basis.dx[s : s + CHUNK, :, None], g, optimize=True)
+        t = outer.reshape(-1, nodal, 3, nodal, 3)
+        trace = np.einsum("eakbk->eab", t)
+        k = lam * t + mu * t.transpose(0, 1, 4, 3, 2)
+        k += mu * trace[:, :, None, :, None] * _EYE[None, None, :, None, :]
+        data[s : s + CHUNK] = k.reshape(-1, size, size)
+    if cell_scale is not None:
+        data *= np.asarray(cell_scale, dtype=float)[:, None, None]
+    dofs = element_dofs(basis)
+    rows = np.broadcast_to(dofs.T[:, :, None], data.shape)
+    cols = np.broadcast_to(dofs.T[:, None, :], data.shape)
+    total = 3 * basis.N
+    matrix = sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(total, total))
+    return ElasticModel(tube, basis, matrix, float(youngs), float(poisson))
+
+
+def clamped_dofs(model: ElasticModel, z: float = 0.0) -> np.ndarray:
+    """Vector dofs of every node in the plane z (mm): the clamped base."""
+    nodes = np.flatnonzero(np.abs(model.basis.doflocs[2] - z) < 1e-9)
+    return (3 * nodes[:, None] + np.arange(3)).ravel()
+
+
+@dataclass(frozen=True)
+class Wrench:
+    """A force and a moment (about `point`) in the mesh frame."""
+
+    force: np.ndarray
+    """(3,) N."""
+    moment: np.ndarray
+    """(3,) N·mm about `point`."""
+    point: np.ndarray
+    """(3,) mm."""
+
+    def about(self, point: np.ndarray) -> np.ndarray:
+        """(3,) moment about another point, N·mm."""
+        return self.moment + np.cross(self.point - point, self.force)
+
+
+def body_load(model: ElasticModel, cells: np.ndarray, wrench: Wrench) -> np.ndarray:
+    """(3N,) load vector of a body force on `cells` whose resultant is `wrench`.
+
+    The force density is rigid-body-like, f(x) = F / V + ω × (x - c) with c the centroid and
+    ω = J⁻¹ M_c (J the polar/inertia tensor of the cells' volume): it loads the piece as
+    inertia loads a rigid body, sums to the wrench exactly under the same quadrature, and
+    puts no concentrated traction on any face.
+    """
+    basis = model.basis
+    dx = basis.dx[cells]
+    x = basis.mapping.F(basis.X, tind=cells)  # (3, C, Q)
+    volume = dx.sum()
+    centre = np.einsum("icq,cq->i", x, dx) / volume
+    r = x - centre[:, None, None]
+    inertia = np.einsum("cq,jcq,jcq->", dx, r, r) * _EYE - np.einsum("icq,jcq,cq->ij", r, r, dx)
+    omega = np.linalg.solve(inertia, wrench.about(centre))
+    density = wrench.force[:, None, None] / volume + np.cross(omega, r, axis=0)
+    values = np.stack([b[0].value[cells] for b in basis.basis])  # (n, C, Q)
+    local = np.einsum("acq,icq,cq->aic", values, density, dx).reshape(3 * model.nodal, -1)
+    load = np.zeros(3 * basis.N)
+    np.add.at(load, element_dofs(basis)[:, cells], local)
+    return load
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """Displacements of one or more load cases on a clamped model."""
+
+    model: ElasticModel
+    displacement: np.ndarray
+    """(3N, L) mm, one column per load case."""
+    factor_nnz: int
+    """Non-zeros of the sparse LU factors (memory indicator)."""
+
+
+def solve_clamped(model: ElasticModel, fixed: np.ndarray, loads: np.ndarray) -> Solution:
+    """Displacements for loads (3N, L) with `fixed` dofs at zero: one sparse LU (SuperLU,
+    minimum degree on AᵀA + A, symmetric mode: the stiffness is SPD), L back-substitutions."""
+    free = np.setdiff1d(np.arange(model.dofs), fixed)
+    reduced = model.stiffness[free][:, free].tocsc()
+    lu = spl.splu(
+        reduced,
+        permc_spec="MMD_AT_PLUS_A",
+        diag_pivot_thresh=0.0,
+        options={"SymmetricMode": True},
+    )
+    out = np.zeros((model.dofs, loads.shape[1]))
+    out[free] = lu.solve(np.ascontiguousarray(loads[free]))
+    return Solution(model, out, int(lu.L.nnz + lu.U.nnz))
+
+
+def gradients(model: ElasticModel, u: np.ndarray, cells: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Displacement gradients (P, 3, 3) at reference points `ref` (3, P) of `cells` (P,)."""
+    mapping, element = model.basis.mapping, model.basis.elem
+    x = ref[:, :, None]
+    grads = np.stack(
+        [element.gbasis(mapping, x, a, tind=cells)[0].grad[:, :, 0] for a in range(model.nodal)]
+    )  # (n, 3, P)
+    nodal = model.cell_displacements(u, cells)  # (n, P, 3)
+    return np.einsum("apc,adp->pcd", nodal, grads)
+
+
+def stress(model: ElasticModel, grad: np.ndarray) -> np.ndarray:
+    """Cauchy stress (…, 3, 3) MPa from displacement gradients (…, 3, 3)."""
+    lam, mu = lame_parameters(model.youngs_modulus, model.poisson_ratio)
+    strain = 0.5 * (grad + np.swapaxes(grad, -1, -2))
+    trace = np.trace(strain, axis1=-2, axis2=-1)[..., None, None]
+    return 2.0 * mu * strain + lam * trace * _EYE
+
+
+def von_mises(sigma: np.ndarray) -> np.ndarray:
+    """Von Mises equivalent stress (…) MPa of stress tensors (…, 3, 3)."""
+    dev = sigma - np.trace(sigma, axis1=-2, axis2=-1)[..., None, None] * _EYE / 3.0
+    return np.sqrt(1.5 * np.einsum("...ij,...ij->...", dev, dev))
+
+
+def cell_corner_von_mises(model: ElasticModel, u: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """(8, C) von Mises stress (MPa) at the 8 vertices of each cell (unaveraged)."""
+    ref = np.repeat(_VERTICES, len(cells), axis=1)  # vertex-major, matching np.tile(cells, 8)
+    grad = gradients(model, u, np.tile(cells, 8), ref)
+    return von_mises(stress(model, grad)).reshape(8, len(cells))
+
+
+@dataclass(frozen=True)
+class RigidMotion:
+    """Least-squares rigid motion u ≈ t + ω × (x - c) of a set of material points."""
+
+    translation: np.ndarray
+    """(3,) mm at the centroid c."""
+    rotation: np.ndarray
+    """(3,) rad, small-rotation vector ω."""
+    centre: np.ndarray
+    """(3,) mm, area-weighted centroid."""
+
+
+def face_fit(model: ElasticModel, u: np.ndarray, plane: int, side: int) -> RigidMotion:
+    """Area-weighted rigid fit of the displacement over the grid plane `plane` (index into
+    `tube.z`), on the cells just below (side -1) or above (side +1) it: a 3 x 3 Gauss rule on
+    each cell face, exact area element from the quadratic geometry."""
+    tube = model.tube
+    layer = plane - 1 if side < 0 else plane
+    cells = np.flatnonzero(tube.cells[2] == layer)
+    g, w = np.polynomial.legendre.leggauss(3)
+    a, b = np.meshgrid(0.5 * (g + 1.0), 0.5 * (g + 1.0), indexing="ij")
+    ref = np.vstack([a.ravel(), b.ravel(), np.full(a.size, 1.0 if side < 0 else 0.0)])
+    weight = np.outer(0.5 * w, 0.5 * w).ravel()
+    mapping = model.basis.mapping
+    x = mapping.F(ref, tind=cells)  # (3, C, Q)
+    jac = mapping.DF(ref, tind=cells)  # (3, 3, C, Q)
+    area = np.linalg.norm(np.cross(jac[:, 0], jac[:, 1], axis=0), axis=0) * weight
+    values = np.array([model.basis.elem.lbasis(ref, k)[0] for k in range(model.nodal)])
+    nodal = model.cell_displacements(u, cells)  # (n, C, 3)
+    disp = np.einsum("aq,acd->dcq", values, nodal)
+    centre = np.einsum("icq,cq->i", x, area) / area.sum()
+    r = (x - centre[:, None, None]).reshape(3, -1)
+    sw = np.sqrt(area.ravel())
+    rows = np.zeros((r.shape[1], 3, 6))
+    rows[:, :, :3] = _EYE
+    # ω × r = -[r]× ω
+    rows[:, 0, 4], rows[:, 0, 5] = r[2], -r[1]
+    rows[:, 1, 3], rows[:, 1, 5] = -r[2], r[0]
+    rows[:, 2, 3], rows[:, 2, 4] = r[1], -r[0]
+    matrix = (rows * sw[:, None, None]).reshape(-1, 6)
+    rhs = (disp.reshape(3, -1).T * sw[:, None]).ravel()
+    params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
+    return RigidMotion(params[:3], params[3:], centre)

@@ -1,0 +1,646 @@
+"""Finite-element verification of the analytic notch model (`notchtube fea`, "Verify with FEA").
+Loads the proximal notches with the wrenches of solvers.bending / solvers.stress and compares; no UI.
+
+Two load cases on one factorisation, the model clamped at the segment base:
+(a) the bending-cable moment of every notch (current tension), compared with the notch
+rotation of Euler-Bernoulli beams between rigid rings, M h / (E₁ I); (b) the transverse
+tip load's force, torsion and transverse moment at the stress check's governing pose,
+compared with the corner stresses of model.md §7. Each ring (the piece after a notch)
+carries the difference of the wrenches of the notches either side of it as a rigid-body-
+like body force, so every modelled notch carries the analytic model's wrench.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from solvers.bending import State, segment_model, solve
+from solvers.design import Design, DesignError
+from solvers.fea.elastic import (
+    ElasticModel,
+    Wrench,
+    assemble,
+    body_load,
+    cell_corner_von_mises,
+    clamped_dofs,
+    face_fit,
+    gradients,
+    solve_clamped,
+    stress,
+)
+from solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
+from solvers.stress import CORNERS, FACES, Governing, check, load_response, section_stress
+from solvers.stress import torsion_model as analytic_torsion
+
+Progress = Callable[[float, str], None]
+"""progress(fraction in [0, 1], message): called between stages; raise from it to cancel."""
+
+CORNER_INSET = 0.125
+"""The "just inside" sample sits this fraction of the notch width h from the notch face
+along the corner edge (the sharp re-entrant corner itself is singular in linear
+elasticity, so values this close depend on the mesh)."""
+HOT_SPOT = (0.25, 0.5)
+"""Read-out points (fractions of h from the face) of the corner-edge stress, linearly
+extrapolated to the face: the structural ("hot-spot") corner stress, free of the
+singularity and converged at the default refinement."""
+PLAIN_TUBE_LENGTH = 8.0
+"""Plain-tube check: model length in outer radii; rotations measured between L/4 and L/2,
+the wrench applied on [3L/4, L] (clear of the clamp and the loaded piece)."""
+PLAIN_TUBE_CELLS = 8
+"""Axial cells of the plain-tube model (beam-theory fields are quadratic in z: exact)."""
+BEAM_LABELS = ("+y", "-y")
+
+
+def _quiet(fraction: float, message: str) -> None:
+    """Default progress callback: does nothing."""
+
+
+# ----------------------------------------------------------------------------------------
+# Results
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PlainTubeCheck:
+    """Uncut tube on the same polar grid: FE rotations against beam theory."""
+
+    bending_error: float
+    """(FEA - beam theory) / beam theory, relative rotation under a pure moment."""
+    torsion_error: float
+    """(FEA - beam theory) / beam theory, relative twist under a pure torque."""
+    bending_rotation: float
+    """rad per N·mm over the measured length (FEA)."""
+    torsion_rotation: float
+    """rad per N·mm over the measured length (FEA)."""
+    measured_length: float
+    """mm between the two measured cross-sections."""
+    elements: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON keys with units."""
+        return {
+            "bending_error": self.bending_error,
+            "torsion_error": self.torsion_error,
+            "bending_rotation_rad_per_nmm": self.bending_rotation,
+            "torsion_rotation_rad_per_nmm": self.torsion_rotation,
+            "measured_length_mm": self.measured_length,
+            "elements": self.elements,
+        }
+
+
+@dataclass(frozen=True)
+class CornerStress:
+    """Stress at one corner of one notch face under the transverse load (MPa).
+
+    On the corner edge both cut surfaces are traction-free, so the exact stress there is
+    uniaxial along the edge (z): von Mises = |σ_zz|. The FE values are |σ_zz| read on the
+    edge (the surface shear of a displacement FE is its least accurate part).
+    """
+
+    corner: str
+    """"A"-"D"."""
+    beam: str
+    """"+y", "-y" (bilateral) or "spine"."""
+    face: str
+    """"proximal" or "distal"."""
+    analytic: float
+    """Von Mises at the corner on the face (model.md §7, what the stress check uses)."""
+    analytic_normal: float
+    """σ_z at the corner on the face (signed)."""
+    analytic_inset: float
+    """Von Mises CORNER_INSET h inside the face."""
+    fea: float
+    """Structural corner stress at the face: the edge stress at HOT_SPOT h, extrapolated."""
+    fea_inset: float
+    """Edge stress CORNER_INSET h inside the face (mesh-dependent this close)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON keys with units."""
+        return {
+            "corner": self.corner,
+            "beam": self.beam,
+            "face": self.face,
+            "analytic_mpa": self.analytic,
+            "analytic_normal_mpa": self.analytic_normal,
+            "analytic_inset_mpa": self.analytic_inset,
+            "fea_mpa": self.fea,
+            "fea_inset_mpa": self.fea_inset,
+        }
+
+
+@dataclass(frozen=True)
+class NotchComparison:
+    """Analytic model against FEA for one notch."""
+
+    notch: int
+    """1-based, base first."""
+    moment: float
+    """N·mm, bending moment of case (a)."""
+    rotation_analytic: float
+    """rad, M h / (E₁ I): Euler-Bernoulli beams between rigid rings, linear material."""
+    rotation_model: float
+    """rad, the bending model's notch angle at that tension (two-domain law, closure)."""
+    rotation_fea: float
+    """rad, relative rotation of the ring faces either side of the notch (area-weighted
+    rigid fit over each face)."""
+    torsion: float
+    """N·mm about the shear centre, case (b), at the notch's governing face."""
+    transverse_moment: float
+    """N·mm, M_x of case (b) at that face."""
+    twist_analytic: float
+    """rad, T / k_t (guided beams or open arc, solvers.stress)."""
+    twist_fea: float
+    """rad, relative rotation of the ring faces about the tube axis."""
+    governing: CornerStress
+    """The corner with the largest analytic stress of this notch (either face)."""
+    corners: tuple[CornerStress, ...]
+    """Every corner of both faces."""
+    stress_fea_peak: float
+    """MPa, largest FE von Mises at any vertex of the notch's cells (at the sharp re-entrant
+    corners: grows with refinement, reported for completeness)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The per-notch keys of `notchtube fea --json`."""
+        g = self.governing
+        return {
+            "notch": self.notch,
+            "moment_nmm": self.moment,
+            "rotation_analytic_deg": math.degrees(self.rotation_analytic),
+            "rotation_model_deg": math.degrees(self.rotation_model),
+            "rotation_fea_deg": math.degrees(self.rotation_fea),
+            "rotation_ratio": _ratio(self.rotation_fea, self.rotation_analytic),
+            "torsion_nmm": self.torsion,
+            "transverse_moment_nmm": self.transverse_moment,
+            "twist_analytic_deg": math.degrees(self.twist_analytic),
+            "twist_fea_deg": math.degrees(self.twist_fea),
+            "twist_ratio": _ratio(self.twist_fea, self.twist_analytic),
+            "corner": g.corner,
+            "beam": g.beam,
+            "face": g.face,
+            "stress_analytic_mpa": g.analytic,
+            "stress_analytic_normal_mpa": g.analytic_normal,
+            "stress_fea_mpa": g.fea,
+            "stress_ratio": _ratio(g.fea, g.analytic),
+            "stress_analytic_inset_mpa": g.analytic_inset,
+            "stress_fea_inset_mpa": g.fea_inset,
+            "stress_ratio_inset": _ratio(g.fea_inset, g.analytic_inset),
+            "stress_fea_peak_mpa": self.stress_fea_peak,
+            "corners": [c.to_dict() for c in self.corners],
+        }
+
+
+def _ratio(value: float, reference: float) -> float | None:
+    return value / reference if reference != 0.0 else None
+
+
+@dataclass(frozen=True, eq=False)
+class FeaSurface:
+    """Outer skin of the FE mesh for display: triangles coloured by von Mises stress."""
+
+    vertices: np.ndarray
+    """(V, 3) mm, undeformed positions (tube frame: z axis, bending towards +x)."""
+    triangles: np.ndarray
+    """(T, 3) vertex indices, counter-clockwise seen from outside."""
+    von_mises: np.ndarray
+    """(V,) MPa, nodal average of the adjacent cells."""
+    displacement: np.ndarray
+    """(V, 3) mm."""
+
+
+@dataclass(frozen=True, eq=False)
+class FeaResult:
+    """Outcome of `verify`: per-notch comparisons, plain-tube check, mesh and timing."""
+
+    design: Design
+    notches: int
+    """Number of modelled notches K (the most proximal)."""
+    refinement: int | Divisions
+    ring_scale: float
+    """Modulus factor of the base and rings (1: the real tube)."""
+    elements: int
+    dofs: int
+    """Displacement unknowns, clamp included."""
+    bending_tension: float
+    """N, case (a) tension at the actuator."""
+    tension_source: str
+    """"design" or "first-yield reference" (the design's tension was 0)."""
+    governing: Governing
+    """The stress check's governing point and pose (case (b))."""
+    corner_inset: float
+    """mm, distance of the stress sample points from the notch faces."""
+    plain_tube: PlainTubeCheck
+    comparisons: tuple[NotchComparison, ...]
+    messages: tuple[str, ...]
+    """Plain-language findings."""
+    solve_s: float
+    """s, wall time of the whole verification."""
+    timings: dict[str, float]
+    """s per stage."""
+    factor_nnz: int
+    """Non-zeros of the LU factors."""
+    model: ElasticModel = field(repr=False)
+    displacement: np.ndarray = field(repr=False)
+    """(3N, 2) mm: case (a), case (b)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The keys of `notchtube fea --json`."""
+        return {
+            "design": self.design.name,
+            "notches_modelled": self.notches,
+            "refinement": self.refinement
+            if isinstance(self.refinement, int)
+            else vars(self.refinement),
+            "divisions": vars(self.model.tube.divisions),
+            "ring_scale": self.ring_scale,
+            "elements": self.elements,
+            "dofs": self.dofs,
+            "element_type": "27-node hexahedron (quadratic geometry and displacement)",
+            "bending_tension_n": self.bending_tension,
+            "bending_tension_source": self.tension_source,
+            "governing": self.governing.to_dict(),
+            "corner_inset_mm": self.corner_inset,
+            "plain_tube": self.plain_tube.to_dict(),
+            "notches": [c.to_dict() for c in self.comparisons],
+            "messages": list(self.messages),
+            "solve_s": self.solve_s,
+            "timings_s": dict(self.timings),
+            "factor_nnz": self.factor_nnz,
+        }
+
+    def surface(self, case: str = "transverse") -> FeaSurface:
+        """Outer skin with nodal von Mises stress of case "transverse" (b) or "bending" (a)."""
+        if case not in ("bending", "transverse"):
+            raise ValueError(f"case: {case!r} must be 'bending' or 'transverse'")
+        return skin(self.model, self.displacement[:, 0 if case == "bending" else 1])
+
+
+def skin(model: ElasticModel, u: np.ndarray) -> FeaSurface:
+    """Boundary quads of the mesh as outward triangles with nodal-average von Mises (MPa)."""
+    mesh = model.tube.mesh
+    cells = np.arange(mesh.t.shape[1])
+    corner_vm = cell_corner_von_mises(model, u, cells)  # (8, E)
+    vertices = mesh.t.max() + 1
+    total = np.zeros(vertices)
+    count = np.zeros(vertices)
+    np.add.at(total, mesh.t, corner_vm)
+    np.add.at(count, mesh.t, 1.0)
+    facets = mesh.boundary_facets()
+    quads = mesh.facets[:, facets]  # (4, F), cyclic
+    owner = mesh.f2t[0, facets]
+    points = mesh.doflocs[:, :vertices]
+    centre = points[:, quads].mean(axis=1)
+    normal = np.cross(
+        points[:, quads[1]] - points[:, quads[0]], points[:, quads[2]] - points[:, quads[0]], axis=0
+    )
+    outward = np.einsum("if,if->f", normal, centre - points[:, mesh.t[:, owner]].mean(axis=1)) > 0
+    quads = np.where(outward, quads, quads[::-1])
+    triangles = np.hstack([quads[[0, 1, 2]], quads[[0, 2, 3]]]).T
+    used, triangles = np.unique(triangles, return_inverse=True)
+    return FeaSurface(
+        vertices=points[:, used].T.copy(),
+        triangles=triangles.reshape(-1, 3),
+        von_mises=(total / np.maximum(count, 1.0))[used],
+        displacement=u.reshape(-1, 3)[used],
+    )
+
+
+# ----------------------------------------------------------------------------------------
+# Analytic side: tensions, poses, wrenches
+# ----------------------------------------------------------------------------------------
+
+
+def reference_tension(design: Design) -> float:
+    """N: bending tension that brings the first notch's extreme fibre to first yield
+    (frictionless estimate M_y / arm): the top of the range where a linear FEA and the
+    two-domain model describe the same material."""
+    model = segment_model(design)
+    section = model.sections[0]
+    moment = design.material.first_yield_stress * section.i_bend / section.extreme_fibre
+    arm = float(model.arm[0])
+    if arm <= 0.0:
+        raise DesignError("cables.bending_cable_offset", "the bending cable has no moment arm")
+    return moment / arm
+
+
+def _governing_state(design: Design, governing: Governing) -> State:
+    """The pose of the stress check's governing point (no gripper tension on the sampled
+    branches, the design's tensions for the "current" pose)."""
+    if governing.branch == "current" or governing.bending_tension is None:
+        return solve(design, with_influence=False)
+    return solve(
+        design,
+        governing.bending_tension,
+        0.0,
+        unloading=governing.branch == "unloading",
+        with_influence=False,
+    )
+
+
+def _ring_loads(model: ElasticModel, wrenches: list[Wrench]) -> np.ndarray:
+    """(3N,) loads: the ring after notch j carries wrench_j - wrench_{j+1} (the last ring the
+    whole last wrench), so notch j transmits exactly wrench_j."""
+    tube = model.tube
+    load = np.zeros(model.dofs)
+    for j, own in enumerate(wrenches):
+        if j + 1 < len(wrenches):
+            nxt = wrenches[j + 1]
+            own = Wrench(own.force - nxt.force, own.moment - nxt.about(own.point), own.point)
+        load += body_load(model, tube.part_cells(tube.notch_part(j, "ring")), own)
+    return load
+
+
+# ----------------------------------------------------------------------------------------
+# FE post-processing
+# ----------------------------------------------------------------------------------------
+
+
+def _notch_rotations(model: ElasticModel, u: np.ndarray) -> np.ndarray:
+    """(K, 3) rad: rotation of the distal ring face minus the proximal one, per notch."""
+    tube = model.tube
+    out = []
+    for j in range(len(tube.sections)):
+        part = tube.parts[tube.notch_part(j)]
+        below = face_fit(model, u, part.k0, -1)
+        above = face_fit(model, u, part.k1, +1)
+        out.append(above.rotation - below.rotation)
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class _Probes:
+    """Stress sample points of one notch: (2 faces x 8 corners) flattened face-major."""
+
+    cells: np.ndarray
+    ref: np.ndarray
+    """(3, 16) reference coordinates in `cells`."""
+    xy: np.ndarray
+    """(16, 2) mm, section coordinates."""
+    along: np.ndarray
+    """(16,) position along the notch in [-1, 1] (solvers.stress convention)."""
+
+
+def _probes(tube: TubeMesh, notch: int, inset: float) -> _Probes:
+    """Points on each corner edge of the beams, `inset` (mm) inside from either face."""
+    part = tube.parts[tube.notch_part(notch)]
+    section = tube.sections[notch]
+    width = part.z1 - part.z0
+    n_r = len(tube.radii) - 1
+    lookup = -np.ones((n_r, tube.phi.shape[0] - 1, len(tube.z) - 1), dtype=int)
+    lookup[tuple(tube.cells)] = np.arange(tube.elements)
+    turn = 2.0 * math.pi
+    cells, refs, xys, alongs = [], [], [], []
+    for z, along in ((part.z0 + inset, -1.0 + 2.0 * inset / width),
+                     (part.z1 - inset, 1.0 - 2.0 * inset / width)):  # fmt: skip
+        k = int(np.clip(np.searchsorted(tube.z, z, side="right") - 1, part.k0, part.k1 - 1))
+        zeta = (z - tube.z[k]) / (tube.z[k + 1] - tube.z[k])
+        for x, y in section.corners[: len(_corner_beams(section.pattern))]:
+            radius, angle = math.hypot(x, y), math.atan2(y, x) % turn
+            outer = abs(radius - tube.radii[-1]) < abs(radius - tube.radii[0])
+            i, xi = (n_r - 1, 1.0) if outer else (0, 0.0)
+            s = 2 * i + int(xi * 2)
+            lo = tube.phi[:-1, s]
+            span = tube.phi[1:, s] - lo
+            offset = (angle - lo + 1e-12) % turn - 1e-12
+            candidates = np.flatnonzero(
+                (offset <= span + 1e-12) & tube.material[notch] & (lookup[i, :, k] >= 0)
+            )
+            j = int(candidates[0])
+            eta = float(np.clip(offset[j] / span[j], 0.0, 1.0))
+            cells.append(lookup[i, j, k])
+            refs.append((xi, eta, zeta))
+            xys.append((x, y))
+            alongs.append(along)
+    return _Probes(np.array(cells), np.array(refs).T, np.array(xys), np.array(alongs))
+
+
+def _edge_stress(model: ElasticModel, u: np.ndarray, probes: _Probes) -> np.ndarray:
+    """(P,) MPa, FE σ_zz at the probes (the stress along a corner edge)."""
+    return stress(model, gradients(model, u, probes.cells, probes.ref))[:, 2, 2]
+
+
+def _corner_beams(pattern: str) -> tuple[str, ...]:
+    """Beam of each distinct section corner (solvers.stress check-point order): A-D of the
+    +y and the -y beam (bilateral), A-D of the spine (unilateral)."""
+    if pattern == "bilateral":
+        return tuple(label for label in BEAM_LABELS for _ in CORNERS)
+    return ("spine",) * len(CORNERS)
+
+
+# ----------------------------------------------------------------------------------------
+# The verification
+# ----------------------------------------------------------------------------------------
+
+
+def plain_tube_check(
+    design: Design, refinement: int | Divisions = DEFAULT_REFINEMENT, notches: int = 3
+) -> PlainTubeCheck:
+    """An uncut tube on the polar grid and wall layers of the notched model, clamped at
+    z = 0: relative rotation of two cross-sections under a pure moment and a pure torque
+    against beam theory, M L / (E I) and T L / (G J)."""
+    r_o, r_i = design.tube.outer_radius, design.tube.inner_radius
+    length = PLAIN_TUBE_LENGTH * r_o
+    count = min(notches, design.notches.count)
+    tube = build_mesh(design, count, refinement, plain_length=length, plain_cells=PLAIN_TUBE_CELLS)
+    material = design.material
+    model = assemble(tube, material.youngs_modulus, material.poisson_ratio)
+    cells = np.flatnonzero(tube.z[tube.cells[2]] >= 0.75 * length - 1e-9)
+    origin = np.zeros(3)
+    loads = np.column_stack(
+        [body_load(model, cells, Wrench(origin, axis, origin)) for axis in np.eye(3)[1:]]
+    )
+    solution = solve_clamped(model, clamped_dofs(model), loads)
+    k1 = int(np.argmin(np.abs(tube.z - 0.25 * length)))
+    k2 = int(np.argmin(np.abs(tube.z - 0.5 * length)))
+    span = float(tube.z[k2] - tube.z[k1])
+    inertia = 0.25 * math.pi * (r_o**4 - r_i**4)
+    rotations = []
+    for case, axis in ((0, 1), (1, 2)):
+        u = solution.displacement[:, case]
+        turn = face_fit(model, u, k2, -1).rotation - face_fit(model, u, k1, +1).rotation
+        rotations.append(float(turn[axis]))
+    bending = span / (material.youngs_modulus * inertia)
+    torsion = span / (material.shear_modulus * 2.0 * inertia)
+    return PlainTubeCheck(
+        bending_error=rotations[0] / bending - 1.0,
+        torsion_error=rotations[1] / torsion - 1.0,
+        bending_rotation=rotations[0],
+        torsion_rotation=rotations[1],
+        measured_length=span,
+        elements=tube.elements,
+    )
+
+
+def verify(
+    design: Design,
+    notches: int = 3,
+    refinement: int | Divisions = DEFAULT_REFINEMENT,
+    *,
+    bending_tension: float | None = None,
+    ring_scale: float = 1.0,
+    progress: Progress | None = None,
+) -> FeaResult:
+    """Linear-elastic FEA (E₁, ν) of the `notches` most proximal notches, compared with the
+    analytic model.
+
+    `bending_tension` (N) for case (a): default the design's; when that is 0, the first-
+    yield reference tension (`reference_tension`). Case (b) uses the stress check's
+    governing pose. `ring_scale` multiplies the modulus of the base and the rings (a
+    diagnostic: 1e3 makes them practically rigid, the analytic model's assumption).
+    `progress(fraction, message)` is called between stages (raise from it to cancel). Pure
+    function of its arguments: safe to run in a background thread.
+    """
+    if not (math.isfinite(ring_scale) and ring_scale > 0.0):
+        raise ValueError(f"ring_scale: {ring_scale!r} must be a positive number")
+    report = progress or _quiet
+    start = time.perf_counter()
+    timings: dict[str, float] = {}
+
+    def stage(name: str, fraction: float, message: str) -> None:
+        timings[name] = time.perf_counter() - sum(timings.values()) - start
+        report(fraction, message)
+
+    if design.notches.pattern not in ("bilateral", "unilateral"):  # pragma: no cover
+        raise DesignError("notches.pattern", f"{design.notches.pattern!r} is not supported")
+    report(0.0, "analytic model: bending state and stress check")
+    tension, source = (bending_tension, "argument") if bending_tension is not None else (
+        design.cables.bending_tension, "design")  # fmt: skip
+    if tension <= 0.0:
+        tension, source = reference_tension(design), "first-yield reference"
+    bent = solve(design, tension, with_influence=False)
+    governing = check(design).governing
+    pose = _governing_state(design, governing)
+    response = load_response(design, pose.angles)
+    stage("analytic", 0.05, "plain tube: beam-theory check")
+    plain = plain_tube_check(design, refinement, notches)
+    stage("plain_tube", 0.15, "meshing the notched section")
+    tube = build_mesh(design, notches, refinement)
+    material = design.material
+    stage("mesh", 0.2, f"assembling the stiffness ({tube.elements} cells)")
+    kinds = np.array([part.kind for part in tube.parts])[tube.cell_part]
+    scale = np.where(kinds == "notch", 1.0, ring_scale) if ring_scale != 1.0 else None
+    model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
+    n = design.notches
+    force = design.load.transverse_tip_force
+    bending_wrenches, transverse_wrenches, governing_faces, torsion_models = [], [], [], []
+    for j, section in enumerate(tube.sections):
+        width = n.widths[j]
+        z_mid = n.notch_starts[j] + 0.5 * width
+        bending_wrenches.append(
+            Wrench(np.zeros(3), np.array([0.0, bent.moments[j], 0.0]), np.array([0, 0, z_mid]))
+        )
+        tors = analytic_torsion(section, width, material.youngs_modulus, material.shear_modulus)
+        corners = len(_corner_beams(section.pattern))
+        face = int(np.argmax(response.von_mises[j, :, :corners].max(axis=1)))
+        z_face = n.notch_starts[j] + (width if face else 0.0)
+        point = np.array([tors.shear_centre_x, 0.0, z_face])
+        moment = np.array([-response.transverse_moment[j, face], 0.0, response.torsion[j, face]])
+        transverse_wrenches.append(Wrench(np.array([0.0, force, 0.0]), moment, point))
+        governing_faces.append(face)
+        torsion_models.append(tors)
+    loads = np.column_stack(
+        [_ring_loads(model, bending_wrenches), _ring_loads(model, transverse_wrenches)]
+    )
+    stage("assemble", 0.35, f"factorising and solving ({model.dofs} unknowns)")
+    solution = solve_clamped(model, clamped_dofs(model), loads)
+    stage("solve", 0.9, "post-processing: rotations and corner stresses")
+    rotations_a = _notch_rotations(model, solution.displacement[:, 0])
+    rotations_b = _notch_rotations(model, solution.displacement[:, 1])
+    u_b = solution.displacement[:, 1]
+    comparisons = []
+    for j, section in enumerate(tube.sections):
+        width = n.widths[j]
+        inset = _probes(tube, j, CORNER_INSET * width)
+        near, far = (_probes(tube, j, f * width) for f in HOT_SPOT)
+        edge_inset, edge_near, edge_far = (_edge_stress(model, u_b, p) for p in (inset, near, far))
+        lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
+        hot_spot = np.abs(edge_near + lever * (edge_near - edge_far))
+        inset_stress = section_stress(design, pose, j, inset.xy, inset.along).von_mises
+        beams = _corner_beams(section.pattern)
+        points = len(beams)
+        face_stress = response.von_mises[j, :, :points].ravel()
+        face_normal = response.normal_stress[j, :, :points].ravel()
+        corners = tuple(
+            CornerStress(
+                corner=CORNERS[q % 4],
+                beam=beams[q],
+                face=FACES[i // points],
+                analytic=float(face_stress[i]),
+                analytic_normal=float(face_normal[i]),
+                analytic_inset=float(inset_stress[i]),
+                fea=float(hot_spot[i]),
+                fea_inset=float(abs(edge_inset[i])),
+            )
+            for i, q in enumerate(list(range(points)) * 2)
+        )
+        governing_corner = max(corners, key=lambda c: c.analytic)
+        cells = tube.part_cells(tube.notch_part(j))
+        peak = float(cell_corner_von_mises(model, u_b, cells).max())
+        twist = float(transverse_wrenches[j].moment[2]) / torsion_models[j].stiffness
+        comparisons.append(
+            NotchComparison(
+                notch=j + 1,
+                moment=float(bent.moments[j]),
+                rotation_analytic=float(
+                    bent.moments[j] * width / (material.youngs_modulus * section.i_bend)
+                ),
+                rotation_model=float(bent.angles[j] - segment_model(design).rest[j]),
+                rotation_fea=float(rotations_a[j, 1]),
+                torsion=float(transverse_wrenches[j].moment[2]),
+                transverse_moment=float(-transverse_wrenches[j].moment[0]),
+                twist_analytic=twist,
+                twist_fea=float(rotations_b[j, 2]),
+                governing=governing_corner,
+                corners=corners,
+                stress_fea_peak=peak,
+            )
+        )
+    stage("post", 1.0, "done")
+    comparisons_t = tuple(comparisons)
+    return FeaResult(
+        design=design,
+        notches=notches,
+        refinement=refinement,
+        ring_scale=float(ring_scale),
+        elements=tube.elements,
+        dofs=model.dofs,
+        bending_tension=float(tension),
+        tension_source=source,
+        governing=governing,
+        corner_inset=CORNER_INSET * min(n.widths[:notches]),
+        plain_tube=plain,
+        comparisons=comparisons_t,
+        messages=tuple(_messages(plain, comparisons_t)),
+        solve_s=time.perf_counter() - start,
+        timings=timings,
+        factor_nnz=solution.factor_nnz,
+        model=model,
+        displacement=solution.displacement,
+    )
+
+
+def _messages(plain: PlainTubeCheck, rows: tuple[NotchComparison, ...]) -> list[str]:
+    """Findings a person can act on."""
+    out = [
+        f"plain tube: FEA vs beam theory {100 * plain.bending_error:+.2f} % in bending, "
+        f"{100 * plain.torsion_error:+.2f} % in torsion"
+    ]
+    rot = [c.rotation_fea / c.rotation_analytic for c in rows if c.rotation_analytic]
+    if rot:
+        out.append(
+            f"notch rotation: FEA / analytic = {min(rot):.2f}-{max(rot):.2f} (Euler-Bernoulli "
+            "beams between rigid rings leave out the rotation of the beam roots in the rings)"
+        )
+    g = max(rows, key=lambda c: c.governing.analytic).governing
+    out.append(
+        f"governing corner {g.corner} ({g.beam} beam, {g.face} face): FEA structural stress "
+        f"{g.fea:.0f} MPa vs analytic {g.analytic:.0f} MPa (von Mises; σ_z "
+        f"{abs(g.analytic_normal):.0f} MPa); {CORNER_INSET:g} h inside the face FEA "
+        f"{g.fea_inset:.0f} MPa vs analytic {g.analytic_inset:.0f} MPa"
+    )
+    return out
