@@ -16,7 +16,7 @@ import tomllib
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
-from solvers.design import Design, DesignError
+from solvers.design import Design, DesignError, atomic_write_text
 
 EXIT_USAGE = 2
 
@@ -322,6 +322,34 @@ def cmd_optimise(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_fea(args: argparse.Namespace) -> int:
+    from solvers.fea import verify
+
+    design = load_design(args)
+    if not 1 <= args.notches <= design.notches.count:
+        raise DesignError(
+            "--notches",
+            f"{args.notches} is out of range: must be in [1, notches.count = {design.notches.count}]",
+        )
+    if not 1 <= args.refinement <= 6:
+        raise DesignError("--refinement", f"{args.refinement} is out of range: must be in [1, 6]")
+    result = verify(
+        design,
+        args.notches,
+        args.refinement,
+        bending_tension=args.bending_tension,
+        progress=_progress_bar(),
+    )
+    data = result.to_dict()
+    if args.out:
+        atomic_write_text(
+            args.out, json.dumps(data, indent=2, allow_nan=False, default=_jsonable) + "\n"
+        )
+        data["out"] = args.out
+    emit(args, data, result.table)
+    return 0
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     from geometry.errors import GeometryError
     from geometry.export import export_files
@@ -438,6 +466,29 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", metavar="FILE", help="write the best design")
     p.set_defaults(func=cmd_optimise)
+
+    from solvers.fea.mesh import DEFAULT_REFINEMENT
+
+    p = sub.add_parser("fea", help="finite-element verification of the proximal notches")
+    _common(p)
+    p.add_argument(
+        "--notches", type=int, default=3, metavar="K", help="proximal notches to model (default 3)"
+    )
+    p.add_argument(
+        "--refinement",
+        type=int,
+        default=DEFAULT_REFINEMENT,
+        metavar="R",
+        help=f"mesh refinement 1 (coarse) ... 6 (default {DEFAULT_REFINEMENT})",
+    )
+    p.add_argument(
+        "--bending-tension",
+        type=_number("--bending-tension"),
+        metavar="N",
+        help="case (a) tension (default: the design's, or the first-yield reference when 0)",
+    )
+    p.add_argument("--out", metavar="FILE", help="also write the JSON report to FILE")
+    p.set_defaults(func=cmd_fea)
 
     p = sub.add_parser("export", help="manufacturing and review files")
     _common(p)

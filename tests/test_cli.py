@@ -231,3 +231,33 @@ def test_optimise_writes_a_design_that_passes(tmp_path, capsys) -> None:
     code, out, _ = run(capsys, "check", str(out_path), "--json")
     assert json.loads(out)["passes"] is True
     assert Design.load(out_path).notches.count == data["best"]["notches.count"]
+
+
+def test_fea_json_keys_coarse(tmp_path, capsys) -> None:
+    out_path = tmp_path / "fea.json"
+    code, out, _ = run(
+        capsys, "fea", "--notches", "1", "--refinement", "1", "--json", "--out", str(out_path)
+    )
+    data = json.loads(out)
+    assert code == 0
+    assert (
+        abs(data["plain_tube"]["bending_error"]) < 0.02
+        and abs(data["plain_tube"]["torsion_error"]) < 0.02
+    )
+    notch = data["notches"][0]
+    for key in (
+        "notch",
+        "rotation_analytic_deg",
+        "rotation_fea_deg",
+        "stress_analytic_mpa",
+        "stress_fea_mpa",
+        "stress_fea_peak_mpa",
+    ):
+        assert key in notch
+    assert data["elements"] > 0 and data["solve_s"] > 0
+    assert json.loads(out_path.read_text())["elements"] == data["elements"]
+
+
+def test_fea_rejects_too_many_notches(capsys) -> None:
+    code, _, err = run(capsys, "fea", "--notches", "40")
+    assert code == 2 and err.startswith("error: --notches: 40 is out of range")
