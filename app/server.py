@@ -15,23 +15,12 @@ from dataclasses import dataclass, field
 
 import viser
 
-from app.session import Session
+from app.session import Session, opening_design
 from solvers.design import Design
 
 log = logging.getLogger(__name__)
 
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
-
-DEFAULT_BENDING_TENSION_N = 2.0
-"""N, tension a design without one opens with, so a new tab shows a bent segment."""
-
-
-def opening_design(design: Design) -> Design:
-    """The design a new tab shows: `design`, bent under the default tension when its
-    bending tension is 0."""
-    if design.cables.bending_tension > 0.0:
-        return design
-    return design.with_values({"cables.bending_tension": DEFAULT_BENDING_TENSION_N})
 
 
 @dataclass
@@ -69,6 +58,8 @@ class Dashboard:
         with self._changed:
             self.sessions[client.client_id] = session
             self._changed.notify_all()
+        if client.client_id not in self.server.get_clients():  # left while being built
+            self.disconnect(client)
 
     def disconnect(self, client: viser.ClientHandle) -> None:
         """viser disconnect callback: stop the tab's worker."""

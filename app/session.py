@@ -35,6 +35,10 @@ log = logging.getLogger(__name__)
 
 DESIGN_UPLOAD_LIMIT = 1 << 20
 """Largest accepted design upload, bytes (1 MB)."""
+DEFAULT_BENDING_TENSION_N = 2.0
+"""N, tension a design without one opens with, so a new tab shows a bent segment."""
+
+
 ANALYSIS_INTERVAL_S = 0.3
 """Shortest time between two runs of the check/plots worker, s."""
 ANALYSIS_MAX_DEFER_S = 1.0
@@ -45,6 +49,14 @@ LIVE_LOCK = FairLock()
 of several tabs only slow each other down (measured: 8 dragging tabs, median compute
 6 ms alone, 170 ms interleaved)."""
 _SESSIONS: weakref.WeakSet[Session] = weakref.WeakSet()
+
+
+def opening_design(design: Design) -> Design:
+    """The design a new tab shows: `design`, bent under the default tension when its
+    bending tension is 0."""
+    if design.cables.bending_tension > 0.0:
+        return design
+    return design.with_values({"cables.bending_tension": DEFAULT_BENDING_TENSION_N})
 
 
 def png_pixels(png: bytes) -> np.ndarray:
@@ -110,29 +122,32 @@ class Session:
         self._legend: Any = None
         self._analysed = 0.0
         self._closed = False
+        self._ready = False  # inputs may fire while the panels are still being built
 
-        client.gui.configure_theme(control_width="large", show_share_button=False)
-        self.panels = Panels(client.gui, design, self)
-        self.scene = SceneView(client.scene, client.camera)
+        # Workers first (idle until woken), so no callback can find one missing.
         self.worker = LatestWinsWorker(
             self._update, name=f"notchtube-session-{client.client_id}", on_error=self._failed
-        )
-        self.plots = Plots(client.gui, self.panels.plots_folder)
-        self.tools = ToolsPanel(
-            client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"
         )
         self.analysis = LatestWinsWorker(
             self._update_analysis,
             name=f"notchtube-analysis-{client.client_id}",
             on_error=self._failed,
         )
+        client.gui.configure_theme(control_width="large", show_share_button=False)
+        self.panels = Panels(client.gui, design, self)
+        self.scene = SceneView(client.scene, client.camera)
+        self.plots = Plots(client.gui, self.panels.plots_folder)
+        self.tools = ToolsPanel(
+            client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"
+        )
         _SESSIONS.add(self)
+        self._ready = True
         self.worker.wake()
 
     # -- PanelActions (callback threads: record and wake only) ---------------------------
     def changed(self) -> None:
         """An input moved: the worker re-reads all panels (latest wins)."""
-        if not self._closed:
+        if self._ready and not self._closed:
             self.worker.wake()
 
     def load(self, make: Callable[[], Design], source: str) -> None:
@@ -143,7 +158,7 @@ class Session:
 
     def load_preset(self, name: str) -> None:
         """Load a shipped preset."""
-        self.load(lambda: Design.preset(name), f"preset {name!r}")
+        self.load(lambda: opening_design(Design.preset(name)), f"preset {name!r}")
 
     def upload_design(self, filename: str, content: bytes) -> None:
         """Load an uploaded TOML/JSON design (≤ 1 MB, parsed as data only)."""

@@ -9,8 +9,8 @@ from collections.abc import Iterator
 import pytest
 
 from app.probe import ProbeClient
-from app.server import DEFAULT_BENDING_TENSION_N, Dashboard, start
-from app.session import Session
+from app.server import Dashboard, start
+from app.session import DEFAULT_BENDING_TENSION_N, Session
 from solvers.design import Design
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
