@@ -136,7 +136,7 @@ def body_load(model: ElasticModel, cells: np.ndarray, wrench: Wrench) -> np.ndar
     inertia = np.einsum("cq,jcq,jcq->", dx, r, r) * _EYE - np.einsum("icq,jcq,cq->ij", r, r, dx)
     omega = np.linalg.solve(inertia, wrench.about(centre))
     density = wrench.force[:, None, None] / volume + np.cross(omega, r, axis=0)
-    values = np.stack([b[0].value[cells] for b in basis.basis])  # (n, C, Q)
+    values = np.stack([np.asarray(b[0])[cells] for b in basis.basis])  # (n, C, Q)
     local = np.einsum("acq,icq,cq->aic", values, density, dx).reshape(3 * model.nodal, -1)
     load = np.zeros(3 * basis.N)
     np.add.at(load, element_dofs(basis)[:, cells], local)

@@ -273,6 +273,38 @@ class FeaResult:
             "factor_nnz": self.factor_nnz,
         }
 
+    def table(self) -> str:
+        """Plain-text report (the text output of `notchtube fea`)."""
+        g = self.governing
+        lines = [
+            f"FEA of the {self.notches} proximal notches of {self.design.name!r}: "
+            f"{self.elements} hexahedra (27-node), {self.dofs} unknowns, {self.solve_s:.1f} s",
+            f"plain tube vs beam theory: bending {100 * self.plain_tube.bending_error:+.3f} %, "
+            f"torsion {100 * self.plain_tube.torsion_error:+.3f} %",
+            f"(a) bending cable, F_b = {self.bending_tension:.3g} N ({self.tension_source})",
+            "  notch  moment N·mm  analytic deg   FEA deg   FEA/analytic",
+        ]
+        for c in self.comparisons:
+            lines.append(
+                f"  {c.notch:5d}  {c.moment:11.4g}  {math.degrees(c.rotation_analytic):12.4g}  "
+                f"{math.degrees(c.rotation_fea):8.4g}   {c.rotation_fea / c.rotation_analytic:12.3f}"
+            )
+        lines += [
+            f"(b) transverse tip load at Θ = {math.degrees(g.bending_angle):.1f}° ({g.branch}), "
+            f"governing: notch {g.notch} corner {g.corner}",
+            "  notch  corner          analytic MPa  FEA MPa  ratio   inset: analytic  FEA"
+            "   peak MPa",
+        ]
+        for c in self.comparisons:
+            k = c.governing
+            lines.append(
+                f"  {c.notch:5d}  {k.corner} {k.beam:>5s} {k.face:8s} {k.analytic:8.0f}  "
+                f"{k.fea:8.0f}  {k.fea / k.analytic:5.2f}   {k.analytic_inset:13.0f}  "
+                f"{k.fea_inset:4.0f}   {c.stress_fea_peak:8.0f}"
+            )
+        lines += [f"- {m}" for m in self.messages]
+        return "\n".join(lines)
+
     def surface(self, case: str = "transverse") -> FeaSurface:
         """Outer skin with nodal von Mises stress of case "transverse" (b) or "bending" (a)."""
         if case not in ("bending", "transverse"):

@@ -1,0 +1,191 @@
+"""FEA verification (solvers.fea): beam theory on a plain tube, convergence, and what the FE says
+about the analytic notch model of design D1. Coarse meshes except one default-level run (~20 s)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from skfem import Basis, ElementHex2, ElementVector, asm
+from skfem.models.elasticity import lame_parameters, linear_elasticity
+
+from solvers.design import Design, DesignError
+from solvers.fea import DEFAULT_REFINEMENT, Divisions, build_mesh, plain_tube_check, verify
+from solvers.fea.elastic import assemble, face_fit
+
+
+@pytest.fixture(scope="module")
+def d1() -> Design:
+    return Design.default()
+
+
+@pytest.fixture(scope="module")
+def d1_default(d1: Design):
+    """Three notches at the default refinement: the run `notchtube fea` makes."""
+    calls: list[tuple[float, str]] = []
+    result = verify(d1, 3, DEFAULT_REFINEMENT, progress=lambda f, m: calls.append((f, m)))
+    return result, calls
+
+
+def test_kernel_matches_scikit_fem_linear_elasticity(d1: Design) -> None:
+    tube = build_mesh(d1, 1, 1, plain_length=0.5, plain_cells=1)
+    ours = assemble(tube, 50000.0, 0.33).stiffness
+    basis = Basis(tube.mesh, ElementVector(ElementHex2()), intorder=4)
+    reference = asm(linear_elasticity(*lame_parameters(50000.0, 0.33)), basis)
+    assert abs(ours - reference).max() < 1e-10 * abs(reference).max()
+
+
+def test_mesh_puts_grid_lines_on_walls_and_faces(d1: Design) -> None:
+    tube = build_mesh(d1, 3, 1)
+    alpha = tube.sections[0].half_angle
+    for wall in (0.5 * math.pi - alpha, 0.5 * math.pi + alpha, 1.5 * math.pi + alpha):
+        assert np.min(np.abs(tube.phi[:, 0] - wall)) < 1e-12
+    n = d1.notches
+    for j in range(3):
+        for z in (n.notch_starts[j], n.notch_starts[j] + n.widths[j]):
+            assert np.min(np.abs(tube.z - z)) < 1e-12
+    # every node lies between the tube radii (quadratic geometry on the cylinders)
+    radius = np.hypot(*tube.mesh.doflocs[:2])
+    assert radius.min() > d1.tube.inner_radius - 1e-12
+    assert radius.max() < d1.tube.outer_radius + 1e-12
+    # a notch keeps only its beams: 2 beams x 2 polar cells x 1 layer x 2 axial cells
+    assert len(tube.part_cells(tube.notch_part(0))) == 2 * 2 * 1 * 2
+
+
+def test_plain_tube_reproduces_beam_bending_and_torsion(d1: Design) -> None:
+    check = plain_tube_check(d1, 1)
+    assert abs(check.bending_error) < 0.02
+    assert abs(check.torsion_error) < 0.02
+    # in fact far better: pure bending and torsion fields are quadratic in the coordinates
+    assert abs(check.bending_error) < 1e-3 and abs(check.torsion_error) < 1e-3
+
+
+def test_face_fit_recovers_a_rigid_rotation(d1: Design) -> None:
+    tube = build_mesh(d1, 1, 1)
+    model = assemble(tube, 50000.0, 0.33)
+    omega = np.array([1e-3, -2e-3, 3e-3])
+    x = model.basis.doflocs
+    u = (np.cross(omega, x.T) + np.array([0.1, 0.0, -0.2])).ravel()
+    fit = face_fit(model, u, tube.parts[1].k0, -1)
+    assert np.allclose(fit.rotation, omega, rtol=1e-10, atol=1e-14)
+
+
+def test_refinement_converges(d1: Design) -> None:
+    """Notch rotation and twist grow monotonically with refinement (a conforming displacement
+    FE is too stiff and converges from below) and the increments shrink."""
+    ratios = []
+    for cells in (2, 3, 4):
+        row = verify(d1, 1, Divisions(1, cells, cells)).comparisons[0]
+        ratios.append(
+            (row.rotation_fea / row.rotation_analytic, row.twist_fea / row.twist_analytic)
+        )
+    rotation, twist = np.array(ratios).T
+    for series in (rotation, twist):
+        steps = np.diff(series)
+        assert np.all(steps > 0.0)
+        assert steps[1] < 0.5 * steps[0]
+
+
+def test_rigid_rings_recover_the_beam_model(d1: Design) -> None:
+    """With rings 1000x stiffer (the analytic model's rigid rings) the FE notch rotation is
+    within 10 % of M h / (E I): the FE is right about the beams, and the large difference
+    with real rings (next test) is the rings' flexibility. Short stubby beams (h = 0.25 mm,
+    0.2 mm wide, 0.25 mm thick) clamped in rigid rings come out ~6 % stiffer than Euler-
+    Bernoulli (the clamps restrain the anticlastic Poisson deformation). Their twist is
+    ~2.7x the guided-beam value: shear deformation (Timoshenko: 1 + 12 E I / (k G A h^2)
+    = 2.9 for this beam), which the analytic torsion stiffness leaves out."""
+    row = verify(d1, 1, 1, ring_scale=1e3).comparisons[0]
+    assert 0.9 < row.rotation_fea / row.rotation_analytic < 1.0
+    assert 2.3 < row.twist_fea / row.twist_analytic < 3.1
+
+
+def test_d1_notch_rotation(d1_default) -> None:
+    """The issue asked for agreement within 10 %. It is not there, and the FE side is the
+    right one: rigid rings recover the beam model (test above) and the plain tube beam
+    theory, so the difference is physics the analytic model leaves out. Its notch is an
+    Euler-Bernoulli beam between rigid rings; the real beams are as long as they are wide
+    (h / b ~ 1.2) and their roots rotate into the elastic rings (O'Donnell-type root
+    compliance), so each notch turns ~1.6x as far as M h / (E I) predicts (1.57-1.59 at the
+    default refinement, 1.58-1.61 at Divisions(2, 6, 6)). A calibrated E1 or an effective
+    notch length h_eff ~ 1.6 h absorbs it."""
+    result, _ = d1_default
+    for row in result.comparisons:
+        ratio = row.rotation_fea / row.rotation_analytic
+        assert 1.45 < ratio < 1.75, (row.notch, ratio)
+    # the analytic torsion stiffness k_t is an order of magnitude too stiff (shear, roots)
+    for row in result.comparisons:
+        assert row.twist_fea / row.twist_analytic > 8.0
+
+
+def test_d1_governing_corner_stress(d1_default) -> None:
+    """The stress check governs at notch 1, corner B of the +y beam, proximal face. The FE
+    structural stress there (the corner-edge stress at h/4 and h/2, extrapolated to the face)
+    is 10-20 % above the analytic von Mises (1.19 at the default refinement, 1.13 at
+    Divisions(2, 6, 6)): the guided-beam model splits the torque's end moments equally
+    between the two faces, but the stiff base tube attracts more of them than the elastic
+    ring on the other side. So the analytic check is mildly unconservative at its governing
+    corner; the issue's 15 % holds at the converged mesh, not reliably at the default one,
+    hence the band. The faces next to elastic rings carry less than the analytic value."""
+    result, _ = d1_default
+    g = result.governing
+    first = result.comparisons[g.notch - 1]
+    corner = first.governing
+    assert (corner.corner, corner.beam, corner.face) == (g.corner, g.beam, g.face)
+    assert corner.analytic == pytest.approx(g.von_mises, rel=0.01)
+    assert 1.05 < corner.fea / corner.analytic < 1.25
+    # just inside the face the FE stays high while the beam model's moment drops linearly
+    assert corner.fea_inset > corner.analytic_inset
+    # the sharp re-entrant corner itself is singular: the peak is far above both
+    assert first.stress_fea_peak > 1.5 * corner.analytic
+    for row in result.comparisons[1:]:
+        assert row.governing.fea < row.governing.analytic
+
+
+def test_d1_result_keys_progress_and_surface(d1_default) -> None:
+    result, calls = d1_default
+    data = result.to_dict()
+    assert set(data["plain_tube"]) >= {"bending_error", "torsion_error"}
+    assert [row["notch"] for row in data["notches"]] == [1, 2, 3]
+    keys = {
+        "rotation_analytic_deg",
+        "rotation_fea_deg",
+        "stress_analytic_mpa",
+        "stress_fea_mpa",
+        "stress_fea_peak_mpa",
+        "rotation_ratio",
+        "stress_ratio",
+    }
+    for row in data["notches"]:
+        assert keys <= set(row)
+        assert len(row["corners"]) == 16
+    assert data["elements"] == result.elements > 0
+    assert 0.0 < data["solve_s"] < 60.0
+    fractions = [f for f, _ in calls]
+    assert fractions == sorted(fractions) and fractions[0] == 0.0 and fractions[-1] == 1.0
+    assert all(isinstance(m, str) and m for _, m in calls)
+    skin = result.surface()
+    assert skin.vertices.shape[1] == 3 and skin.triangles.shape[1] == 3
+    assert skin.triangles.max() < len(skin.vertices)
+    assert np.all(np.isfinite(skin.von_mises)) and skin.von_mises.max() > 0.0
+    assert "FEA of the 3 proximal notches" in result.table()
+
+
+def test_other_patterns_run(d1: Design) -> None:
+    wrist = Design.preset("unilateral-wrist")
+    for design in (wrist, wrist.with_values({"notches.walls": "radial"}),
+                   d1.with_values({"notches.walls": "parallel"})):  # fmt: skip
+        row = verify(design, 1, 1).comparisons[0]
+        assert math.isfinite(row.rotation_fea) and row.rotation_fea > 0.0
+        assert math.isfinite(row.governing.fea)
+
+
+def test_bad_input_is_rejected_with_the_key(d1: Design) -> None:
+    with pytest.raises(ValueError, match="notches"):
+        verify(d1, 13, 1)
+    with pytest.raises(ValueError, match="refinement"):
+        verify(d1, 1, 0)
+    shallow = d1.with_values({"notches.walls": "parallel", "notches.depth": 0.2})
+    with pytest.raises(DesignError) as info:
+        verify(shallow, 1, 1)
+    assert info.value.key == "notches.walls"
