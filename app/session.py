@@ -369,6 +369,10 @@ class Session:
             "design; the next change retries."
         )
 
+    def options_shown(self) -> ViewOptions | None:
+        """The view options of the last pushed update."""
+        return None if self._shown is None else self._shown[1]
+
     def describe(self) -> dict[str, Any]:
         """Small JSON-friendly summary (tests and diagnostics)."""
         return {

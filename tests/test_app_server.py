@@ -290,3 +290,15 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
     for thread in threads:
         thread.join(5)
     assert order == [0, 1, 2, 3, 4]
+
+
+def test_colour_modes_change_colours_and_legend(tab: Tab) -> None:
+    panels = tab.session.panels
+    assert "utilisation" in panels.legend.content  # the default mode, with solvers.stress
+    for mode, words in (("strain", "bending strain"), ("sections", "notches alternately")):
+        panels.colour_mode.value = mode
+        assert tab.session.wait_idle()
+        assert words in panels.legend.content
+    panels.show_ghost.value = False
+    assert tab.session.wait_idle()
+    assert tab.session.options_shown().show_ghost is False
