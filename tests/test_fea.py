@@ -51,6 +51,14 @@ def test_mesh_puts_grid_lines_on_walls_and_faces(d1: Design) -> None:
     assert radius.max() < d1.tube.outer_radius + 1e-12
     # a notch keeps only its beams: 2 beams x 2 polar cells x 1 layer x 2 axial cells
     assert len(tube.part_cells(tube.notch_part(0))) == 2 * 2 * 1 * 2
+    # the quadratic geometry gets the volume of the as-cut tube (sectors and annuli)
+    r_o, r_i = d1.tube.outer_radius, d1.tube.inner_radius
+    cut = sum(n.widths[:3])
+    exact = math.pi * (r_o**2 - r_i**2) * (tube.length - cut) + 2 * sum(
+        s.beam_area * h for s, h in zip(tube.sections, n.widths[:3], strict=True)
+    )
+    volume = assemble(tube, 50000.0, 0.33).basis.dx.sum()
+    assert volume == pytest.approx(exact, rel=1e-4)
 
 
 def test_plain_tube_reproduces_beam_bending_and_torsion(d1: Design) -> None:
@@ -106,8 +114,8 @@ def test_d1_notch_rotation(d1_default) -> None:
     theory, so the difference is physics the analytic model leaves out. Its notch is an
     Euler-Bernoulli beam between rigid rings; the real beams are as long as they are wide
     (h / b ~ 1.2) and their roots rotate into the elastic rings (O'Donnell-type root
-    compliance), so each notch turns ~1.6x as far as M h / (E I) predicts (1.57-1.59 at the
-    default refinement, 1.58-1.61 at Divisions(2, 6, 6)). A calibrated E1 or an effective
+    compliance), so each notch turns ~1.6x as far as M h / (E I) predicts (1.56-1.59 at the
+    default refinement, 1.58-1.61 at Divisions(2, 6, 6), notch 1 1.59 at level 3). A calibrated E1 or an effective
     notch length h_eff ~ 1.6 h absorbs it."""
     result, _ = d1_default
     for row in result.comparisons:
@@ -121,8 +129,8 @@ def test_d1_notch_rotation(d1_default) -> None:
 def test_d1_governing_corner_stress(d1_default) -> None:
     """The stress check governs at notch 1, corner B of the +y beam, proximal face. The FE
     structural stress there (the corner-edge stress at h/4 and h/2, extrapolated to the face)
-    is 10-20 % above the analytic von Mises (1.19 at the default refinement, 1.13 at
-    Divisions(2, 6, 6)): the guided-beam model splits the torque's end moments equally
+    is 10-20 % above the analytic von Mises (1.19 at the default refinement, 1.13-1.14 at
+    Divisions(2, 6, 6) and at level 3): the guided-beam model splits the torque's end moments equally
     between the two faces, but the stiff base tube attracts more of them than the elastic
     ring on the other side. So the analytic check is mildly unconservative at its governing
     corner; the issue's 15 % holds at the converged mesh, not reliably at the default one,
@@ -168,6 +176,9 @@ def test_d1_result_keys_progress_and_surface(d1_default) -> None:
     assert skin.vertices.shape[1] == 3 and skin.triangles.shape[1] == 3
     assert skin.triangles.max() < len(skin.vertices)
     assert np.all(np.isfinite(skin.von_mises)) and skin.von_mises.max() > 0.0
+    corners = skin.vertices[skin.triangles]  # outward triangles enclose a positive volume
+    triple = np.einsum("ti,ti->t", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
+    assert triple.sum() / 6.0 > 0.9 * result.model.basis.dx.sum()
     assert "FEA of the 3 proximal notches" in result.table()
 
 

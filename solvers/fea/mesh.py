@@ -23,9 +23,10 @@ from solvers.sections import NotchSection, section_for
 GROWTH = 1.5
 """Size ratio of neighbouring cells in the graded transitions."""
 DEFAULT_REFINEMENT = 2
-"""Refinement level of `notchtube fea` (1 = coarse, for tests)."""
-MAX_REFINEMENT = 6
-"""Largest accepted refinement level (memory grows ~ level^3)."""
+"""Refinement level of `notchtube fea`: D1, three notches, ~3300 cells, ~15 s, ~2 GB."""
+MAX_REFINEMENT = 3
+"""Largest accepted level (D1, three notches: ~9100 cells, ~60 s, ~8 GB; level 1 is the
+coarse mesh of the tests, ~650 cells, its corner stresses are not converged)."""
 
 
 @dataclass(frozen=True)
@@ -286,7 +287,7 @@ def build_mesh(
     """Mesh of the `notches` most proximal notches with the base and their rings (mm).
 
     The model runs from the clamped segment base (z = 0) to the end of the ring after notch
-    `notches` (the tip piece when that is the last notch). `refinement` (1 coarse … 6) sets
+    `notches` (the tip piece when that is the last notch). `refinement` (1 coarse … 3) sets
     the wall layers (= level), cells across a beam and along a notch (2 x level) and the
     graded transitions (ratio GROWTH) into the rings and the base. `plain_length` (mm)
     instead builds an uncut tube of that length in `plain_cells` equal axial cells on the

@@ -35,7 +35,15 @@ from solvers.fea.elastic import (
     stress,
 )
 from solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
-from solvers.stress import CORNERS, FACES, Governing, check, load_response, section_stress
+from solvers.stress import (
+    CORNERS,
+    FACES,
+    Governing,
+    LoadResponse,
+    check,
+    load_response,
+    section_stress,
+)
 from solvers.stress import torsion_model as analytic_torsion
 
 Progress = Callable[[float, str], None]
@@ -508,6 +516,100 @@ def plain_tube_check(
     )
 
 
+@dataclass(frozen=True)
+class _Analytic:
+    """The analytic model's side of both load cases for the modelled notches."""
+
+    tension: float
+    """N, case (a) bending tension."""
+    source: str
+    bent: State
+    """Case (a) equilibrium."""
+    governing: Governing
+    pose: State
+    """Case (b): the governing pose."""
+    response: LoadResponse
+    """Case (b): the transverse load's effects in that pose."""
+    bending: list[Wrench]
+    """Per notch: the cable moment about the notch middle."""
+    transverse: list[Wrench]
+    """Per notch: force, M_x and torsion about the shear centre at the notch's governing face
+    (the bent pose turns the lever within a notch, which a straight model cannot follow:
+    matching the face that governs keeps the compared stresses on the same wrench)."""
+    twist_stiffness: list[float]
+    """N·mm/rad, k_t of every notch."""
+
+
+def _analytic(design: Design, notches: int, bending_tension: float | None) -> _Analytic:
+    """Tension, poses and per-notch wrenches of both load cases from solvers.bending/stress."""
+    tension = design.cables.bending_tension if bending_tension is None else bending_tension
+    source = "design" if bending_tension is None else "argument"
+    if tension <= 0.0:
+        tension, source = reference_tension(design), "first-yield reference"
+    bent = solve(design, tension, with_influence=False)
+    governing = check(design).governing
+    pose = _governing_state(design, governing)
+    response = load_response(design, pose.angles)
+    n, material = design.notches, design.material
+    force = np.array([0.0, design.load.transverse_tip_force, 0.0])
+    bending, transverse, stiffness = [], [], []
+    for j in range(notches):
+        section = segment_model(design).sections[j]
+        width, start = n.widths[j], n.notch_starts[j]
+        middle = np.array([section.neutral_x, 0.0, start + 0.5 * width])
+        bending.append(Wrench(np.zeros(3), np.array([0.0, bent.moments[j], 0.0]), middle))
+        tors = analytic_torsion(section, width, material.youngs_modulus, material.shear_modulus)
+        count = len(_corner_beams(section.pattern))
+        face = int(np.argmax(response.von_mises[j, :, :count].max(axis=1)))
+        point = np.array([tors.shear_centre_x, 0.0, start + face * width])
+        moment = np.array([-response.transverse_moment[j, face], 0.0, response.torsion[j, face]])
+        transverse.append(Wrench(force, moment, point))
+        stiffness.append(tors.stiffness)
+    return _Analytic(
+        tension=float(tension),
+        source=source,
+        bent=bent,
+        governing=governing,
+        pose=pose,
+        response=response,
+        bending=bending,
+        transverse=transverse,
+        twist_stiffness=stiffness,
+    )
+
+
+def _corner_stresses(
+    design: Design, model: ElasticModel, u: np.ndarray, analytic: _Analytic, j: int
+) -> tuple[CornerStress, ...]:
+    """Analytic and FE stress at every corner of both faces of notch j (case (b))."""
+    tube = model.tube
+    width = design.notches.widths[j]
+    inset = _probes(tube, j, CORNER_INSET * width)
+    near, far = (_probes(tube, j, f * width) for f in HOT_SPOT)
+    edge_inset, edge_near, edge_far = (_edge_stress(model, u, p) for p in (inset, near, far))
+    lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
+    hot_spot = np.abs(edge_near + lever * (edge_near - edge_far))
+    inset_vm = section_stress(design, analytic.pose, j, inset.xy, inset.along).von_mises
+    response = analytic.response
+    beams = _corner_beams(tube.sections[j].pattern)
+    count = len(beams)
+    face_vm = response.von_mises[j, :, :count].ravel()
+    face_normal = response.normal_stress[j, :, :count].ravel()
+    return tuple(
+        CornerStress(
+            corner=CORNERS[i % len(CORNERS)],
+            beam=beams[i % count],
+            face=FACES[i // count],
+            analytic=float(face_vm[i]),
+            analytic_normal=float(face_normal[i]),
+            analytic_inset=float(inset_vm[i]),
+            fea=float(hot_spot[i]),
+            fea_inset=float(abs(edge_inset[i])),
+        )
+        for i in range(2 * count)
+    )
+
+
 def verify(
     design: Design,
     notches: int = 3,
@@ -537,103 +639,51 @@ def verify(
         timings[name] = time.perf_counter() - sum(timings.values()) - start
         report(fraction, message)
 
-    if design.notches.pattern not in ("bilateral", "unilateral"):  # pragma: no cover
-        raise DesignError("notches.pattern", f"{design.notches.pattern!r} is not supported")
     report(0.0, "analytic model: bending state and stress check")
-    tension, source = (bending_tension, "argument") if bending_tension is not None else (
-        design.cables.bending_tension, "design")  # fmt: skip
-    if tension <= 0.0:
-        tension, source = reference_tension(design), "first-yield reference"
-    bent = solve(design, tension, with_influence=False)
-    governing = check(design).governing
-    pose = _governing_state(design, governing)
-    response = load_response(design, pose.angles)
+    tube = build_mesh(design, notches, refinement)  # validates notches and refinement first
+    analytic = _analytic(design, notches, bending_tension)
     stage("analytic", 0.05, "plain tube: beam-theory check")
     plain = plain_tube_check(design, refinement, notches)
-    stage("plain_tube", 0.15, "meshing the notched section")
-    tube = build_mesh(design, notches, refinement)
     material = design.material
-    stage("mesh", 0.2, f"assembling the stiffness ({tube.elements} cells)")
+    stage("plain_tube", 0.15, f"assembling the stiffness ({tube.elements} cells)")
     kinds = np.array([part.kind for part in tube.parts])[tube.cell_part]
     scale = np.where(kinds == "notch", 1.0, ring_scale) if ring_scale != 1.0 else None
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
-    n = design.notches
-    force = design.load.transverse_tip_force
-    bending_wrenches, transverse_wrenches, governing_faces, torsion_models = [], [], [], []
-    for j, section in enumerate(tube.sections):
-        width = n.widths[j]
-        z_mid = n.notch_starts[j] + 0.5 * width
-        bending_wrenches.append(
-            Wrench(np.zeros(3), np.array([0.0, bent.moments[j], 0.0]), np.array([0, 0, z_mid]))
-        )
-        tors = analytic_torsion(section, width, material.youngs_modulus, material.shear_modulus)
-        corners = len(_corner_beams(section.pattern))
-        face = int(np.argmax(response.von_mises[j, :, :corners].max(axis=1)))
-        z_face = n.notch_starts[j] + (width if face else 0.0)
-        point = np.array([tors.shear_centre_x, 0.0, z_face])
-        moment = np.array([-response.transverse_moment[j, face], 0.0, response.torsion[j, face]])
-        transverse_wrenches.append(Wrench(np.array([0.0, force, 0.0]), moment, point))
-        governing_faces.append(face)
-        torsion_models.append(tors)
     loads = np.column_stack(
-        [_ring_loads(model, bending_wrenches), _ring_loads(model, transverse_wrenches)]
+        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
     )
-    stage("assemble", 0.35, f"factorising and solving ({model.dofs} unknowns)")
+    stage("assemble", 0.3, f"factorising and solving ({model.dofs} unknowns)")
     solution = solve_clamped(model, clamped_dofs(model), loads)
     stage("solve", 0.9, "post-processing: rotations and corner stresses")
-    rotations_a = _notch_rotations(model, solution.displacement[:, 0])
-    rotations_b = _notch_rotations(model, solution.displacement[:, 1])
-    u_b = solution.displacement[:, 1]
-    comparisons = []
+    u_a, u_b = solution.displacement.T
+    rotations, twists = _notch_rotations(model, u_a)[:, 1], _notch_rotations(model, u_b)[:, 2]
+    rest = segment_model(design).rest
+    rows = []
     for j, section in enumerate(tube.sections):
-        width = n.widths[j]
-        inset = _probes(tube, j, CORNER_INSET * width)
-        near, far = (_probes(tube, j, f * width) for f in HOT_SPOT)
-        edge_inset, edge_near, edge_far = (_edge_stress(model, u_b, p) for p in (inset, near, far))
-        lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
-        hot_spot = np.abs(edge_near + lever * (edge_near - edge_far))
-        inset_stress = section_stress(design, pose, j, inset.xy, inset.along).von_mises
-        beams = _corner_beams(section.pattern)
-        points = len(beams)
-        face_stress = response.von_mises[j, :, :points].ravel()
-        face_normal = response.normal_stress[j, :, :points].ravel()
-        corners = tuple(
-            CornerStress(
-                corner=CORNERS[q % 4],
-                beam=beams[q],
-                face=FACES[i // points],
-                analytic=float(face_stress[i]),
-                analytic_normal=float(face_normal[i]),
-                analytic_inset=float(inset_stress[i]),
-                fea=float(hot_spot[i]),
-                fea_inset=float(abs(edge_inset[i])),
-            )
-            for i, q in enumerate(list(range(points)) * 2)
-        )
-        governing_corner = max(corners, key=lambda c: c.analytic)
+        corners = _corner_stresses(design, model, u_b, analytic, j)
+        moment = float(analytic.bent.moments[j])
+        wrench = analytic.transverse[j]
         cells = tube.part_cells(tube.notch_part(j))
-        peak = float(cell_corner_von_mises(model, u_b, cells).max())
-        twist = float(transverse_wrenches[j].moment[2]) / torsion_models[j].stiffness
-        comparisons.append(
+        rows.append(
             NotchComparison(
                 notch=j + 1,
-                moment=float(bent.moments[j]),
-                rotation_analytic=float(
-                    bent.moments[j] * width / (material.youngs_modulus * section.i_bend)
-                ),
-                rotation_model=float(bent.angles[j] - segment_model(design).rest[j]),
-                rotation_fea=float(rotations_a[j, 1]),
-                torsion=float(transverse_wrenches[j].moment[2]),
-                transverse_moment=float(-transverse_wrenches[j].moment[0]),
-                twist_analytic=twist,
-                twist_fea=float(rotations_b[j, 2]),
-                governing=governing_corner,
+                moment=moment,
+                rotation_analytic=moment
+                * design.notches.widths[j]
+                / (material.youngs_modulus * section.i_bend),
+                rotation_model=float(analytic.bent.angles[j] - rest[j]),
+                rotation_fea=float(rotations[j]),
+                torsion=float(wrench.moment[2]),
+                transverse_moment=float(-wrench.moment[0]),
+                twist_analytic=float(wrench.moment[2]) / analytic.twist_stiffness[j],
+                twist_fea=float(twists[j]),
+                governing=max(corners, key=lambda c: c.analytic),
                 corners=corners,
-                stress_fea_peak=peak,
+                stress_fea_peak=float(cell_corner_von_mises(model, u_b, cells).max()),
             )
         )
     stage("post", 1.0, "done")
-    comparisons_t = tuple(comparisons)
+    comparisons = tuple(rows)
     return FeaResult(
         design=design,
         notches=notches,
@@ -641,13 +691,13 @@ def verify(
         ring_scale=float(ring_scale),
         elements=tube.elements,
         dofs=model.dofs,
-        bending_tension=float(tension),
-        tension_source=source,
-        governing=governing,
-        corner_inset=CORNER_INSET * min(n.widths[:notches]),
+        bending_tension=analytic.tension,
+        tension_source=analytic.source,
+        governing=analytic.governing,
+        corner_inset=CORNER_INSET * min(design.notches.widths[:notches]),
         plain_tube=plain,
-        comparisons=comparisons_t,
-        messages=tuple(_messages(plain, comparisons_t)),
+        comparisons=comparisons,
+        messages=tuple(_messages(plain, comparisons)),
         solve_s=time.perf_counter() - start,
         timings=timings,
         factor_nnz=solution.factor_nnz,
