@@ -4,6 +4,7 @@ Pure numpy on solvers/bending.py's segment model; never imports geometry/, app/ 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -219,8 +220,21 @@ _SEGMENTS: BuildCache[_Segment] = BuildCache(256)
 
 
 def _segment(design: Design) -> _Segment:
-    """The cached `_Segment` of a design."""
-    return _SEGMENTS.get(design, lambda: _build_segment(design))
+    """The cached `_Segment` of a design, shared by designs that differ only in their
+    cable tensions (the segment never reads them)."""
+    cables = dataclasses.replace(design.cables, bending_tension=0.0, gripper_tension=0.0)
+    key = (
+        design.tube,
+        design.material,
+        design.notches,
+        cables,
+        design.gripper,
+        design.load,
+        design.manufacturing,
+        design.optimisation,
+        design.model,
+    )
+    return _SEGMENTS.get(key, lambda: _build_segment(design))
 
 
 def _tension_nodes(
