@@ -11,7 +11,16 @@ import json
 import re
 
 from geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
-from geometry.export import glb_bytes, stl_bytes, straight_assembly, threemf_bytes
+from geometry.export import (
+    deformed_assembly,
+    glb_bytes,
+    stl_bytes,
+    straight_assembly,
+    threemf_bytes,
+)
+from geometry.review import vertex_colours
+from geometry.tube import tube_mesh
+from solvers.bending import State
 from solvers.design import Design, to_toml
 
 MESH_FORMATS = ("stl", "3mf", "glb")
@@ -54,3 +63,12 @@ def export_file(design: Design, fmt: str) -> tuple[str, bytes]:
     if fmt == "json":
         return f"{stem}-cut-pattern.json", sidecar_bytes(design, pattern)
     raise ValueError(f"unknown export format {fmt!r}")
+
+
+def review_file(state: State, colour_mode: str) -> tuple[str, bytes]:
+    """The bent review assembly (tube + gripper) of the pose of `state` as a GLB with
+    per-vertex colours of `colour_mode`, as `notchtube export --deformed --glb` writes it."""
+    design = state.design
+    colours = vertex_colours(tube_mesh(design), state, colour_mode)
+    meshes = deformed_assembly(design, state.chain, colours)
+    return f"{safe_stem(design.name)}-review.glb", glb_bytes(meshes)

@@ -20,9 +20,9 @@ from app.controls import (
     LOAD_CONTROLS,
     Control,
 )
+from geometry.review import COLOUR_MODES
 from solvers.design import Design, preset_names
 
-COLOUR_MODES = ("utilisation", "strain", "sections")
 """Tube colour modes offered in the View folder."""
 
 BRANCHES = ("loading", "unloading")
@@ -138,6 +138,8 @@ class Panels:
         for fmt in EXPORT_FORMATS:
             button = gui.add_button(f"Download {fmt.upper()}")
             button.on_click(lambda _e, f=fmt: actions.export(f))
+        review = gui.add_button("Download review GLB (bent, coloured)")
+        review.on_click(lambda _e: actions.export("review"))
         self.files_status = gui.add_markdown("")
 
     # -- reading ------------------------------------------------------------------------

@@ -21,7 +21,7 @@ import numpy as np
 import viser
 
 from app.analysis import UNAVAILABLE, PoseStress, pose_stress, stress_check
-from app.downloads import design_file, export_file
+from app.downloads import design_file, export_file, review_file
 from app.panels import Panels, ViewOptions
 from app.plots import Plots, cached_theta_curves
 from app.results import check_markdown, gripper_markdown, notch_table_markdown, summary_markdown
@@ -183,13 +183,20 @@ class Session:
         self.client.send_file_download(filename, data, save_immediately=True)
 
     def export(self, fmt: str) -> None:
-        """Build a manufacturing/review file in the background and send it."""
-        design = self.design
+        """Build a manufacturing/review file in the background and send it ("review" is
+        the bent, coloured GLB of the pose on screen)."""
+        design, state = self.design, self.state
+        colour_mode = self.panels.options().colour_mode
 
         def job() -> None:
             self.panels.files_status.content = f"Building {fmt.upper()}…"
             try:
-                filename, data = export_file(design, fmt)
+                if fmt == "review":
+                    if state is None:
+                        raise ValueError("no pose solved yet")
+                    filename, data = review_file(state, colour_mode)
+                else:
+                    filename, data = export_file(design, fmt)
             except Exception as exc:  # shown and logged; the session carries on
                 log.exception("export %s failed", fmt)
                 self.panels.files_status.content = f"**Error:** {fmt.upper()} export failed: {exc}"

@@ -302,3 +302,31 @@ def test_colour_modes_change_colours_and_legend(tab: Tab) -> None:
     panels.show_ghost.value = False
     assert tab.session.wait_idle()
     assert tab.session.options_shown().show_ghost is False
+
+
+def test_review_glb_is_the_bent_coloured_assembly(tab: Tab, tmp_path) -> None:
+    import io
+
+    import trimesh
+
+    from geometry.export import export_files
+    from geometry.review import vertex_colours
+    from geometry.tube import tube_mesh
+
+    tab.set("cables.bending_tension", 1.0)
+    assert tab.session.wait_idle()
+    state = tab.session.state
+    tab.session.export("review")
+    assert tab.session.tools.tasks.join(60)
+    name = "D1-reference-segment-review.glb"
+    assert tab.probe.wait_for(lambda p: name in p.downloads, 30), (
+        tab.session.panels.files_status.content
+    )
+    data = tab.probe.downloads[name]
+    path = tmp_path / "cli.glb"
+    colours = vertex_colours(tube_mesh(state.design), state, "utilisation")
+    export_files(state.design, glb=path, deformed=True, chain=state.chain, colours=colours)
+    assert data == path.read_bytes()  # exactly what `notchtube export --deformed --glb` writes
+    scene = trimesh.load(io.BytesIO(data), file_type="glb")
+    assert {"tube", "body", "moving_jaw"} <= set(scene.geometry)
+    assert scene.bounds[1][0] > 2.0  # bent towards +x
