@@ -237,7 +237,7 @@ class FeaResult:
     bending_tension: float
     """N, case (a) tension at the actuator."""
     tension_source: str
-    """"design" or "first-yield reference" (the design's tension was 0)."""
+    """"design", "argument" or "first-yield reference" (the tension asked for was 0)."""
     governing: Governing
     """The stress check's governing point and pose (case (b))."""
     corner_inset: float
@@ -717,6 +717,13 @@ def _messages(plain: PlainTubeCheck, rows: tuple[NotchComparison, ...]) -> list[
         out.append(
             f"notch rotation: FEA / analytic = {min(rot):.2f}-{max(rot):.2f} (Euler-Bernoulli "
             "beams between rigid rings leave out the rotation of the beam roots in the rings)"
+        )
+    twist = [c.twist_fea / c.twist_analytic for c in rows if c.twist_analytic]
+    if twist:
+        out.append(
+            f"notch twist under the transverse load: FEA / analytic = {min(twist):.1f}-"
+            f"{max(twist):.1f} (shear deformation of the short beams and the rings' "
+            "flexibility): the analytic tip deflection is optimistic by about as much"
         )
     g = max(rows, key=lambda c: c.governing.analytic).governing
     out.append(
