@@ -331,8 +331,10 @@ def cmd_fea(args: argparse.Namespace) -> int:
             "--notches",
             f"{args.notches} is out of range: must be in [1, notches.count = {design.notches.count}]",
         )
-    if not 1 <= args.refinement <= 6:
-        raise DesignError("--refinement", f"{args.refinement} is out of range: must be in [1, 6]")
+    if not 1 <= args.refinement <= 3:
+        raise DesignError(
+            "--refinement", f"{args.refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
+        )
     result = verify(
         design,
         args.notches,
@@ -479,7 +481,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=DEFAULT_REFINEMENT,
         metavar="R",
-        help=f"mesh refinement 1 (coarse) ... 6 (default {DEFAULT_REFINEMENT})",
+        help=f"mesh refinement 1 (coarse, ~3 s) ... 3 (~1 min, ~8 GB); default {DEFAULT_REFINEMENT}",
     )
     p.add_argument(
         "--bending-tension",
