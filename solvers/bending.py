@@ -341,7 +341,7 @@ def _fixed_point(
         if not math.isfinite(residual):
             break
         if residual < tol:
-            return theta + r, residual, iterations, True
+            return theta, residual, iterations, True
         if residual > previous:
             xs.clear()
             rs.clear()
@@ -399,7 +399,7 @@ def _equilibrium(
         cable = capstan(f_b, theta, mu, unloading) if final else None
         moment = _mean_tension(f_b, theta, mu, unloading) * model.arm
         grip = np.zeros_like(moment)
-        path = None
+        path = chain = None
         if needs_geometry:
             chain = model.chain(theta)
             mid, _ = chain.notch_midpoints()
@@ -409,11 +409,14 @@ def _equilibrium(
             if np.any(in_plane != 0.0):
                 jaw = jaw_point(chain, gripper_length)
                 moment = moment + load_moments(jaw[None, :], in_plane[None, :], mid)
+        last.update(theta=theta, moment=moment + grip, grip=grip, path=path, chain=chain)
         return moment + grip, grip, cable, path
 
     def update(theta: np.ndarray) -> np.ndarray:
         moment = moments_of(theta)[0]
         return np.clip(model.rest + model.widths * model.curvature(moment), lo, hi)
+
+    last: dict[str, Any] = {}
 
     # Start from the frictionless, straight-geometry solution (or the caller's seed).
     if initial is not None and len(initial) == model.count:
@@ -442,7 +445,12 @@ def _equilibrium(
         iterations += extra
         converged = residual < tol
 
-    moment, grip, cable, path = moments_of(theta, final=True)
+    if last.get("theta") is theta:  # converged on an evaluated point: reuse its forces
+        moment, grip, path, chain = last["moment"], last["grip"], last["path"], last["chain"]
+        cable = capstan(f_b, theta, mu, unloading)
+    else:
+        moment, grip, cable, path = moments_of(theta, final=True)
+        chain = last["chain"]
     assert cable is not None
     kappa = model.curvature(moment)
     closed = np.abs(theta) >= model.closure * (1.0 - 1e-9)
@@ -460,7 +468,7 @@ def _equilibrium(
         strains=strains,
         cable=cable,
         gripper_path=path,
-        chain=model.chain(theta),
+        chain=chain if chain is not None else model.chain(theta),
         converged=converged,
         iterations=iterations,
         residual=residual,
