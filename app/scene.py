@@ -48,6 +48,10 @@ GRID_OFFSET_MM = 6.0
 """The grid plane sits this far behind the bending plane (+y, away from the camera)."""
 GRIPPER_CABLE_POINTS = 96
 """The gripper-cable polyline is resampled to this many points (fixed node size)."""
+FEA_SKIN_NODE = "/fea/skin"
+"""Scene node of the FE skin ("Verify with FEA")."""
+FEA_SKIN_OFFSET_OD = 2.0
+"""The FE skin sits this many outer diameters beside the tube (+y), so they never overlap."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,38 @@ class Framing:
     """mm, camera position."""
     reach_mm: float
     """mm, straight length of segment plus gripper (the sweep radius)."""
+
+
+@dataclass(frozen=True, eq=False)
+class FeaSkin:
+    """The FE skin ready to send: per-vertex utilisation colours, placed beside the tube."""
+
+    vertices: np.ndarray
+    """(V, 3) float32 mm, undeformed, tube frame."""
+    triangles: np.ndarray
+    """(T, 3) uint32 vertex indices."""
+    rgba: np.ndarray
+    """(V, 4) uint8, utilisation σ_vm / (σ_y / SF) on `utilisation_scale(design)`."""
+    position: tuple[float, float, float]
+    """mm, node position: +y by FEA_SKIN_OFFSET_OD outer diameters."""
+    peak_utilisation: float
+    """Largest vertex utilisation (dimensionless)."""
+
+
+def fea_skin(
+    design: Design, vertices: np.ndarray, triangles: np.ndarray, von_mises: np.ndarray
+) -> FeaSkin:
+    """Colour an FE skin (mm, MPa) by utilisation σ_vm / (σ_y / SF) (no viser calls)."""
+    allowable = design.material.first_yield_stress / design.load.safety_factor  # MPa
+    utilisation = np.asarray(von_mises, dtype=float) / allowable
+    offset = FEA_SKIN_OFFSET_OD * design.tube.outer_diameter
+    return FeaSkin(
+        vertices=np.asarray(vertices, dtype=np.float32),
+        triangles=np.asarray(triangles, dtype=np.uint32),
+        rgba=scalar_colours(utilisation, utilisation_scale(design)),
+        position=(0.0, float(offset), 0.0),
+        peak_utilisation=float(np.nanmax(utilisation)) if utilisation.size else 0.0,
+    )
 
 
 @dataclass(frozen=True)
@@ -210,6 +246,7 @@ class SceneView:
         self._gripper: GripperMesh | None = None
         self._lines: dict[str, Any] = {}
         self._load: Any = None
+        self._fea: Any = None
         # Software WebGL (2 cores) pays per pixel for environment lighting, shadow maps,
         # extra lights and the shader grid: one ambient and one key light, no shadows,
         # and a grid only where the segment can reach (measured ~5x cheaper per frame).
@@ -223,6 +260,39 @@ class SceneView:
     def notch_nodes(self) -> int:
         """Number of notch nodes in the scene (N once a frame is pushed)."""
         return sum(name.startswith("/segment/tube/notch_") for name in self._tube)
+
+    @property
+    def fea_skin_shown(self) -> bool:
+        """True while an FE skin node exists (visible or hidden)."""
+        return self._fea is not None
+
+    def show_fea_skin(self, skin: FeaSkin, visible: bool) -> None:
+        """Replace the FE skin node by `skin` (a per-vertex-coloured trimesh)."""
+        import trimesh
+
+        mesh = trimesh.Trimesh(
+            vertices=skin.vertices, faces=skin.triangles, vertex_colors=skin.rgba, process=False
+        )
+        self.remove_fea_skin()
+        self._fea = self.scene.add_mesh_trimesh(
+            FEA_SKIN_NODE,
+            mesh,
+            position=skin.position,
+            visible=visible,
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+
+    def set_fea_skin_visible(self, visible: bool) -> None:
+        """Show or hide the FE skin (no-op without one)."""
+        if self._fea is not None and self._fea.visible != visible:
+            self._fea.visible = visible
+
+    def remove_fea_skin(self) -> None:
+        """Remove the FE skin (no-op without one)."""
+        if self._fea is not None:
+            self._fea.remove()
+            self._fea = None
 
     def push(self, frame: SceneFrame, *, show_ghost: bool, show_cables: bool) -> None:
         """Send a frame (node reuse: poses, vertices and colours are updated in place)."""

@@ -280,7 +280,10 @@ class Session:
         previous = self.state
         view = self._compute(design, options, previous)
         computed = time.perf_counter()
+        geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         with self.client.atomic():
+            if geometry:
+                self.tools.design_changed(design)  # the FE skin showed the old geometry
             self.scene.push(
                 view.frame, show_ghost=options.show_ghost, show_cables=options.show_cables
             )
@@ -294,7 +297,6 @@ class Session:
         self.client.flush()
         done = time.perf_counter()
         self._legend = view.frame.colouring.legend
-        geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         self.design, self.state, self._shown = design, view.state, (design, options)
         self.pose = view.pose
         self.analysis.wake()

@@ -1,6 +1,7 @@
 """The Tools folder of one tab: compensate (target angle while gripping), calibrate
-(upload measured CSV, fit, draw the fit over the data) and optimise (background, progress
-bar, result beside the current design, one click to apply).
+(upload measured CSV, fit, draw the fit over the data), optimise (background, progress
+bar, result beside the current design, one click to apply) and verify with FEA
+(background, one FEA at a time across all tabs, comparison table and FE skin).
 
 Callbacks only start background tasks; results are applied through the session's load
 path so validation and the latest-wins worker stay in charge of the design.
@@ -8,16 +9,22 @@ path so validation and the latest-wins worker stay in charge of the design.
 
 from __future__ import annotations
 
+import logging
 import math
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any, Protocol
 
 import numpy as np
 import viser
 
 from app.plots import add_xy_plot
+from app.scene import SceneView, fea_skin
 from app.tasks import TaskRunner
 from solvers.design import Design, DesignError
+
+log = logging.getLogger(__name__)
 
 CSV_UPLOAD_LIMIT = 10 * 1024 * 1024
 """Largest accepted measurement upload, bytes (10 MB)."""
@@ -36,6 +43,12 @@ COMPARED_KEYS = (
 )
 """Keys shown side by side for the optimum and the current design."""
 
+FEA_LOCK = threading.Lock()
+"""One FEA at a time in this process, across all tabs (a refinement-2 run holds ~2 GB)."""
+FEA_MAX_NOTCHES = 5
+"""Most proximal notches the dashboard models (the FE cost grows with each)."""
+FEA_BUSY = "**Busy:** another tab is running an FEA; try again when it is done."
+
 
 class ToolHost(Protocol):
     """What the tools need from their session."""
@@ -46,6 +59,10 @@ class ToolHost(Protocol):
 
     def load(self, make: Callable[[], Design], source: str) -> None:
         """Replace the design on the worker (validated there)."""
+
+    @property
+    def scene(self) -> SceneView:
+        """The tab's 3D scene (the FE skin goes there)."""
 
 
 def _value(design: Design, key: str) -> Any:
@@ -84,6 +101,41 @@ def comparison_markdown(
     return "\n".join(rows)
 
 
+def _fmt(value: float | None, spec: str) -> str:
+    return "—" if value is None else format(value, spec)
+
+
+def fea_markdown(report: dict[str, Any]) -> str:
+    """Per-notch analytic vs FEA table, plain-tube errors and findings of
+    `FeaResult.to_dict()` (rotations in degrees, stresses in MPa)."""
+    rows = [
+        "| notch | Δθ analytic (°) | Δθ FEA (°) | ratio | σ analytic (MPa) | σ FEA (MPa) | ratio "
+        "| σ FEA peak (MPa) |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for n in report["notches"]:
+        rows.append(
+            f"| {n['notch']} | {n['rotation_analytic_deg']:.4g} | {n['rotation_fea_deg']:.4g} "
+            f"| {_fmt(n.get('rotation_ratio'), '.3f')} | {n['stress_analytic_mpa']:.0f} "
+            f"| {n['stress_fea_mpa']:.0f} | {_fmt(n.get('stress_ratio'), '.2f')} "
+            f"| {n['stress_fea_peak_mpa']:.0f} |"
+        )
+    plain = report["plain_tube"]
+    head = (
+        f"**FEA of {report['notches_modelled']} proximal notch(es)**, refinement "
+        f"{report['refinement']}: {report['elements']} hexahedra, {report['solve_s']:.1f} s. "
+        f"Rotation under the bending cable (F_b {report['bending_tension_n']:.3g} N, "
+        f"{report['bending_tension_source']}); stress at the governing corner under the "
+        "transverse tip load."
+    )
+    tube = (
+        f"Plain tube vs beam theory: bending error {100 * plain['bending_error']:+.3f} %, "
+        f"torsion error {100 * plain['torsion_error']:+.3f} %."
+    )
+    findings = "\n".join(f"- {m}" for m in report["messages"])
+    return "\n\n".join(part for part in (head, "\n".join(rows), tube, findings) if part)
+
+
 class ToolsPanel:
     """GUI and background jobs of the Tools folder."""
 
@@ -94,6 +146,8 @@ class ToolsPanel:
         """Short jobs (compensate, calibrate); one at a time."""
         self.optimiser = TaskRunner(f"{name}-optimiser", self._task_failed)
         """The optimisation (long; runs beside the short jobs)."""
+        self.fea = TaskRunner(f"{name}-fea", self._task_failed)
+        """The FEA verification (long; also limited to one in the process by FEA_LOCK)."""
         self._results: dict[str, dict[str, Any]] = {}
         """Tool name -> dotted-key changes its result would apply to the current design."""
         self._fit_plot: Any = None
@@ -144,6 +198,29 @@ class ToolsPanel:
                 self.optimise_text = gui.add_markdown("")
                 self.apply_optimum = gui.add_button("Apply optimum", disabled=True)
                 self.apply_optimum.on_click(lambda _e: self._apply("optimum"))
+            with gui.add_folder("Verify with FEA", expand_by_default=False):
+                self.fea_notches = gui.add_number(
+                    "Proximal notches",
+                    min(3, self._fea_notch_limit(design)),
+                    min=1,
+                    max=self._fea_notch_limit(design),
+                    step=1,
+                )
+                self.fea_refinement = gui.add_dropdown(
+                    "Refinement (default 1 for speed, ~3 s; 2: 10–20 s, ~2 GB)",
+                    ("1", "2"),
+                    initial_value="1",
+                )
+                self.fea_show = gui.add_checkbox("Show FE skin (von Mises)", True)
+                self.fea_show.on_update(
+                    lambda _e: self.host.scene.set_fea_skin_visible(bool(self.fea_show.value))
+                )
+                self.fea_button = gui.add_button("Run FEA")
+                self.fea_button.on_click(lambda _e: self.verify_fea())
+                self.fea_progress = gui.add_progress_bar(0.0, animated=False)
+                self.fea_text = gui.add_markdown(
+                    "Finite-element check of the proximal notches against the analytic model."
+                )
 
     # -- compensate ---------------------------------------------------------------------
     def compensate(self) -> None:
@@ -252,24 +329,17 @@ class ToolsPanel:
         design = self.host.design
         stock = "default" if self.stock.value == "stock catalogue" else None
 
-        def progress(fraction: float, message: str) -> None:
-            self.progress.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
-            self.optimise_text.content = f"Optimising… {message}"
-
         def job() -> None:
             from solvers.optimise import optimise
             from solvers.stress import check
 
-            self.optimise_button.disabled = True
-            self.progress.animated = True
-            try:
-                result = optimise(design, stock=stock, progress=progress)
-            except DesignError as exc:
-                self.optimise_text.content = f"**Error:** {exc}"
-                return
-            finally:
-                self.optimise_button.disabled = False
-                self.progress.animated = False
+            progress = self._reporter(self.progress, self.optimise_text, "Optimising")
+            with self._busy(self.optimise_button, self.progress):
+                try:
+                    result = optimise(design, stock=stock, progress=progress)
+                except DesignError as exc:
+                    self.optimise_text.content = f"**Error:** {exc}"
+                    return
             current = math.degrees(check(design).bending_angle_max)
             self._results["optimum"] = changes(design, result.design)
             self.progress.value = 100.0
@@ -284,12 +354,94 @@ class ToolsPanel:
 
         self._start(self.optimiser, "optimise", job, self.optimise_text)
 
+    # -- verify with FEA ----------------------------------------------------------------
+    @staticmethod
+    def _fea_notch_limit(design: Design) -> int:
+        return max(1, min(FEA_MAX_NOTCHES, design.notches.count))
+
+    def design_changed(self, design: Design) -> None:
+        """The as-cut geometry changed: drop the stale FE skin, re-limit the notch slider."""
+        self.host.scene.remove_fea_skin()
+        limit = self._fea_notch_limit(design)
+        self.fea_notches.max = limit
+        if self.fea_notches.value > limit:
+            self.fea_notches.value = limit
+
+    def verify_fea(self) -> None:
+        """FEA of the proximal notches in the background (one in the process at a time):
+        comparison table in the panel, von Mises skin beside the tube."""
+        design = self.host.design
+        notches, refinement = int(self.fea_notches.value), int(self.fea_refinement.value)
+        if not FEA_LOCK.acquire(blocking=False):
+            self.fea_text.content = FEA_BUSY
+            return
+
+        def job() -> None:
+            from solvers.fea import verify
+
+            try:
+                progress = self._reporter(self.fea_progress, self.fea_text, "Running FEA")
+                with self._busy(self.fea_button, self.fea_progress):
+                    try:
+                        result = verify(design, notches, refinement, progress=progress)
+                    except (ValueError, DesignError) as exc:
+                        log.warning("FEA of %r rejected: %s", design.name, exc)
+                        self.fea_text.content = f"**Error:** {exc}"
+                        return
+                    report = result.to_dict()
+                    surface = result.surface("transverse")
+                    skin = fea_skin(design, surface.vertices, surface.triangles, surface.von_mises)
+                    del result, surface  # the factorisation is the bulk of the memory
+            finally:
+                FEA_LOCK.release()
+            self.fea_progress.value = 100.0
+            text = fea_markdown(report)
+            current = self.host.design
+            if current.geometry_key() != design.geometry_key():
+                self.fea_text.content = (
+                    text + "\n\n*The geometry changed while the FEA ran: skin not shown.*"
+                )
+                return
+            self.host.scene.show_fea_skin(skin, bool(self.fea_show.value))
+            self.fea_text.content = (
+                text + f"\n\nFE skin beside the tube (+y), coloured by utilisation "
+                f"σ_vm / (σ_y / SF) under the transverse load (peak {skin.peak_utilisation:.2f})."
+            )
+
+        if not self._start(self.fea, "FEA", job, self.fea_text):
+            FEA_LOCK.release()
+
     # -- shared -------------------------------------------------------------------------
-    def _start(self, runner: TaskRunner, label: str, job: Callable[[], None], text: Any) -> None:
+    def _start(self, runner: TaskRunner, label: str, job: Callable[[], None], text: Any) -> bool:
+        """Start `job` on `runner`; say so in `text` when it is busy. True if started."""
         if not runner.start(label, job):
             text.content = (
                 f"**Busy:** {runner.running} is still running; try again when it is done."
             )
+            return False
+        return True
+
+    @staticmethod
+    def _reporter(bar: Any, text: Any, verb: str) -> Callable[[float, str], None]:
+        """progress(fraction in [0, 1], message) that drives a progress bar (%) and a text."""
+
+        def progress(fraction: float, message: str) -> None:
+            bar.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
+            text.content = f"{verb}… {message}"
+
+        return progress
+
+    @staticmethod
+    @contextmanager
+    def _busy(button: Any, bar: Any) -> Iterator[None]:
+        """Disable `button` and animate `bar` while a long job runs."""
+        button.disabled = True
+        bar.animated = True
+        try:
+            yield
+        finally:
+            button.disabled = False
+            bar.animated = False
 
     def _apply(self, which: str) -> None:
         """Apply a tool's result to the current design (other edits are kept)."""
@@ -303,6 +455,7 @@ class ToolsPanel:
             "compensate": self.compensate_text,
             "calibrate": self.calibrate_text,
             "optimise": self.optimise_text,
+            "FEA": self.fea_text,
         }.get(label)
         if text is not None:
             text.content = (
