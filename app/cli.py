@@ -7,6 +7,7 @@ with one line `error: <key>: <what is wrong>`; never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -241,7 +242,10 @@ def cmd_gripper(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from app.bench import run_benchmarks
 
-    data = run_benchmarks(quick=args.quick)
+    # viser prints its banner on stdout for every server it starts; keep stdout for the
+    # one JSON object (or the table) of this command.
+    with contextlib.redirect_stdout(sys.stderr):
+        data = run_benchmarks(quick=args.quick)
 
     def text() -> str:
         lines = ["operation                                   median_ms   p95_ms  target_ms"]
