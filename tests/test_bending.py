@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from interface_keys import SOLVE_KEYS
 
 from solvers import Design, DesignError
 from solvers.bending import backbone_moments, capstan, segment_model, solve, tension_sweep
@@ -181,17 +182,7 @@ def test_rest_angle_is_the_unloaded_shape() -> None:
 
 def test_to_dict_has_interface_keys() -> None:
     data = solve(Design.default(), 2.0, 1.0).to_dict()
-    for key in (
-        "converged",
-        "iterations",
-        "bending_angle_deg",
-        "notch_angles_deg",
-        "notch_closed",
-        "tip_position_mm",
-        "max_strain",
-        "gripper_influence_deg",
-    ):
-        assert key in data
+    assert set(SOLVE_KEYS) <= set(data)
     assert len(data["notch_angles_deg"]) == 12 and len(data["tip_position_mm"]) == 3
     assert data["bending_angle_deg"] == pytest.approx(sum(data["notch_angles_deg"]))
 

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import pytest
+from interface_keys import CHECK_KEYS, SOLVE_KEYS
 
 from app.cli import main, parse_value
 from solvers import Design
@@ -24,17 +25,7 @@ def test_solve_json_keys_and_values(capsys) -> None:
     )
     assert code == 0 and err == ""
     data = json.loads(out)
-    for key in (
-        "converged",
-        "iterations",
-        "bending_angle_deg",
-        "notch_angles_deg",
-        "notch_closed",
-        "tip_position_mm",
-        "max_strain",
-        "gripper_influence_deg",
-    ):
-        assert key in data
+    assert set(SOLVE_KEYS) <= set(data)
     assert data["converged"] is True and data["gripper_influence_deg"] > 0
     assert out.count("\n") == 1
 
@@ -206,17 +197,7 @@ def test_check_json_keys_and_d1_fails(capsys) -> None:
     code, out, _ = run(capsys, "check", "d1-earlier", "--json")
     data = json.loads(out)
     assert code == 0
-    for key in (
-        "passes",
-        "utilisation",
-        "max_von_mises_mpa",
-        "governing",
-        "bending_angle_max_deg",
-        "closure_strain",
-        "tip_deflection_mm",
-        "messages",
-    ):
-        assert key in data
+    assert set(CHECK_KEYS) <= set(data)
     assert data["passes"] is False and data["utilisation"] > 1.0
     assert data["governing"]["notch"] == 1 and data["governing"]["corner"] in "ABCD"
     assert any("notch 1" in m for m in data["messages"])

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from interface_keys import CHECK_KEYS
 
 from solvers import Design
 from solvers.bending import jaw_point, segment_model, solve
@@ -223,17 +224,7 @@ def test_d1_fails_and_the_report_says_what_to_do() -> None:
     result = check(D1)
     data = result.to_dict()
     json.dumps(data, allow_nan=False)
-    for key in (
-        "passes",
-        "utilisation",
-        "max_von_mises_mpa",
-        "governing",
-        "bending_angle_max_deg",
-        "closure_strain",
-        "tip_deflection_mm",
-        "messages",
-    ):
-        assert key in data
+    assert set(CHECK_KEYS) <= set(data)
     assert not data["passes"]
     governing = data["governing"]
     assert governing["notch"] == 1 and governing["corner"] in CORNERS
