@@ -397,6 +397,10 @@ def cmd_export(args: argparse.Namespace) -> int:
 def cmd_serve(args: argparse.Namespace) -> int:
     from app.server import serve
 
+    if not 1 <= args.port <= 65535:
+        raise DesignError("--port", f"{args.port} is out of range: must be in [1, 65535]")
+    if not args.host.strip():
+        raise DesignError("--host", "must name an interface, e.g. 127.0.0.1")
     design = load_design(args)
     serve(design, host=args.host, port=args.port)
     return 0

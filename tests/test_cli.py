@@ -242,3 +242,16 @@ def test_fea_json_keys_coarse(tmp_path, capsys) -> None:
 def test_fea_rejects_too_many_notches(capsys) -> None:
     code, _, err = run(capsys, "fea", "--notches", "40")
     assert code == 2 and err.startswith("error: --notches: 40 is out of range")
+
+
+@pytest.mark.parametrize(
+    ("argv", "prefix"),
+    [
+        (["serve", "--port", "99999"], "error: --port: 99999 is out of range"),
+        (["serve", "--port", "x"], "error: --port: invalid int value"),
+        (["serve", "--set", "notches.count=0"], "error: notches.count: 0 is out of range"),
+    ],
+)
+def test_serve_rejects_bad_arguments_before_starting(capsys, argv, prefix: str) -> None:
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and err.startswith(prefix) and err.count("\n") == 1
