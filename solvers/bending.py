@@ -17,10 +17,11 @@ from scipy.optimize import root
 
 from solvers.cache import BuildCache
 from solvers.chain import Chain, ChainLayout
-from solvers.design import Design, DesignError
+from solvers.design import MAX_TENSION_N, Design, DesignError
 from solvers.gripper_cable import CablePath, gripper_cable_path
 from solvers.material import TwoDomainLaw, moment_curvature
 from solvers.sections import NotchSection, section_for
+from solvers.statics import load_moments
 
 
 @dataclass(frozen=True)
@@ -139,18 +140,22 @@ class CableForces:
         return 0.5 * (self.tension_in + self.tension_out)
 
 
+def _tension_out(
+    tension: float, angles: np.ndarray, friction: float, unloading: bool
+) -> np.ndarray:
+    """(N,) N, tension leaving each notch: T_out = T_in exp(-/+ mu |theta|) from the base."""
+    return tension * np.exp((friction if unloading else -friction) * np.cumsum(np.abs(angles)))
+
+
 def capstan(tension: float, angles: np.ndarray, friction: float, unloading: bool) -> CableForces:
     """Capstan tensions along the notches (model.md §5).
 
     Loading (cable sliding proximally): T_out = T_in exp(-mu |theta|); unloading reverses
     the exponent's sign. `tension` is the actuator force F_b in N.
     """
-    sign = 1.0 if unloading else -1.0
-    wrap = np.abs(angles)
-    decay = np.exp(sign * friction * np.cumsum(wrap))
-    tension_out = tension * decay
+    tension_out = _tension_out(tension, angles, friction, unloading)
     tension_in = np.concatenate(([tension], tension_out[:-1]))
-    half = 0.5 * wrap
+    half = 0.5 * np.abs(angles)
     return CableForces(
         tension_in=tension_in,
         tension_out=tension_out,
@@ -163,24 +168,11 @@ def _mean_tension(
     tension: float, angles: np.ndarray, friction: float, unloading: bool
 ) -> np.ndarray:
     """(N,) N, mean bending-cable tension across each notch: the hot-loop part of `capstan`."""
-    decay = np.exp((friction if unloading else -friction) * np.cumsum(np.abs(angles)))
-    previous = np.empty_like(decay)
-    previous[0] = 1.0
-    previous[1:] = decay[:-1]
-    return (0.5 * tension) * (decay + previous)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """z-component-like 2-D cross product in (x, z) coordinates: a_x b_z - a_z b_x."""
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def load_moments(points: np.ndarray, forces: np.ndarray, mid: np.ndarray) -> np.ndarray:
-    """Bending moment (N mm, positive bends towards +x) at each notch middle `mid` (N, 2)
-    from in-plane forces `forces` (K, 2) [N] applied at `points` (K, 2) [mm] on the
-    distal body. Every force is taken as distal of every notch (the caller filters)."""
-    arms = points[None, :, :] - mid[:, None, :]
-    return -np.sum(_cross(arms, forces[None, :, :]), axis=1)
+    out = _tension_out(tension, angles, friction, unloading)
+    mean = 0.5 * out
+    mean[0] += 0.5 * tension
+    mean[1:] += 0.5 * out[:-1]
+    return mean
 
 
 @dataclass(frozen=True)
@@ -297,8 +289,10 @@ def solve(
     f_b = cables.bending_tension if bending_tension is None else float(bending_tension)
     f_g = cables.gripper_tension if gripper_tension is None else float(gripper_tension)
     for key, value in (("cables.bending_tension", f_b), ("cables.gripper_tension", f_g)):
-        if not (math.isfinite(value) and 0.0 <= value <= 1000.0):
-            raise DesignError(key, f"{value:g} is out of range: must be in [0, 1000] N")
+        if not (math.isfinite(value) and 0.0 <= value <= MAX_TENSION_N):
+            raise DesignError(
+                key, f"{value:g} is out of range: must be in [0, {MAX_TENSION_N:g}] N"
+            )
     load = np.zeros(3) if tip_load is None else np.asarray(tip_load, dtype=float)
     model = segment_model(design)
     state = _equilibrium(design, model, f_b, f_g, unloading, load, initial)
@@ -390,13 +384,13 @@ def _equilibrium(
     settings = design.model
     gripper_length = design.gripper.length
     in_plane = np.array([load[0], load[2]])
-    needs_geometry = f_g > 0.0 or bool(np.any(in_plane != 0.0))
+    has_load = bool(np.any(in_plane != 0.0))
+    needs_geometry = f_g > 0.0 or has_load
     lo, hi = np.minimum(model.rest, 0.0), model.closure
+    last: dict[str, Any] = {}
+    """The forces of the last evaluated pose: theta, moment, grip, path, chain."""
 
-    def moments_of(
-        theta: np.ndarray, final: bool = False
-    ) -> tuple[np.ndarray, np.ndarray, CableForces | None, CablePath | None]:
-        cable = capstan(f_b, theta, mu, unloading) if final else None
+    def moments_of(theta: np.ndarray) -> np.ndarray:
         moment = _mean_tension(f_b, theta, mu, unloading) * model.arm
         grip = np.zeros_like(moment)
         path = chain = None
@@ -406,17 +400,15 @@ def _equilibrium(
             if f_g > 0.0:
                 path = gripper_cable_path(chain, design, f_g)
                 grip = path.moments(mid)
-            if np.any(in_plane != 0.0):
+            if has_load:
                 jaw = jaw_point(chain, gripper_length)
                 moment = moment + load_moments(jaw[None, :], in_plane[None, :], mid)
         last.update(theta=theta, moment=moment + grip, grip=grip, path=path, chain=chain)
-        return moment + grip, grip, cable, path
+        return moment + grip
 
     def update(theta: np.ndarray) -> np.ndarray:
-        moment = moments_of(theta)[0]
+        moment = moments_of(theta)
         return np.clip(model.rest + model.widths * model.curvature(moment), lo, hi)
-
-    last: dict[str, Any] = {}
 
     # Start from the frictionless, straight-geometry solution (or the caller's seed).
     if initial is not None and len(initial) == model.count:
@@ -445,13 +437,10 @@ def _equilibrium(
         iterations += extra
         converged = residual < tol
 
-    if last.get("theta") is theta:  # converged on an evaluated point: reuse its forces
-        moment, grip, path, chain = last["moment"], last["grip"], last["path"], last["chain"]
-        cable = capstan(f_b, theta, mu, unloading)
-    else:
-        moment, grip, cable, path = moments_of(theta, final=True)
-        chain = last["chain"]
-    assert cable is not None
+    if last.get("theta") is not theta:  # the iteration stopped on an unevaluated step
+        moments_of(theta)
+    moment, grip, path, chain = last["moment"], last["grip"], last["path"], last["chain"]
+    cable = capstan(f_b, theta, mu, unloading)
     kappa = model.curvature(moment)
     closed = np.abs(theta) >= model.closure * (1.0 - 1e-9)
     strains = np.abs(theta - model.rest) / model.widths * model.extreme_fibre

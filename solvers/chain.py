@@ -12,9 +12,19 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def _chord(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sin(phi)/phi (exact at 0) and exp(i phi): length factor and direction of the chord
+    of an arc turning by 2 phi."""
+    turn = np.exp(1j * phi)
+    flat = phi == 0.0
+    sinc = turn.imag / np.where(flat, 1.0, phi)
+    sinc[flat] = 1.0
+    return sinc, turn
+
+
 def _sinc(phi: np.ndarray) -> np.ndarray:
     """sin(phi)/phi, exact at 0."""
-    return np.sinc(phi / np.pi)
+    return _chord(np.asarray(phi, dtype=float))[0]
 
 
 def _versinc(phi: np.ndarray) -> np.ndarray:
@@ -159,11 +169,7 @@ class Chain:
     def notch_midpoints_complex(self) -> np.ndarray:
         """(N,) complex z + i x of each notch's neutral-axis midpoint."""
         theta = self.angles[1::2]
-        quarter = 0.25 * theta
-        flat = quarter == 0.0
-        turn = np.exp(1j * quarter)
-        sinc = turn.imag / np.where(flat, 1.0, quarter)
-        sinc[flat] = 1.0
+        sinc, turn = _chord(0.25 * theta)
         local = 1j * self.neutral_x[1::2] + 0.5 * self.lengths[1::2] * sinc * turn
         return self.points[1::2] + self.rotations[1::2] * local
 
@@ -259,11 +265,7 @@ class ChainLayout:
         angles[1::2] = theta
         headings = np.zeros(pieces)
         np.cumsum(angles[:-1], out=headings[1:])
-        half = 0.5 * theta
-        flat = half == 0.0
-        turn = np.exp(1j * half)
-        sinc = turn.imag / np.where(flat, 1.0, half)
-        sinc[flat] = 1.0
+        sinc, turn = _chord(0.5 * theta)
         rotations = np.exp(1j * headings)
         steps = self.steps.copy()
         steps[1::2] = (self.widths + self.notch_neutral_x * theta) * sinc * turn

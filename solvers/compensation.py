@@ -17,9 +17,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from solvers.bending import segment_model, solve
-from solvers.design import Design, DesignError, atomic_write_text
-
-MAX_TENSION_N = 1000.0
+from solvers.design import MAX_TENSION_N, Design, DesignError, atomic_write_text
 
 
 @dataclass(frozen=True)

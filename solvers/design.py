@@ -18,6 +18,8 @@ from typing import Any
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 PRESET_DIR = STATIC_DIR / "presets"
 DEFAULT_PRESET = "default"
+MAX_TENSION_N = 1000.0
+"""N, the largest cable tension a design or a solve accepts."""
 
 
 class DesignError(ValueError):
@@ -685,8 +687,8 @@ def _validate(d: Design) -> None:
         )
         _range(key, rest, -45.0, 45.0, unit=" deg")
 
-    _range("cables.bending_tension", c.bending_tension, 0.0, 1000.0, unit=" N")
-    _range("cables.gripper_tension", c.gripper_tension, 0.0, 1000.0, unit=" N")
+    _range("cables.bending_tension", c.bending_tension, 0.0, MAX_TENSION_N, unit=" N")
+    _range("cables.gripper_tension", c.gripper_tension, 0.0, MAX_TENSION_N, unit=" N")
     _range("cables.friction", c.friction, 0.0, 2.0)
     _require(
         "cables.cable_diameter",

@@ -14,20 +14,7 @@ from typing import Any
 import numpy as np
 
 from solvers.chain import Chain
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _tangent(heading: np.ndarray) -> np.ndarray:
-    """Unit axis direction (x, z) of a frame with rotation `heading` about y."""
-    return np.stack([np.sin(heading), np.cos(heading)], axis=-1)
-
-
-def _line_moment(point: np.ndarray, force: np.ndarray, mid: np.ndarray) -> np.ndarray:
-    """Moment (N mm, positive towards +x) about every `mid` of `force` acting through `point`."""
-    return (mid[:, 0] - point[0]) * force[1] - (mid[:, 1] - point[1]) * force[0]
+from solvers.statics import force_moment
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -95,7 +82,7 @@ class CablePath:
         """Bending moment (N mm, positive towards +x) the cable adds at each notch middle
         `mid` (N, 2): the cut cable's pull on the distal body, model.md §6."""
         if self.proximal is None or self.distal is None:
-            return _line_moment(self.anchor, self.tension * _unit(self.actuator - self.anchor), mid)
+            return force_moment(self.anchor, self.tension * _unit(self.actuator - self.anchor), mid)
         chain = self.chain
         n = len(mid)
         # Notch j's middle sits at path parameter 2j + 1.5 (0-based j).
@@ -107,10 +94,10 @@ class CablePath:
         out = np.empty(n)
         if first_inside:
             force = self.tension * _unit(self.actuator - self.proximal.point)
-            out[:first_inside] = _line_moment(self.actuator, force, mid[:first_inside])
+            out[:first_inside] = force_moment(self.actuator, force, mid[:first_inside])
         if first_distal < n:
             force = self.tip_tension * _unit(self.distal.point - self.anchor)
-            out[first_distal:] = _line_moment(self.anchor, force, mid[first_distal:])
+            out[first_distal:] = force_moment(self.anchor, force, mid[first_distal:])
         if first_distal > first_inside:
             inside = slice(2 * first_inside + 1, 2 * first_distal + 1, 2)
             wrap = chain.headings[inside] + 0.5 * chain.angles[inside] - self.proximal.heading

@@ -14,7 +14,7 @@ import numpy as np
 
 from solvers.bending import State, segment_model, solve
 from solvers.cache import BuildCache
-from solvers.design import Design
+from solvers.design import MAX_TENSION_N, Design
 from solvers.material import TwoDomainLaw, moment_curvature
 from solvers.sections import NotchSection
 
@@ -22,8 +22,6 @@ POSES_PER_BRANCH = 48
 """Poses sampled on each friction branch, evenly spaced in the total angle Theta."""
 FIRST_PASS_POSES = 24
 """Poses of the first pass (even in tension) that locate where Theta moves."""
-MAX_TENSION_N = 1000.0
-"""Largest bending tension the sweep uses (the solver's range)."""
 LIMIT_TOLERANCE = 1e-9
 """Relative slack of the pass/fail comparisons (floating-point round-off only)."""
 CORNERS = ("A", "B", "C", "D")
