@@ -1,6 +1,6 @@
 """`notchtube bench` entries of the dashboard: GUI event -> update flushed for tension and
 geometry changes, a 20-event drag, and (when Debian chromium is there) key press ->
-readout visible in a real headless browser.
+readout painted in a real headless browser.
 
 Runs a real server on 127.0.0.1 port 0 with protocol-level probe tabs; measures only,
 asserts nothing.
@@ -19,7 +19,7 @@ import numpy as np
 
 from app.probe import ProbeClient
 from app.server import Dashboard, start
-from app.session import Session
+from app.session import Session, Timing
 from solvers.design import Design
 
 TARGETS_MS = {
@@ -65,10 +65,10 @@ def bench_tab(count: int = BENCH_NOTCHES) -> Iterator[tuple[Dashboard, ProbeClie
         board.stop()
 
 
-def _event_latencies(
+def _event_timings(
     probe: ProbeClient, session: Session, label: str, values: list[Any]
-) -> list[float]:
-    """Server-side ms (event received -> flushed) for one probe event per value."""
+) -> list[Timing]:
+    """The session's timing of the update each probe event (one per value) caused."""
     out = []
     for value in values:
         before = len(session.timings)
@@ -78,7 +78,7 @@ def _event_latencies(
             time.sleep(0.001)
         session.wait_idle(30)
         if len(session.timings) > before:
-            out.append(session.timings[before].latency_ms)
+            out.append(session.timings[before])
     return out
 
 
@@ -88,14 +88,17 @@ def server_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     out: dict[str, dict[str, float]] = {}
     with bench_tab() as (_board, probe, session):
         tensions = [round(1.0 + 0.05 * (i % 20), 2) for i in range(repeat + 1)][1:]
-        samples = _event_latencies(probe, session, "Bending tension (N)", tensions)
+        timings = _event_timings(probe, session, "Bending tension (N)", tensions)
         out["dashboard_tension_change_event_to_flush"] = summary(
-            samples, TARGETS_MS["dashboard_tension_change_event_to_flush"]
+            [t.latency_ms for t in timings], TARGETS_MS["dashboard_tension_change_event_to_flush"]
+        )
+        out["dashboard_tension_change_event_to_readout_flush"] = summary(
+            [t.readout_ms for t in timings]
         )
         depths = [round(1.30 + 0.002 * i, 4) for i in range(1, repeat // 2 + 1)]
-        samples = _event_latencies(probe, session, "Notch depth (mm)", depths)
+        timings = _event_timings(probe, session, "Notch depth (mm)", depths)
         out["dashboard_geometry_change_event_to_flush"] = summary(
-            samples, TARGETS_MS["dashboard_geometry_change_event_to_flush"]
+            [t.latency_ms for t in timings], TARGETS_MS["dashboard_geometry_change_event_to_flush"]
         )
         drags, runs = [], []
         for trial in range(3 if quick else 8):
@@ -121,15 +124,41 @@ BOX_XPATH = (
 )
 
 
+ARM_READOUT_PROBE = """(target) => {
+  window.__notchtubeReadout = new Promise((resolve) => {
+    let pressed = null;
+    window.addEventListener('keydown', () => { pressed = performance.now(); },
+                            {capture: true, once: true});
+    const check = () => {
+      if (pressed === null || !document.body.textContent.includes(target)) return;
+      observer.disconnect();
+      const committed = performance.now();
+      // The frame that paints the new text: its rAF callback runs before the paint,
+      // a task queued there runs once that frame (WebGL canvas included) is committed.
+      requestAnimationFrame(() => setTimeout(
+        () => resolve([committed - pressed, performance.now() - pressed]), 0));
+    };
+    const observer = new MutationObserver(check);
+    observer.observe(document.body, {subtree: true, childList: true, characterData: true});
+  });
+}"""
+"""Page-side probe: ms from the key press to the readout text in the DOM, and to the end
+of the frame that paints it."""
+
+
 def browser_benchmark(presses: int = 15) -> dict[str, dict[str, float]]:
-    """Key press in the bending-tension box of a real headless chromium -> the new
-    readout visible (ms); empty when chromium or playwright is missing."""
+    """ArrowUp in the bending-tension box of a real headless chromium -> the new readout
+    painted, timed inside the page (keydown event to the end of the frame that shows the
+    text); empty when chromium or playwright is missing."""
     if not os.path.exists(CHROMIUM):
         return {}
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
         return {}
+    painted: list[float] = []
+    committed: list[float] = []
+    outside: list[float] = []
     with bench_tab() as (board, _probe, _session), sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, args=list(CHROMIUM_ARGS))
         try:
@@ -139,26 +168,23 @@ def browser_benchmark(presses: int = 15) -> dict[str, dict[str, float]]:
             page.wait_for_timeout(3000)
             box = page.locator(BOX_XPATH.format(label="Bending tension (N)")).first
             box.focus()
-            samples = []
             tension = float(box.input_value())
             for _ in range(presses):
                 tension = round(tension + 0.05, 2)
+                page.evaluate(ARM_READOUT_PROBE, f"F_b {tension:.2f} N")
                 started = time.perf_counter()
                 page.keyboard.press("ArrowUp")
-                page.wait_for_function(
-                    f"() => document.body.innerText.includes('F_b {tension:.2f} N')",
-                    timeout=10_000,
-                    polling=5,
-                )
-                samples.append((time.perf_counter() - started) * 1e3)
-                page.wait_for_timeout(250)
+                in_dom, shown = page.evaluate("window.__notchtubeReadout")
+                outside.append((time.perf_counter() - started) * 1e3)
+                committed.append(float(in_dom))
+                painted.append(float(shown))
+                page.wait_for_timeout(300)
         finally:
             browser.close()
-    return {
-        "dashboard_browser_keypress_to_readout": summary(
-            samples, TARGETS_MS["dashboard_browser_keypress_to_readout"]
-        )
-    }
+    row = summary(painted, TARGETS_MS["dashboard_browser_keypress_to_readout"])
+    row["text_in_dom_median_ms"] = float(np.median(committed))
+    row["playwright_round_trip_median_ms"] = float(np.median(outside))
+    return {"dashboard_browser_keypress_to_readout": row}
 
 
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -55,6 +56,9 @@ class ProbeClient:
         self._transfers: dict[str, dict[str, Any]] = {}
         self.received = 0
         """Frames received."""
+        self.frames: deque[tuple[float, tuple[str, ...], frozenset[str]]] = deque(maxlen=500)
+        """Recent frames: (perf_counter when received, message types, uuids of updated
+        GUI elements)."""
         self.closed = False
         self._reader = threading.Thread(target=self._read, name="probe-reader", daemon=True)
         self._reader.start()
@@ -89,6 +93,17 @@ class ProbeClient:
     def _absorb(self, messages: list[dict[str, Any]]) -> None:
         with self._cond:
             self.received += 1
+            self.frames.append(
+                (
+                    time.perf_counter(),
+                    tuple(str(m.get("type", "")) for m in messages),
+                    frozenset(
+                        str(m["uuid"])
+                        for m in messages
+                        if m.get("type") == "GuiUpdateMessage" and "uuid" in m
+                    ),
+                )
+            )
             for msg in messages:
                 kind = msg.get("type", "")
                 uuid = msg.get("uuid")

@@ -225,8 +225,10 @@ def _segments(polyline: np.ndarray) -> np.ndarray:
 
 
 def _wxyz(matrix: np.ndarray) -> np.ndarray:
-    """Quaternion (w, x, y, z) of the rotation part of a 4x4 transform."""
-    return viser.transforms.SO3.from_matrix(matrix[:3, :3]).wxyz
+    """Quaternion (w, x, y, z) of the rotation part of a 4x4 chain frame, which turns
+    about y only (the bending plane is x-z)."""
+    half = 0.5 * np.arctan2(matrix[0, 2], matrix[0, 0])
+    return np.array([np.cos(half), 0.0, np.sin(half), 0.0])
 
 
 class SceneView:

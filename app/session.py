@@ -11,7 +11,6 @@ import io
 import logging
 import threading
 import time
-import weakref
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,9 +24,10 @@ from app.downloads import design_file, export_file, review_file
 from app.panels import Panels, ViewOptions
 from app.plots import Plots, cached_theta_curves
 from app.results import check_markdown, gripper_markdown, notch_table_markdown, summary_markdown
-from app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
+from app.scene import SCENE_NOTE, Colouring, SceneView, colouring, prepare
 from app.tools import ToolsPanel
-from app.worker import FairLock, LatestWinsWorker, Wake
+from app.transport import flush_separately
+from app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
 from solvers.bending import State, solve
 from solvers.design import Design, DesignError, parse_design_text
 
@@ -48,7 +48,10 @@ LIVE_LOCK = FairLock()
 """One live update computes at a time in this process: with the GIL, concurrent updates
 of several tabs only slow each other down (measured: 8 dragging tabs, median compute
 6 ms alone, 170 ms interleaved)."""
-_SESSIONS: weakref.WeakSet[Session] = weakref.WeakSet()
+LIVE_ACTIVITY = ActivityGate()
+"""Live workers of every tab with an update waiting or running (the analysis waits)."""
+ANALYSIS_LOCK = FairLock()
+"""One tab's check/plots run at a time in this process (they yield to live updates)."""
 
 
 def opening_design(design: Design) -> Design:
@@ -73,7 +76,7 @@ class _View:
 
     state: State
     pose: PoseStress | None
-    frame: SceneFrame
+    colouring: Colouring
     summary: str
     table: str
     legend_pixels: np.ndarray | None
@@ -92,10 +95,13 @@ class Timing:
     includes the wait of events a newer one superseded)."""
     newest_ms: float
     """ms from the newest GUI event served (the values shown) to the flush."""
+    readout_ms: float
+    """ms from the newest GUI event served to the flush of its readouts (results text),
+    which leave before the scene."""
     events: int
     """GUI events coalesced into this update."""
     compute_ms: float
-    """ms spent solving and preparing the scene (no viser calls)."""
+    """ms spent solving, writing the readouts and preparing the scene (no viser calls)."""
     push_ms: float
     """ms spent queueing the atomic update and flushing it."""
 
@@ -126,7 +132,10 @@ class Session:
 
         # Workers first (idle until woken), so no callback can find one missing.
         self.worker = LatestWinsWorker(
-            self._update, name=f"notchtube-session-{client.client_id}", on_error=self._failed
+            self._update,
+            name=f"notchtube-session-{client.client_id}",
+            on_error=self._failed,
+            gate=LIVE_ACTIVITY,
         )
         self.analysis = LatestWinsWorker(
             self._update_analysis,
@@ -140,7 +149,6 @@ class Session:
         self.tools = ToolsPanel(
             client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"
         )
-        _SESSIONS.add(self)
         self._ready = True
         self.worker.wake()
 
@@ -275,18 +283,13 @@ class Session:
                 self._push(wake, design, options)
 
     def _push(self, wake: Wake, design: Design, options: ViewOptions) -> None:
-        """Compute and push one live update (under LIVE_LOCK)."""
+        """Compute and push one live update (under LIVE_LOCK): the readouts first, in a
+        GUI-only frame the browser shows at once, then the scene (app.transport)."""
         start = time.perf_counter()
         previous = self.state
         view = self._compute(design, options, previous)
-        computed = time.perf_counter()
-        geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
+        solved = time.perf_counter()
         with self.client.atomic():
-            if geometry:
-                self.tools.design_changed(design)  # the FE skin showed the old geometry
-            self.scene.push(
-                view.frame, show_ghost=options.show_ghost, show_cables=options.show_cables
-            )
             self.panels.results.content = view.summary
             self.panels.notch_table.content = view.table
             if view.legend_pixels is not None:
@@ -295,8 +298,18 @@ class Session:
                 self.panels.legend.content = view.legend_text
             self.panels.show_status(self._notice)
         self.client.flush()
+        readout = time.perf_counter()
+        frame = prepare(view.state, view.colouring)  # viser sends the readouts meanwhile
+        computed = time.perf_counter()
+        flush_separately(self.client, flushed=True)
+        geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
+        with self.client.atomic():
+            if geometry:
+                self.tools.design_changed(design)  # the FE skin showed the old geometry
+            self.scene.push(frame, show_ghost=options.show_ghost, show_cables=options.show_cables)
+        self.client.flush()
         done = time.perf_counter()
-        self._legend = view.frame.colouring.legend
+        self._legend = view.colouring.legend
         self.design, self.state, self._shown = design, view.state, (design, options)
         self.pose = view.pose
         self.analysis.wake()
@@ -305,14 +318,15 @@ class Session:
                 kind="geometry" if geometry else "update",
                 latency_ms=(done - wake.first) * 1e3,
                 newest_ms=(done - wake.last) * 1e3,
+                readout_ms=(readout - wake.last) * 1e3,
                 events=wake.count,
-                compute_ms=(computed - start) * 1e3,
-                push_ms=(done - computed) * 1e3,
+                compute_ms=((solved - start) + (computed - readout)) * 1e3,
+                push_ms=((readout - solved) + (done - computed)) * 1e3,
             )
         )
 
     def _compute(self, design: Design, options: ViewOptions, previous: State | None) -> _View:
-        """Solve and prepare everything the live view shows (no viser calls)."""
+        """Solve, check the pose and write the readouts (no viser calls)."""
         initial = None
         if previous is not None and len(previous.angles) == design.notches.count:
             initial = previous.angles
@@ -324,7 +338,7 @@ class Session:
         return _View(
             state=state,
             pose=pose,
-            frame=prepare(state, colour),
+            colouring=colour,
             summary=summary_markdown(state, pose, UNAVAILABLE),
             table=notch_table_markdown(state),
             legend_pixels=legend,
@@ -334,11 +348,8 @@ class Session:
     def _yield_to_live(self) -> None:
         """Pause the analysis worker while a live update of any tab is waiting or running
         (at most ANALYSIS_MAX_DEFER_S, so plots still follow under continuous drags)."""
-        deadline = time.monotonic() + ANALYSIS_MAX_DEFER_S
-        while not self._closed and time.monotonic() < deadline:
-            if not any(s.worker.pending for s in list(_SESSIONS)):
-                return
-            time.sleep(0.002)
+        if not self._closed:
+            LIVE_ACTIVITY.wait_quiet(ANALYSIS_MAX_DEFER_S)
 
     def _update_analysis(self, wake: Wake) -> None:
         """Analysis worker job: stress check, plots and gripper report for the newest state
@@ -346,6 +357,11 @@ class Session:
         wait = self._analysed + ANALYSIS_INTERVAL_S - time.monotonic()
         if wait > 0.0:
             time.sleep(wait)
+        with ANALYSIS_LOCK:
+            self._analyse()
+
+    def _analyse(self) -> None:
+        """Compute and push the check/plots of the newest state (under ANALYSIS_LOCK)."""
         self._yield_to_live()
         self._analysed = time.monotonic()
         state = self.state

@@ -55,12 +55,45 @@ class FairLock:
                 self._held = False
 
 
+class ActivityGate:
+    """Counts the workers that have work waiting or running, so that lower-priority work
+    can wait for a quiet moment without polling."""
+
+    def __init__(self) -> None:
+        self._cond = threading.Condition()
+        self._active = 0
+
+    @property
+    def active(self) -> int:
+        """Workers with work waiting or running."""
+        with self._cond:
+            return self._active
+
+    def enter(self) -> None:
+        """A worker became active."""
+        with self._cond:
+            self._active += 1
+
+    def leave(self) -> None:
+        """A worker became idle."""
+        with self._cond:
+            self._active -= 1
+            if self._active == 0:
+                self._cond.notify_all()
+
+    def wait_quiet(self, timeout: float) -> bool:
+        """Block until no worker is active (True) or `timeout` s passed (False)."""
+        with self._cond:
+            return self._cond.wait_for(lambda: self._active == 0, timeout)
+
+
 class LatestWinsWorker:
     """One daemon thread that runs `job(wake)` whenever it has been marked dirty.
 
     `job` receives the times of the oldest and newest wake-up it serves, so it can
     measure event-to-result latency. Exceptions from `job` are logged and passed to
-    `on_error`; the worker keeps running.
+    `on_error`; the worker keeps running. With a `gate`, the worker counts as active there
+    from its first wake-up until it has no work left.
     """
 
     def __init__(
@@ -69,9 +102,12 @@ class LatestWinsWorker:
         *,
         name: str,
         on_error: Callable[[BaseException], None] | None = None,
+        gate: ActivityGate | None = None,
     ) -> None:
         self._job = job
         self._on_error = on_error
+        self._gate = gate
+        self._active = False
         self._cond = threading.Condition()
         self._dirty_since: float | None = None
         self._dirty_last = 0.0
@@ -87,11 +123,25 @@ class LatestWinsWorker:
         """Mark dirty (cheap; safe from any thread, including viser's callback pool)."""
         now = time.perf_counter()
         with self._cond:
+            if self._closed:
+                return
+            self._set_active(True)
             if self._dirty_since is None:
                 self._dirty_since = now
             self._dirty_last = now
             self._dirty_count += 1
             self._cond.notify_all()
+
+    def _set_active(self, active: bool) -> None:
+        """Track activity in the gate (caller holds self._cond)."""
+        if active == self._active:
+            return
+        self._active = active
+        if self._gate is not None:
+            if active:
+                self._gate.enter()
+            else:
+                self._gate.leave()
 
     @property
     def pending(self) -> bool:
@@ -110,6 +160,7 @@ class LatestWinsWorker:
         """Stop the thread after the current run (pending wake-ups are dropped)."""
         with self._cond:
             self._closed = True
+            self._set_active(False)
             self._cond.notify_all()
         if threading.current_thread() is not self._thread:
             self._thread.join(timeout)
@@ -137,4 +188,6 @@ class LatestWinsWorker:
                 with self._cond:
                     self._busy = False
                     self.runs += 1
+                    if self._dirty_since is None or self._closed:
+                        self._set_active(False)
                     self._cond.notify_all()

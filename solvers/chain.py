@@ -124,18 +124,34 @@ class Chain:
         return out[:, [0, 2]]
 
     def _map(self, k: np.ndarray, x: np.ndarray, y: np.ndarray, zl: np.ndarray) -> np.ndarray:
-        length = self.lengths[k]
+        """Bent (x, y, z) of points in pieces `k` at straight x, y and z within the piece.
+
+        Rigid pieces (and points beyond a piece) map straight; only points in bending
+        pieces pay for the arc map. Trigonometry of the headings is per piece.
+        """
         theta = self.angles[k]
-        xn = self.neutral_x[k]
-        frac = np.divide(zl, length, out=np.zeros_like(zl, dtype=float), where=length > 0)
-        lx, lz = _arc_offset(x, frac, length, theta, xn, extrapolate_z=zl)
-        head = self.headings[k]
-        c, s = np.cos(head), np.sin(head)
+        lx = np.array(x, dtype=float)
+        lz = np.array(zl, dtype=float)
+        bend = theta != 0.0
+        if bend.any():
+            kb = k[bend]
+            length = self.lengths[kb]
+            lx[bend], lz[bend] = _arc_offset(
+                lx[bend], lz[bend] / length, length, theta[bend], self.neutral_x[kb]
+            )
+        c, s = self._heading_trig
+        c, s = c[k], s[k]
+        origins = self.origins[k]
         out = np.empty((len(k), 3))
-        out[:, 0] = self.origins[k, 0] + c * lx + s * lz
+        out[:, 0] = origins[:, 0] + c * lx + s * lz
         out[:, 1] = y
-        out[:, 2] = self.origins[k, 1] - s * lx + c * lz
+        out[:, 2] = origins[:, 1] - s * lx + c * lz
         return out
+
+    @functools.cached_property
+    def _heading_trig(self) -> tuple[np.ndarray, np.ndarray]:
+        """cos and sin of every piece's heading."""
+        return np.cos(self.headings), np.sin(self.headings)
 
     def heading_at(self, z: np.ndarray) -> np.ndarray:
         """Rotation about y (rad) of the cross-section at straight z."""
@@ -158,6 +174,10 @@ class Chain:
 
     def tip_frame(self) -> np.ndarray:
         """4x4 transform of the segment tip (distal face centre, z axis = tip tangent)."""
+        return self._tip_frame.copy()
+
+    @functools.cached_property
+    def _tip_frame(self) -> np.ndarray:
         return self.frame_at(self.total_length)
 
     def tip_point(self) -> tuple[np.ndarray, np.ndarray]:
@@ -190,13 +210,11 @@ def _arc_offset(
     length: np.ndarray,
     theta: np.ndarray,
     xn: np.ndarray,
-    extrapolate_z: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Local (x, z) of a point at straight offset x and fraction `frac` along a piece of
     straight length `length` bending by `theta` about the axis at x = xn.
 
-    The neutral axis keeps its length; sections stay plane and normal to it. For rigid
-    pieces (theta = 0) and z outside the piece, the straight map z_local is used as is.
+    The neutral axis keeps its length; sections stay plane and normal to it.
     """
     phi = frac * theta
     arc = frac * length
@@ -205,10 +223,6 @@ def _arc_offset(
     r = x - xn
     lx = nx + r * np.cos(phi)
     lz = nz - r * np.sin(phi)
-    if extrapolate_z is not None:
-        rigid = theta == 0.0
-        lz = np.where(rigid, extrapolate_z, lz)
-        lx = np.where(rigid, x, lx)
     return lx, lz
 
 

@@ -139,14 +139,18 @@ class CablePath:
 
 def _wall_samples(chain: Chain, s0: float, s1: float, per_notch: int) -> np.ndarray:
     """Path parameters from s0 to s1: every piece boundary plus samples inside notches."""
-    values = [s0]
-    for k in range(math.floor(s0), math.floor(s1) + 1):
-        if k % 2 == 1:
-            values.extend(k + np.linspace(0.0, 1.0, per_notch + 1))
-        else:
-            values.extend([float(k), k + 1.0])
-    values.append(s1)
-    s = np.array(values)
+    pieces = np.arange(math.floor(s0), math.floor(s1) + 1)
+    notches = pieces[pieces % 2 == 1]
+    rings = pieces[pieces % 2 == 0]
+    s = np.concatenate(
+        (
+            [s0],
+            (notches[:, None] + np.linspace(0.0, 1.0, per_notch + 1)[None, :]).ravel(),
+            rings,
+            rings + 1.0,
+            [s1],
+        )
+    )
     s = s[(s >= s0) & (s <= s1)]
     return np.unique(s)
 

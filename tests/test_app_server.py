@@ -77,6 +77,25 @@ def test_tension_change_changes_angle_and_results(tab: Tab) -> None:
     )
 
 
+def test_readouts_leave_in_a_frame_before_the_scene(tab: Tab) -> None:
+    """The results text travels in a GUI-only frame ahead of the scene's frame, so the
+    browser can show it without waiting for a WebGL frame (app.transport)."""
+    results = tab.session.panels.results._impl.uuid
+    for tension in (1.1, 1.2, 1.3):
+        tab.probe.frames.clear()
+        tab.set("cables.bending_tension", tension)
+        assert tab.probe.wait_for(
+            lambda p: any(k.startswith("SceneNode") for f in p.frames for k in f[1])
+        )
+        frames = list(tab.probe.frames)
+        readout = next(i for i, f in enumerate(frames) if results in f[2])
+        scene = next(
+            i for i, f in enumerate(frames) if any(k.startswith("SceneNode") for k in f[1])
+        )
+        assert readout < scene
+        assert all(kind.startswith("Gui") for kind in frames[readout][1])
+
+
 def test_probe_slider_event_reaches_the_session(tab: Tab) -> None:
     tab.probe.set_value("Bending tension (N)", 1.25)
     assert tab.probe.wait_for(lambda p: "F_b 1.25 N" in (p.markdown_containing("Bending") or ""))
@@ -292,6 +311,29 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
     assert order == [0, 1, 2, 3, 4]
 
 
+def test_activity_gate_counts_active_workers_and_wakes_waiters() -> None:
+    import threading
+    import time
+
+    from app.worker import ActivityGate, LatestWinsWorker
+
+    gate, release = ActivityGate(), threading.Event()
+    worker = LatestWinsWorker(lambda wake: release.wait(5), name="gated", gate=gate)
+    assert gate.active == 0 and gate.wait_quiet(0.01)
+    worker.wake()
+    worker.wake()  # still one active worker
+    assert gate.active == 1
+    assert not gate.wait_quiet(0.05)
+    started = time.perf_counter()
+    threading.Timer(0.1, release.set).start()
+    assert gate.wait_quiet(5)
+    assert time.perf_counter() - started >= 0.09  # woke when the run ended, not before
+    assert gate.active == 0
+    worker.close()
+    worker.wake()  # a closed worker never counts again
+    assert gate.active == 0
+
+
 def test_colour_modes_change_colours_and_legend(tab: Tab) -> None:
     panels = tab.session.panels
     assert "utilisation" in panels.legend.content  # the default mode, with solvers.stress
@@ -330,3 +372,18 @@ def test_review_glb_is_the_bent_coloured_assembly(tab: Tab, tmp_path) -> None:
     scene = trimesh.load(io.BytesIO(data), file_type="glb")
     assert {"tube", "body", "moving_jaw"} <= set(scene.geometry)
     assert scene.bounds[1][0] > 2.0  # bent towards +x
+
+
+def test_scene_gripper_quaternion_matches_the_tip_frame() -> None:
+    """The closed-form y-rotation quaternion of app.scene equals SO3.from_matrix."""
+    import numpy as np
+    import viser
+
+    from app.scene import _wxyz
+    from solvers.bending import solve
+
+    for tension in (0.0, 0.7, 3.0):
+        frame = solve(Design.default(), tension).chain.tip_frame()
+        expected = viser.transforms.SO3.from_matrix(frame[:3, :3]).wxyz
+        got = _wxyz(frame)
+        assert min(np.abs(got - expected).max(), np.abs(got + expected).max()) < 1e-12

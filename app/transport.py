@@ -1,0 +1,60 @@
+"""Send a group of GUI updates to one browser tab as its own websocket frame.
+
+viser's client applies a frame that holds only GUI messages the moment it arrives, but a
+frame that also touches the 3D scene waits for the next WebGL frame, and with software
+WebGL one frame takes 100–250 ms. The live loop therefore sends the readouts first, and
+before it queues the scene it makes sure viser's sender has taken the readouts into a
+frame of their own.
+
+The check reads the per-connection consumption cursor of viser's message buffer
+(`AsyncMessageBuffer.generator_cursors`, viser 1.1); without it (another viser
+version) `flush_separately` only flushes, and the readouts may share the scene's frame.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import viser
+
+SEPARATE_TIMEOUT_S = 0.02
+"""Longest wait for viser's sender to take the flushed messages, s."""
+
+
+def _buffer(client: viser.ClientHandle) -> Any | None:
+    """The client's outgoing message buffer, or None when viser does not expose it."""
+    connection = getattr(client, "_websock_connection", None)
+    state = getattr(connection, "_state", None)
+    buffer = getattr(state, "message_buffer", None)
+    if buffer is None or not isinstance(getattr(buffer, "generator_cursors", None), dict):
+        return None
+    return buffer
+
+
+def flush_separately(
+    client: viser.ClientHandle, timeout_s: float = SEPARATE_TIMEOUT_S, *, flushed: bool = False
+) -> bool:
+    """Flush `client` (unless `flushed` says the caller just did) and wait until
+    everything queued so far has left in a frame, so that messages queued after this call
+    go out in a later frame.
+
+    Returns True when the sender took the messages within `timeout_s`, False when it did
+    not (or the viser version hides its buffer); either way the messages are flushed.
+    """
+    if not flushed:
+        client.flush()
+    buffer = _buffer(client)
+    if buffer is None:
+        return False
+    last = buffer.message_counter - 1
+    deadline = time.perf_counter() + timeout_s
+    while True:
+        cursor = buffer.generator_cursors.get(client.client_id)
+        if cursor is None:  # disconnected: nothing will be sent
+            return False
+        if cursor >= last:
+            return True
+        if time.perf_counter() >= deadline:
+            return False
+        time.sleep(0.0005)
