@@ -9,6 +9,7 @@ asserts nothing.
 from __future__ import annotations
 
 import os
+import random
 import statistics
 import time
 from collections.abc import Iterator
@@ -146,7 +147,7 @@ ARM_READOUT_PROBE = """(target) => {
 of the frame that paints it."""
 
 
-def browser_benchmark(presses: int = 15) -> dict[str, dict[str, float]]:
+def browser_benchmark(presses: int = 30) -> dict[str, dict[str, float]]:
     """ArrowUp in the bending-tension box of a real headless chromium -> the new readout
     painted, timed inside the page (keydown event to the end of the frame that shows the
     text); empty when chromium or playwright is missing."""
@@ -156,6 +157,7 @@ def browser_benchmark(presses: int = 15) -> dict[str, dict[str, float]]:
         from playwright.sync_api import sync_playwright
     except ImportError:
         return {}
+    rng = random.Random(5)
     painted: list[float] = []
     committed: list[float] = []
     outside: list[float] = []
@@ -178,7 +180,8 @@ def browser_benchmark(presses: int = 15) -> dict[str, dict[str, float]]:
                 outside.append((time.perf_counter() - started) * 1e3)
                 committed.append(float(in_dom))
                 painted.append(float(shown))
-                page.wait_for_timeout(300)
+                # Separate presses by 0.4-0.8 s (not in phase with viser's 1 s redraw).
+                page.wait_for_timeout(400 + rng.uniform(0.0, 400.0))
         finally:
             browser.close()
     row = summary(painted, TARGETS_MS["dashboard_browser_keypress_to_readout"])

@@ -48,6 +48,9 @@ LIVE_LOCK = FairLock()
 """One live update computes at a time in this process: with the GIL, concurrent updates
 of several tabs only slow each other down (measured: 8 dragging tabs, median compute
 6 ms alone, 170 ms interleaved)."""
+READOUT_LEAD_S = 0.017
+"""When no other tab is waiting, the scene leaves at least this long after the readouts
+(one 60 Hz display frame), s."""
 LIVE_ACTIVITY = ActivityGate()
 """Live workers of every tab with an update waiting or running (the analysis waits)."""
 ANALYSIS_LOCK = FairLock()
@@ -136,6 +139,7 @@ class Session:
             name=f"notchtube-session-{client.client_id}",
             on_error=self._failed,
             gate=LIVE_ACTIVITY,
+            lock=LIVE_LOCK,  # the panels are read once the tab has its turn
         )
         self.analysis = LatestWinsWorker(
             self._update_analysis,
@@ -263,7 +267,7 @@ class Session:
         self._set_notice(f"Loaded {source}: {design.name}")
 
     def _update(self, wake: Wake) -> None:
-        """Worker job: read the panels, validate, solve, prepare, push atomically."""
+        """Worker job (holds LIVE_LOCK): read the panels, validate, solve, prepare, push."""
         self._apply_load()
         try:
             overrides = self.panels.overrides(self.design)
@@ -278,9 +282,8 @@ class Session:
         if self._shown == (design, options):
             self.panels.show_status(self._notice)
             return
-        with LIVE_LOCK:
-            if not self._closed:
-                self._push(wake, design, options)
+        if not self._closed:
+            self._push(wake, design, options)
 
     def _push(self, wake: Wake, design: Design, options: ViewOptions) -> None:
         """Compute and push one live update (under LIVE_LOCK): the readouts first, in a
@@ -301,6 +304,12 @@ class Session:
         readout = time.perf_counter()
         frame = prepare(view.state, view.colouring)  # viser sends the readouts meanwhile
         computed = time.perf_counter()
+        if LIVE_ACTIVITY.active <= 1:  # no other tab waiting for the CPU
+            # Give the browser a display frame to paint the readouts before the scene
+            # arrives and its WebGL frame (100–250 ms in software) delays that paint.
+            lead = READOUT_LEAD_S - (computed - readout)
+            if lead > 0.0:
+                time.sleep(lead)
         flush_separately(self.client, flushed=True)
         geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         with self.client.atomic():

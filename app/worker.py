@@ -11,7 +11,9 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
+from typing import Any
 
 log = logging.getLogger(__name__)
 
@@ -93,7 +95,8 @@ class LatestWinsWorker:
     `job` receives the times of the oldest and newest wake-up it serves, so it can
     measure event-to-result latency. Exceptions from `job` are logged and passed to
     `on_error`; the worker keeps running. With a `gate`, the worker counts as active there
-    from its first wake-up until it has no work left.
+    from its first wake-up until it has no work left. With a `lock`, each run holds it,
+    and wake-ups that arrive while the worker waits for it are served by that run.
     """
 
     def __init__(
@@ -103,8 +106,10 @@ class LatestWinsWorker:
         name: str,
         on_error: Callable[[BaseException], None] | None = None,
         gate: ActivityGate | None = None,
+        lock: AbstractContextManager[Any] | None = None,
     ) -> None:
         self._job = job
+        self._lock: AbstractContextManager[Any] = lock if lock is not None else nullcontext()
         self._on_error = on_error
         self._gate = gate
         self._active = False
@@ -171,23 +176,31 @@ class LatestWinsWorker:
                 self._cond.wait_for(lambda: self._closed or self._dirty_since is not None)
                 if self._closed:
                     return
-                first = self._dirty_since or time.perf_counter()
-                wake = Wake(first, max(first, self._dirty_last), self._dirty_count)
-                self._dirty_since, self._dirty_count = None, 0
-                self._busy = True
-            try:
-                self._job(wake)
-            except Exception as exc:  # a failed run must never kill the worker
-                log.exception("%s: job failed", self._thread.name)
-                if self._on_error is not None:
-                    try:
-                        self._on_error(exc)
-                    except Exception:
-                        log.exception("%s: error handler failed", self._thread.name)
-            finally:
+            with self._lock:
+                # Wake-ups that arrive while waiting for the lock join this run.
                 with self._cond:
-                    self._busy = False
-                    self.runs += 1
-                    if self._dirty_since is None or self._closed:
-                        self._set_active(False)
-                    self._cond.notify_all()
+                    if self._closed:
+                        return
+                    first = self._dirty_since or time.perf_counter()
+                    wake = Wake(first, max(first, self._dirty_last), self._dirty_count)
+                    self._dirty_since, self._dirty_count = None, 0
+                    self._busy = True
+                self._run(wake)
+
+    def _run(self, wake: Wake) -> None:
+        try:
+            self._job(wake)
+        except Exception as exc:  # a failed run must never kill the worker
+            log.exception("%s: job failed", self._thread.name)
+            if self._on_error is not None:
+                try:
+                    self._on_error(exc)
+                except Exception:
+                    log.exception("%s: error handler failed", self._thread.name)
+        finally:
+            with self._cond:
+                self._busy = False
+                self.runs += 1
+                if self._dirty_since is None or self._closed:
+                    self._set_active(False)
+                self._cond.notify_all()

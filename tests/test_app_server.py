@@ -311,6 +311,25 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
     assert order == [0, 1, 2, 3, 4]
 
 
+def test_locked_worker_serves_wakeups_that_arrive_while_it_waits_for_the_lock() -> None:
+    import threading
+
+    from app.worker import FairLock, LatestWinsWorker
+
+    lock, seen = FairLock(), []
+    worker = LatestWinsWorker(seen.append, name="locked", lock=lock)
+    lock.__enter__()  # another tab's update holds the CPU
+    worker.wake()
+    threading.Event().wait(0.05)
+    assert not seen  # waiting for its turn
+    for _ in range(9):
+        worker.wake()  # these arrive while it waits
+    lock.__exit__()
+    assert worker.wait_idle(5)
+    assert [w.count for w in seen] == [10]  # one run served all ten
+    worker.close()
+
+
 def test_activity_gate_counts_active_workers_and_wakes_waiters() -> None:
     import threading
     import time
