@@ -48,9 +48,9 @@ LIVE_LOCK = FairLock()
 """One live update computes at a time in this process: with the GIL, concurrent updates
 of several tabs only slow each other down (measured: 8 dragging tabs, median compute
 6 ms alone, 170 ms interleaved)."""
-READOUT_LEAD_S = 0.017
+READOUT_LEAD_S = 0.015
 """When no other tab is waiting, the scene leaves at least this long after the readouts
-(one 60 Hz display frame), s."""
+(about one 60 Hz display frame), s."""
 LIVE_ACTIVITY = ActivityGate()
 """Live workers of every tab with an update waiting or running (the analysis waits)."""
 ANALYSIS_LOCK = FairLock()
@@ -106,7 +106,7 @@ class Timing:
     compute_ms: float
     """ms spent solving, writing the readouts and preparing the scene (no viser calls)."""
     push_ms: float
-    """ms spent queueing the atomic update and flushing it."""
+    """ms spent queueing and flushing the readouts and the scene (incl. the readout lead)."""
 
 
 class Session:
@@ -291,7 +291,8 @@ class Session:
         start = time.perf_counter()
         previous = self.state
         view = self._compute(design, options, previous)
-        solved = time.perf_counter()
+        frame = prepare(view.state, view.colouring)  # before anything is sent: all or nothing
+        computed = time.perf_counter()
         with self.client.atomic():
             self.panels.results.content = view.summary
             self.panels.notch_table.content = view.table
@@ -302,14 +303,10 @@ class Session:
             self.panels.show_status(self._notice)
         self.client.flush()
         readout = time.perf_counter()
-        frame = prepare(view.state, view.colouring)  # viser sends the readouts meanwhile
-        computed = time.perf_counter()
         if LIVE_ACTIVITY.active <= 1:  # no other tab waiting for the CPU
             # Give the browser a display frame to paint the readouts before the scene
             # arrives and its WebGL frame (100–250 ms in software) delays that paint.
-            lead = READOUT_LEAD_S - (computed - readout)
-            if lead > 0.0:
-                time.sleep(lead)
+            time.sleep(READOUT_LEAD_S)
         flush_separately(self.client, flushed=True)
         geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         with self.client.atomic():
@@ -329,8 +326,8 @@ class Session:
                 newest_ms=(done - wake.last) * 1e3,
                 readout_ms=(readout - wake.last) * 1e3,
                 events=wake.count,
-                compute_ms=((solved - start) + (computed - readout)) * 1e3,
-                push_ms=((readout - solved) + (done - computed)) * 1e3,
+                compute_ms=(computed - start) * 1e3,
+                push_ms=(done - computed) * 1e3,
             )
         )
 
