@@ -24,9 +24,9 @@ from app.downloads import design_file, export_file, review_file
 from app.panels import Panels, ViewOptions
 from app.plots import Plots, cached_theta_curves
 from app.results import check_markdown, gripper_markdown, notch_table_markdown, summary_markdown
-from app.scene import SCENE_NOTE, Colouring, SceneView, colouring, prepare
+from app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
 from app.tools import ToolsPanel
-from app.transport import flush_separately
+from app.transport import wait_until_sent
 from app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
 from solvers.bending import State, solve
 from solvers.design import Design, DesignError, parse_design_text
@@ -79,7 +79,7 @@ class _View:
 
     state: State
     pose: PoseStress | None
-    colouring: Colouring
+    frame: SceneFrame
     summary: str
     table: str
     legend_pixels: np.ndarray | None
@@ -290,8 +290,7 @@ class Session:
         GUI-only frame the browser shows at once, then the scene (app.transport)."""
         start = time.perf_counter()
         previous = self.state
-        view = self._compute(design, options, previous)
-        frame = prepare(view.state, view.colouring)  # before anything is sent: all or nothing
+        view = self._compute(design, options, previous)  # all of it before anything is sent
         computed = time.perf_counter()
         with self.client.atomic():
             self.panels.results.content = view.summary
@@ -307,15 +306,17 @@ class Session:
             # Give the browser a display frame to paint the readouts before the scene
             # arrives and its WebGL frame (100–250 ms in software) delays that paint.
             time.sleep(READOUT_LEAD_S)
-        flush_separately(self.client, flushed=True)
+        wait_until_sent(self.client)
         geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         with self.client.atomic():
             if geometry:
                 self.tools.design_changed(design)  # the FE skin showed the old geometry
-            self.scene.push(frame, show_ghost=options.show_ghost, show_cables=options.show_cables)
+            self.scene.push(
+                view.frame, show_ghost=options.show_ghost, show_cables=options.show_cables
+            )
         self.client.flush()
         done = time.perf_counter()
-        self._legend = view.colouring.legend
+        self._legend = view.frame.colouring.legend
         self.design, self.state, self._shown = design, view.state, (design, options)
         self.pose = view.pose
         self.analysis.wake()
@@ -332,7 +333,7 @@ class Session:
         )
 
     def _compute(self, design: Design, options: ViewOptions, previous: State | None) -> _View:
-        """Solve, check the pose and write the readouts (no viser calls)."""
+        """Solve, check the pose, write the readouts and prepare the scene (no viser calls)."""
         initial = None
         if previous is not None and len(previous.angles) == design.notches.count:
             initial = previous.angles
@@ -344,7 +345,7 @@ class Session:
         return _View(
             state=state,
             pose=pose,
-            colouring=colour,
+            frame=prepare(state, colour),
             summary=summary_markdown(state, pose, UNAVAILABLE),
             table=notch_table_markdown(state),
             legend_pixels=legend,

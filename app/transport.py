@@ -8,7 +8,7 @@ frame of their own.
 
 The check reads the per-connection consumption cursor of viser's message buffer
 (`AsyncMessageBuffer.generator_cursors`, viser 1.1); without it (another viser
-version) `flush_separately` only flushes, and the readouts may share the scene's frame.
+version) `wait_until_sent` returns at once, and the readouts may share the scene's frame.
 """
 
 from __future__ import annotations
@@ -32,18 +32,13 @@ def _buffer(client: viser.ClientHandle) -> Any | None:
     return buffer
 
 
-def flush_separately(
-    client: viser.ClientHandle, timeout_s: float = SEPARATE_TIMEOUT_S, *, flushed: bool = False
-) -> bool:
-    """Flush `client` (unless `flushed` says the caller just did) and wait until
-    everything queued so far has left in a frame, so that messages queued after this call
-    go out in a later frame.
+def wait_until_sent(client: viser.ClientHandle, timeout_s: float = SEPARATE_TIMEOUT_S) -> bool:
+    """Wait until viser's sender has taken everything queued (and flushed) for `client`
+    into a frame, so that messages queued after this call go out in a later frame.
 
-    Returns True when the sender took the messages within `timeout_s`, False when it did
-    not (or the viser version hides its buffer); either way the messages are flushed.
+    Returns True when it did within `timeout_s`, False when it did not, the client is
+    gone, or the viser version hides its buffer.
     """
-    if not flushed:
-        client.flush()
     buffer = _buffer(client)
     if buffer is None:
         return False
