@@ -14,10 +14,9 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
-
-from geometry.cache import BuildCache
-from solvers.bending import State
-from solvers.design import Design
+from notchtube.geometry.cache import BuildCache
+from notchtube.solvers.bending import State
+from notchtube.solvers.design import Design
 
 UNAVAILABLE = "not available (solvers/stress.py is not installed)"
 """Shown where stress numbers would be when the module cannot be imported."""
@@ -26,7 +25,7 @@ UNAVAILABLE = "not available (solvers/stress.py is not installed)"
 def stress_module() -> ModuleType | None:
     """`solvers.stress`, or None when it does not exist (yet)."""
     try:
-        return importlib.import_module("solvers.stress")
+        return importlib.import_module("notchtube.solvers.stress")
     except ImportError:
         return None
 

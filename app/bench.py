@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import importlib
 
-from solvers.bending import solve
-from solvers.design import Design
-from solvers.timing import timeit
+from notchtube.solvers.bending import solve
+from notchtube.solvers.design import Design
+from notchtube.solvers.timing import timeit
 
 
 def bench_design(count: int) -> Design:
@@ -37,11 +37,11 @@ def solver_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
 # Benchmarks of later stages register here by module name: each module provides
 # `benchmarks(quick: bool) -> dict[str, dict[str, float]]`.
 OPTIONAL_BENCHMARKS = (
-    "solvers.stress",
-    "solvers.optimise",
-    "geometry.bench",
-    "app.bench_server",
-    "solvers.fea",
+    "notchtube.solvers.stress",
+    "notchtube.solvers.optimise",
+    "notchtube.geometry.bench",
+    "notchtube.app.bench_server",
+    "notchtube.solvers.fea",
 )
 
 

@@ -17,11 +17,10 @@ from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
-
-from app.probe import ProbeClient
-from app.server import Dashboard, start
-from app.session import Session, Timing
-from solvers.design import Design
+from notchtube.app.probe import ProbeClient
+from notchtube.app.server import Dashboard, start
+from notchtube.app.session import Session, Timing
+from notchtube.solvers.design import Design
 
 TARGETS_MS = {
     "dashboard_tension_change_event_to_flush": 30.0,

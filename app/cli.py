@@ -17,7 +17,7 @@ import tomllib
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
-from solvers.design import Design, DesignError, atomic_write_text
+from notchtube.solvers.design import Design, DesignError, atomic_write_text
 
 EXIT_USAGE = 2
 
@@ -112,7 +112,7 @@ def _number(name: str) -> Callable[[str], float]:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    from solvers.bending import solve
+    from notchtube.solvers.bending import solve
 
     design = load_design(args)
     state = solve(design, args.bending_tension, args.gripper_tension, unloading=args.unloading)
@@ -147,8 +147,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 def cmd_compensate(args: argparse.Namespace) -> int:
     import numpy as np
-
-    from solvers.compensation import compensate, compensation_table, reachable_angle
+    from notchtube.solvers.compensation import compensate, compensation_table, reachable_angle
 
     design = load_design(args)
     result = compensate(design, args.target_angle, args.gripper_tension, unloading=args.unloading)
@@ -176,7 +175,7 @@ def cmd_compensate(args: argparse.Namespace) -> int:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from solvers.calibrate import MAX_CSV_BYTES, calibrate, parse_measurements
+    from notchtube.solvers.calibrate import MAX_CSV_BYTES, calibrate, parse_measurements
 
     design = load_design(args)
     try:
@@ -217,7 +216,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def cmd_gripper(args: argparse.Namespace) -> int:
-    from solvers.gripper import gripper_report
+    from notchtube.solvers.gripper import gripper_report
 
     design = load_design(args)
     report = gripper_report(design.gripper, args.input_force, args.jaw_angle)
@@ -240,7 +239,7 @@ def cmd_gripper(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from app.bench import run_benchmarks
+    from notchtube.app.bench import run_benchmarks
 
     # viser prints its banner on stdout for every server it starts; keep stdout for the
     # one JSON object (or the table) of this command.
@@ -261,7 +260,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
-    from solvers.stress import check
+    from notchtube.solvers.stress import check
 
     design = load_design(args)
     result = check(design, args.bending_tension, args.gripper_tension)
@@ -301,7 +300,7 @@ def _progress_bar() -> Callable[[float, str], None] | None:
 
 
 def cmd_optimise(args: argparse.Namespace) -> int:
-    from solvers.optimise import optimise
+    from notchtube.solvers.optimise import optimise
 
     design = load_design(args)
     result = optimise(design, args.stock, progress=_progress_bar())
@@ -327,7 +326,7 @@ def cmd_optimise(args: argparse.Namespace) -> int:
 
 
 def cmd_fea(args: argparse.Namespace) -> int:
-    from solvers.fea import verify
+    from notchtube.solvers.fea import verify
 
     design = load_design(args)
     if not 1 <= args.notches <= design.notches.count:
@@ -357,11 +356,11 @@ def cmd_fea(args: argparse.Namespace) -> int:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from geometry.errors import GeometryError
-    from geometry.export import export_files
-    from geometry.review import vertex_colours
-    from geometry.tube import tube_mesh
-    from solvers.bending import solve
+    from notchtube.geometry.errors import GeometryError
+    from notchtube.geometry.export import export_files
+    from notchtube.geometry.review import vertex_colours
+    from notchtube.geometry.tube import tube_mesh
+    from notchtube.solvers.bending import solve
 
     design = load_design(args)
     targets = {
@@ -395,7 +394,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
-    from app.server import serve
+    from notchtube.app.server import serve
 
     if not 1 <= args.port <= 65535:
         raise DesignError("--port", f"{args.port} is out of range: must be in [1, 65535]")
@@ -406,9 +405,20 @@ def cmd_serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _version() -> str:
+    """The installed distribution's version (pyproject.toml)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("notchtube")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     parser = _Parser(prog="notchtube", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"notchtube {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("serve", help="the live design dashboard (viser web app)")
@@ -477,7 +487,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="FILE", help="write the best design")
     p.set_defaults(func=cmd_optimise)
 
-    from solvers.fea.mesh import DEFAULT_REFINEMENT
+    from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT
 
     p = sub.add_parser("fea", help="finite-element verification of the proximal notches")
     _common(p)

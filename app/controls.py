@@ -12,8 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import viser
-
-from solvers.design import Design, DesignError
+from notchtube.solvers.design import Design, DesignError
 
 
 @dataclass(frozen=True)

@@ -10,18 +10,18 @@ from __future__ import annotations
 import json
 import re
 
-from geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
-from geometry.export import (
+from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
+from notchtube.geometry.export import (
     deformed_assembly,
     glb_bytes,
     stl_bytes,
     straight_assembly,
     threemf_bytes,
 )
-from geometry.review import vertex_colours
-from geometry.tube import tube_mesh
-from solvers.bending import State
-from solvers.design import Design, to_toml
+from notchtube.geometry.review import vertex_colours
+from notchtube.geometry.tube import tube_mesh
+from notchtube.solvers.bending import State
+from notchtube.solvers.design import Design, to_toml
 
 MESH_FORMATS = ("stl", "3mf", "glb")
 """Straight as-cut tube meshes."""

@@ -12,16 +12,15 @@ from typing import Any, Protocol
 
 import numpy as np
 import viser
-
-from app.controls import (
+from notchtube.app.controls import (
     ACTUATION_CONTROLS,
     DESIGN_CONTROLS,
     GRIPPER_CONTROLS,
     LOAD_CONTROLS,
     Control,
 )
-from geometry.review import COLOUR_MODES
-from solvers.design import Design, preset_names
+from notchtube.geometry.review import COLOUR_MODES
+from notchtube.solvers.design import Design, preset_names
 
 """Tube colour modes offered in the View folder."""
 

@@ -15,12 +15,11 @@ from typing import Any
 
 import numpy as np
 import viser
-
-from app.analysis import PoseStress
-from geometry.cache import BuildCache
-from solvers.bending import State, solve
-from solvers.design import Design
-from solvers.gripper import jaw_force_curve
+from notchtube.app.analysis import PoseStress
+from notchtube.geometry.cache import BuildCache
+from notchtube.solvers.bending import State, solve
+from notchtube.solvers.design import Design
+from notchtube.solvers.gripper import jaw_force_curve
 
 CURVE_POINTS = 25
 """Bending tensions per branch in the Θ–tension curve."""

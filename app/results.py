@@ -9,11 +9,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-
-from app.analysis import PoseStress
-from solvers.bending import State
-from solvers.design import Design
-from solvers.gripper import gripper_report
+from notchtube.app.analysis import PoseStress
+from notchtube.solvers.bending import State
+from notchtube.solvers.design import Design
+from notchtube.solvers.gripper import gripper_report
 
 
 def summary_markdown(state: State, pose: PoseStress | None, note: str) -> str:

@@ -13,9 +13,8 @@ from typing import Any
 
 import numpy as np
 import viser
-
-from app.sections import BentSections, SectionMeshes, bend_sections, cached_split
-from geometry import (
+from notchtube.app.sections import BentSections, SectionMeshes, bend_sections, cached_split
+from notchtube.geometry import (
     GripperMesh,
     Legend,
     TubeMesh,
@@ -27,9 +26,9 @@ from geometry import (
     tube_mesh,
     utilisation_scale,
 )
-from geometry.cache import BuildCache
-from solvers.bending import State, bending_cable_points, jaw_point
-from solvers.design import Design
+from notchtube.geometry.cache import BuildCache
+from notchtube.solvers.bending import State, bending_cable_points, jaw_point
+from notchtube.solvers.design import Design
 
 BENDING_CABLE_RGB = (40, 90, 220)
 GRIPPER_CABLE_RGB = (230, 140, 20)

@@ -11,10 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from geometry import TubeMesh
-from geometry.cache import BuildCache
-from solvers.chain import Chain
+from notchtube.geometry import TubeMesh
+from notchtube.geometry.cache import BuildCache
+from notchtube.solvers.chain import Chain
 
 RING_GROUPS = 2
 """Rigid sections alternate between this many merged nodes (sections colour mode)."""

@@ -14,9 +14,8 @@ import time
 from dataclasses import dataclass, field
 
 import viser
-
-from app.session import Session, opening_design
-from solvers.design import Design
+from notchtube.app.session import Session, opening_design
+from notchtube.solvers.design import Design
 
 log = logging.getLogger(__name__)
 

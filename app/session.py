@@ -18,18 +18,22 @@ from typing import Any
 
 import numpy as np
 import viser
-
-from app.analysis import UNAVAILABLE, PoseStress, pose_stress, stress_check
-from app.downloads import design_file, export_file, review_file
-from app.panels import Panels, ViewOptions
-from app.plots import Plots, cached_theta_curves
-from app.results import check_markdown, gripper_markdown, notch_table_markdown, summary_markdown
-from app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
-from app.tools import ToolsPanel
-from app.transport import wait_until_sent
-from app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
-from solvers.bending import State, solve
-from solvers.design import Design, DesignError, parse_design_text
+from notchtube.app.analysis import UNAVAILABLE, PoseStress, pose_stress, stress_check
+from notchtube.app.downloads import design_file, export_file, review_file
+from notchtube.app.panels import Panels, ViewOptions
+from notchtube.app.plots import Plots, cached_theta_curves
+from notchtube.app.results import (
+    check_markdown,
+    gripper_markdown,
+    notch_table_markdown,
+    summary_markdown,
+)
+from notchtube.app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
+from notchtube.app.tools import ToolsPanel
+from notchtube.app.transport import wait_until_sent
+from notchtube.app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
+from notchtube.solvers.bending import State, solve
+from notchtube.solvers.design import Design, DesignError, parse_design_text
 
 log = logging.getLogger(__name__)
 

@@ -18,11 +18,10 @@ from typing import Any, Protocol
 
 import numpy as np
 import viser
-
-from app.plots import add_xy_plot
-from app.scene import SceneView, fea_skin
-from app.tasks import TaskRunner
-from solvers.design import Design, DesignError
+from notchtube.app.plots import add_xy_plot
+from notchtube.app.scene import SceneView, fea_skin
+from notchtube.app.tasks import TaskRunner
+from notchtube.solvers.design import Design, DesignError
 
 log = logging.getLogger(__name__)
 
@@ -228,7 +227,7 @@ class ToolsPanel:
         design, target, grip = self.host.design, float(self.target.value), float(self.grip.value)
 
         def job() -> None:
-            from solvers.compensation import compensate
+            from notchtube.solvers.compensation import compensate
 
             self.compensate_text.content = "Computing…"
             try:
@@ -264,7 +263,7 @@ class ToolsPanel:
         names = [key for key, box in self.fit.items() if box.value]
 
         def job() -> None:
-            from solvers.calibrate import calibrate, parse_measurements
+            from notchtube.solvers.calibrate import calibrate, parse_measurements
 
             self.calibrate_text.content = f"Fitting {', '.join(names) or 'nothing'}…"
             try:
@@ -330,8 +329,8 @@ class ToolsPanel:
         stock = "default" if self.stock.value == "stock catalogue" else None
 
         def job() -> None:
-            from solvers.optimise import optimise
-            from solvers.stress import check
+            from notchtube.solvers.optimise import optimise
+            from notchtube.solvers.stress import check
 
             progress = self._reporter(self.progress, self.optimise_text, "Optimising")
             with self._busy(self.optimise_button, self.progress):
@@ -377,7 +376,7 @@ class ToolsPanel:
             return
 
         def job() -> None:
-            from solvers.fea import verify
+            from notchtube.solvers.fea import verify
 
             try:
                 progress = self._reporter(self.fea_progress, self.fea_text, "Running FEA")

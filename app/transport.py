@@ -8,15 +8,20 @@ frame of their own.
 
 The check reads the per-connection consumption cursor of viser's message buffer
 (`AsyncMessageBuffer.generator_cursors`, viser 1.1); without it (another viser
-version) `wait_until_sent` returns at once, and the readouts may share the scene's frame.
+version) `wait_until_sent` logs one warning and returns at once, and the readouts may
+share the scene's frame. pyproject.toml pins viser to the tested minor version.
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from typing import Any
 
 import viser
+
+LOG = logging.getLogger(__name__)
+_warned = False
 
 SEPARATE_TIMEOUT_S = 0.02
 """Longest wait for viser's sender to take the flushed messages, s."""
@@ -28,6 +33,14 @@ def _buffer(client: viser.ClientHandle) -> Any | None:
     state = getattr(connection, "_state", None)
     buffer = getattr(state, "message_buffer", None)
     if buffer is None or not isinstance(getattr(buffer, "generator_cursors", None), dict):
+        global _warned
+        if not _warned and connection is not None:
+            _warned = True
+            LOG.warning(
+                "viser %s hides its per-connection send cursor (tested with 1.1): readouts "
+                "may wait for the scene's WebGL frame",
+                getattr(viser, "__version__", "?"),
+            )
         return None
     return buffer
 

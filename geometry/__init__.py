@@ -3,8 +3,8 @@
 Uses manifold3d, trimesh and ezdxf on top of solvers/; never imports app/ or viser.
 """
 
-from geometry.bend import BentTube, bend_tube, bending_strain, chain_for
-from geometry.colours import (
+from notchtube.geometry.bend import BentTube, bend_tube, bending_strain, chain_for
+from notchtube.geometry.colours import (
     ColourScale,
     Legend,
     legend,
@@ -14,9 +14,9 @@ from geometry.colours import (
     strain_scale,
     utilisation_scale,
 )
-from geometry.errors import GeometryError
-from geometry.gripper_mesh import GripperMesh, gripper_mesh
-from geometry.tube import TubeMesh, expected_genus, tube_mesh
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.gripper_mesh import GripperMesh, gripper_mesh
+from notchtube.geometry.tube import TubeMesh, expected_genus, tube_mesh
 
 __all__ = [
     "BentTube",

@@ -6,13 +6,12 @@ Measures wall time over repeated runs and reports median and p95 in ms; asserts 
 from __future__ import annotations
 
 import numpy as np
-
-from geometry.bend import bend_tube, bending_strain, chain_for
-from geometry.colours import scalar_colours, strain_scale
-from geometry.cutpattern import cut_pattern, dxf_bytes
-from geometry.tube import build_tube_mesh, clear_cache, tube_mesh
-from solvers.design import Design
-from solvers.timing import timeit
+from notchtube.geometry.bend import bend_tube, bending_strain, chain_for
+from notchtube.geometry.colours import scalar_colours, strain_scale
+from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes
+from notchtube.geometry.tube import build_tube_mesh, clear_cache, tube_mesh
+from notchtube.solvers.design import Design
+from notchtube.solvers.timing import timeit
 
 TARGETS_MS = {
     "geometry_tube_build_20_notches_64_segments": 60.0,

@@ -9,10 +9,9 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
-
-from geometry.errors import GeometryError
-from geometry.tube import TubeMesh
-from solvers.design import Design
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.tube import TubeMesh
+from notchtube.solvers.design import Design
 
 TIP_TOLERANCE_MM = 0.01
 """mm: the bent distal face must be centred on, and square to, the chain's tip frame."""
@@ -50,7 +49,7 @@ class BentTube:
 
 def chain_for(design: Design, angles_rad: np.ndarray) -> ChainLike:
     """`solvers.chain.Chain` of `design` at the notch angles (rad, base first)."""
-    from solvers.chain import Chain
+    from notchtube.solvers.chain import Chain
 
     angles = np.asarray(angles_rad, dtype=float)
     if angles.shape != (design.notches.count,):

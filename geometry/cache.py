@@ -3,6 +3,6 @@
 Holds no code of its own; the one implementation lives in solvers/ (everything may use it).
 """
 
-from solvers.cache import BuildCache
+from notchtube.solvers.cache import BuildCache
 
 __all__ = ["BuildCache"]

@@ -9,10 +9,9 @@ import io
 from dataclasses import dataclass
 
 import numpy as np
-
-from geometry.errors import GeometryError
-from geometry.tube import TubeMesh
-from solvers.design import Design
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.tube import TubeMesh
+from notchtube.solvers.design import Design
 
 VIRIDIS = np.array(
     [

@@ -12,9 +12,9 @@ import math
 from dataclasses import dataclass
 from xml.sax.saxutils import escape
 
-from geometry.errors import GeometryError
-from geometry.notchcut import notch_cuts
-from solvers.design import Design
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.notchcut import notch_cuts
+from notchtube.solvers.design import Design
 
 QUARTER_BULGE = math.tan(math.pi / 8)
 """DXF bulge of a 90 deg counter-clockwise arc (tan of a quarter of the included angle)."""

@@ -13,14 +13,13 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
-
-from geometry.bend import ChainLike, bend_tube, chain_for
-from geometry.colours import section_colours
-from geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
-from geometry.errors import GeometryError
-from geometry.gripper_mesh import gripper_mesh
-from geometry.tube import tube_mesh
-from solvers.design import Design, atomic_write_bytes
+from notchtube.geometry.bend import ChainLike, bend_tube, chain_for
+from notchtube.geometry.colours import section_colours
+from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.gripper_mesh import gripper_mesh
+from notchtube.geometry.tube import tube_mesh
+from notchtube.solvers.design import Design, atomic_write_bytes
 
 PathLike = str | os.PathLike[str]
 
@@ -232,6 +231,6 @@ def _chain(design: Design, chain: ChainLike | None, angles_rad: np.ndarray | Non
         return chain
     if angles_rad is not None:
         return chain_for(design, angles_rad)
-    from solvers.bending import solve
+    from notchtube.solvers.bending import solve
 
     return solve(design).chain

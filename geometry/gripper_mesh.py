@@ -9,11 +9,10 @@ from dataclasses import dataclass, replace
 
 import manifold3d as m3d
 import numpy as np
-
-from geometry.cache import BuildCache
-from geometry.errors import GeometryError
-from solvers.design import Design, DesignError, Gripper
-from solvers.gripper import groove_geometry, linkage_pose
+from notchtube.geometry.cache import BuildCache
+from notchtube.geometry.errors import GeometryError
+from notchtube.solvers.design import Design, DesignError, Gripper
+from notchtube.solvers.gripper import groove_geometry, linkage_pose
 
 CIRCLE_SEGMENTS = 32
 """Polygon vertices of every pin, boss and body cylinder."""

@@ -9,8 +9,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from solvers.design import Design
+from notchtube.solvers.design import Design
 
 _TANGENT_TOL = 1e-9
 """Relative (to r_o) band in which a parallel cut counts as tangent to the bore."""

@@ -7,17 +7,16 @@ build or bend meshes itself.
 from __future__ import annotations
 
 import numpy as np
-
-from geometry.bend import bending_strain
-from geometry.colours import (
+from notchtube.geometry.bend import bending_strain
+from notchtube.geometry.colours import (
     scalar_colours,
     section_colours,
     strain_scale,
     utilisation_scale,
 )
-from geometry.errors import GeometryError
-from geometry.tube import TubeMesh
-from solvers.bending import State, segment_model
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.tube import TubeMesh
+from notchtube.solvers.bending import State, segment_model
 
 COLOUR_MODES = ("utilisation", "strain", "sections")
 
@@ -39,7 +38,7 @@ def vertex_utilisation(mesh: TubeMesh, state: State) -> np.ndarray:
     """(n,) utilisation sigma_vm / (sigma_y / SF) under the transverse tip load at every
     vertex of the notches' beams (roots included) for the pose of `state`; the rest of the
     uncut rings (rigid in the model) get 0."""
-    from solvers.stress import section_stress
+    from notchtube.solvers.stress import section_stress
 
     design = state.design
     out = np.zeros(len(mesh.vertices))

@@ -10,13 +10,12 @@ from dataclasses import dataclass
 
 import manifold3d as m3d
 import numpy as np
+from notchtube.geometry.cache import BuildCache
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.notchcut import NotchCut, notch_cuts
+from notchtube.solvers.design import Design
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-
-from geometry.cache import BuildCache
-from geometry.errors import GeometryError
-from geometry.notchcut import NotchCut, notch_cuts
-from solvers.design import Design
 
 DEFAULT_SEGMENTS = 64
 """Circular resolution: polygon vertices per ring."""

@@ -27,9 +27,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app.probe import ProbeClient
-from app.server import start
-from solvers.design import Design
+from notchtube.app.probe import ProbeClient
+from notchtube.app.server import start
+from notchtube.solvers.design import Design
 
 SLIDERS = {
     "Bending tension (N)": (0.2, 4.0, 0.05),

@@ -3,8 +3,8 @@
 Pure numpy/scipy; never imports geometry/, app/, viser or manifold3d.
 """
 
-from solvers.bending import State, solve
-from solvers.design import Design, DesignError
-from solvers.stress import CheckResult, check
+from notchtube.solvers.bending import State, solve
+from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.stress import CheckResult, check
 
 __all__ = ["CheckResult", "Design", "DesignError", "State", "check", "solve"]

@@ -13,15 +13,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from notchtube.solvers.cache import BuildCache
+from notchtube.solvers.chain import Chain, ChainLayout
+from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError
+from notchtube.solvers.gripper_cable import CablePath, gripper_cable_path
+from notchtube.solvers.material import TwoDomainLaw, moment_curvature
+from notchtube.solvers.sections import NotchSection, section_for
+from notchtube.solvers.statics import load_moments
 from scipy.optimize import root
-
-from solvers.cache import BuildCache
-from solvers.chain import Chain, ChainLayout
-from solvers.design import MAX_TENSION_N, Design, DesignError
-from solvers.gripper_cable import CablePath, gripper_cable_path
-from solvers.material import TwoDomainLaw, moment_curvature
-from solvers.sections import NotchSection, section_for
-from solvers.statics import load_moments
 
 
 @dataclass(frozen=True)

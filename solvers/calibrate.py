@@ -16,10 +16,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from notchtube.solvers.bending import solve
+from notchtube.solvers.design import Design, DesignError
 from scipy.optimize import least_squares
-
-from solvers.bending import solve
-from solvers.design import Design, DesignError
 
 MAX_CSV_BYTES = 10 * 1024 * 1024
 

@@ -80,7 +80,7 @@ class Chain:
     @classmethod
     def from_design(cls, design: object, angles_rad: np.ndarray) -> Chain:
         """Chain of a `solvers.design.Design` for the given notch angles (rad, base first)."""
-        from solvers.sections import section_for
+        from notchtube.solvers.sections import section_for
 
         notches = design.notches  # type: ignore[attr-defined]
         neutral = np.array([section_for(design, d).neutral_x for d in notches.depths])

@@ -14,10 +14,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from notchtube.solvers.bending import segment_model, solve
+from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError, atomic_write_text
 from scipy.optimize import brentq
-
-from solvers.bending import segment_model, solve
-from solvers.design import MAX_TENSION_N, Design, DesignError, atomic_write_text
 
 
 @dataclass(frozen=True)

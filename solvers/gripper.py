@@ -8,9 +8,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from notchtube.solvers.design import DesignError, Gripper
 from numpy.typing import ArrayLike
-
-from solvers.design import DesignError, Gripper
 
 JAW_CURVE_POINTS = 61
 """Jaw angles sampled over [0, max_jaw_angle] when `jaw_force_curve` is given none."""

@@ -12,9 +12,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-
-from solvers.chain import Chain
-from solvers.statics import force_moment
+from notchtube.solvers.chain import Chain
+from notchtube.solvers.statics import force_moment
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

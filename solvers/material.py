@@ -10,11 +10,10 @@ from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
-
-from solvers.sections import NotchSection
+from notchtube.solvers.sections import NotchSection
 
 if TYPE_CHECKING:
-    from solvers.design import Material
+    from notchtube.solvers.design import Material
 
 RESIDUAL_STIFFNESS = 1e-9
 """Floor of the table's slope dM/dkappa as a fraction of E1 I: only a perfectly plastic

@@ -15,11 +15,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from notchtube.solvers.design import STATIC_DIR, Design, DesignError
+from notchtube.solvers.sections import section_for
+from notchtube.solvers.stress import CheckResult, Evaluation, check, evaluate
 from scipy.optimize import brentq, minimize
-
-from solvers.design import STATIC_DIR, Design, DesignError
-from solvers.sections import section_for
-from solvers.stress import CheckResult, Evaluation, check, evaluate
 
 Progress = Callable[[float, str], None]
 """progress(fraction in [0, 1], message) — the dashboard's progress bar."""
@@ -775,7 +774,7 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     """`notchtube bench` entries: one stock-tube optimisation (both methods, rounding and
     re-check; target 3 s) and, unless `quick`, the whole shipped catalogue (target 30 s).
     Section tables cached by earlier runs make repeats faster than a first run."""
-    from solvers.timing import timeit
+    from notchtube.solvers.timing import timeit
 
     design = Design.default()
     out = {

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from solvers.design import Design
+    from notchtube.solvers.design import Design
 
 PATTERNS = ("bilateral", "unilateral")
 """Notch patterns `notch_section` accepts ("tube" comes from `tube_section`)."""

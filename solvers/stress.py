@@ -11,12 +11,11 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
-
-from solvers.bending import State, segment_model, solve
-from solvers.cache import BuildCache
-from solvers.design import MAX_TENSION_N, Design
-from solvers.material import TwoDomainLaw, moment_curvature
-from solvers.sections import NotchSection
+from notchtube.solvers.bending import State, segment_model, solve
+from notchtube.solvers.cache import BuildCache
+from notchtube.solvers.design import MAX_TENSION_N, Design
+from notchtube.solvers.material import TwoDomainLaw, moment_curvature
+from notchtube.solvers.sections import NotchSection
 
 POSES_PER_BRANCH = 48
 """Poses sampled on each friction branch, evenly spaced in the total angle Theta."""
@@ -1101,7 +1100,7 @@ def _strain_message(design: Design, seg: _Segment, closure: float) -> str:
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     """`notchtube bench` entry: the full check of a 20-notch design (D1 stretched, friction
     on), sweep of both branches, every notch, face and check point (target 20 ms median)."""
-    from solvers.timing import timeit
+    from notchtube.solvers.timing import timeit
 
     design = Design.default().with_values({"notches.count": 20, "cables.friction": 0.15})
     check(design)  # builds the section tables once, as the dashboard does on a geometry edit

@@ -14,9 +14,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-from app.server import Dashboard, start
-from solvers.design import Design
+from notchtube.app.server import Dashboard, start
+from notchtube.solvers.design import Design
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -33,7 +32,6 @@ SCREENSHOTS = Path(__file__).resolve().parent.parent / "docs" / "screenshots"
 VIEWPORT = {"width": 1280, "height": 800}
 
 pytestmark = [
-    pytest.mark.skipif(not os.path.exists(CHROMIUM), reason=f"{CHROMIUM} is not installed"),
     pytest.mark.filterwarnings("ignore::DeprecationWarning"),
 ]
 
@@ -47,7 +45,10 @@ def dashboard() -> Iterator[Dashboard]:
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    sync_api = pytest.importorskip("playwright.sync_api")
+    from playwright import sync_api
+
+    if not os.path.exists(CHROMIUM):
+        pytest.fail(f"{CHROMIUM} is missing: scripts/test installs Debian's chromium")
     with sync_api.sync_playwright() as playwright:
         chromium = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         yield chromium
@@ -103,7 +104,8 @@ def readout(page: Any) -> str:
 
 def canvas_pixels(page: Any) -> np.ndarray:
     """RGB pixels of the 3D canvas as rendered."""
-    image = pytest.importorskip("PIL.Image")
+    from PIL import Image as image
+
     png = page.locator("canvas").first.screenshot()
     return np.asarray(image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
@@ -178,7 +180,8 @@ def test_two_tabs_hold_different_designs(browser: Any, dashboard: Dashboard) -> 
 
 
 def test_stl_download_arrives_and_is_watertight(page: Any, tmp_path: Path) -> None:
-    trimesh = pytest.importorskip("trimesh")
+    import trimesh
+
     page.get_by_text("Files", exact=True).first.click()
     button = page.get_by_role("button", name="Download STL")
     button.wait_for(timeout=10_000)

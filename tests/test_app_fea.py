@@ -6,10 +6,9 @@ from __future__ import annotations
 import time
 
 import pytest
+from notchtube.app.scene import FEA_SKIN_NODE
+from notchtube.app.tools import FEA_LOCK
 from test_app_server import Tab, dashboard, tab
-
-from app.scene import FEA_SKIN_NODE
-from app.tools import FEA_LOCK
 
 __all__ = ["dashboard", "tab"]  # pytest fixtures, imported for use here
 
@@ -63,7 +62,7 @@ def test_second_fea_is_refused_while_one_runs(tab: Tab) -> None:
 def test_fea_of_another_tab_blocks_this_one(tab: Tab, dashboard, monkeypatch) -> None:
     import threading
 
-    import solvers.fea
+    import notchtube.solvers.fea as fea_pkg
 
     release = threading.Event()
 
@@ -71,7 +70,7 @@ def test_fea_of_another_tab_blocks_this_one(tab: Tab, dashboard, monkeypatch) ->
         release.wait(10.0)
         raise ValueError("stopped by the test")
 
-    monkeypatch.setattr(solvers.fea, "verify", slow)
+    monkeypatch.setattr(fea_pkg, "verify", slow)
     other = Tab(dashboard)
     try:
         _run(other, notches=1, refinement=1)
@@ -87,12 +86,12 @@ def test_fea_of_another_tab_blocks_this_one(tab: Tab, dashboard, monkeypatch) ->
 
 
 def test_fea_error_is_shown_and_session_carries_on(tab: Tab, monkeypatch) -> None:
-    import solvers.fea
+    import notchtube.solvers.fea as fea_pkg
 
     def broken(*args: object, **kwargs: object) -> object:
         raise ValueError("notches: 9 exceeds the design")
 
-    monkeypatch.setattr(solvers.fea, "verify", broken)
+    monkeypatch.setattr(fea_pkg, "verify", broken)
     tools = tab.session.tools
     _run(tab, notches=1, refinement=1)
     assert tools.fea.join(10.0)

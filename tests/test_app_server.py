@@ -7,11 +7,10 @@ import math
 from collections.abc import Iterator
 
 import pytest
-
-from app.probe import ProbeClient
-from app.server import Dashboard, start
-from app.session import DEFAULT_BENDING_TENSION_N, Session
-from solvers.design import Design
+from notchtube.app.probe import ProbeClient
+from notchtube.app.server import Dashboard, start
+from notchtube.app.session import DEFAULT_BENDING_TENSION_N, Session
+from notchtube.solvers.design import Design
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -158,9 +157,9 @@ def test_tabs_hold_their_own_designs(dashboard: Dashboard) -> None:
 def test_exception_in_an_update_is_shown_and_the_next_change_works(
     tab: Tab, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import app.session
+    import notchtube.app.session as session_mod
 
-    real = app.session.solve
+    real = session_mod.solve
     calls = {"n": 0}
 
     def flaky(*args: object, **kwargs: object) -> object:
@@ -169,7 +168,7 @@ def test_exception_in_an_update_is_shown_and_the_next_change_works(
             raise RuntimeError("injected failure")
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(app.session, "solve", flaky)
+    monkeypatch.setattr(session_mod, "solve", flaky)
     good = tab.session.design
     tab.set("cables.bending_tension", 0.75)
     assert "Update failed" in tab.status and "injected failure" in tab.status
@@ -203,7 +202,7 @@ def test_preset_and_design_upload(tab: Tab) -> None:
 
 
 def test_design_download_round_trips(tab: Tab) -> None:
-    from solvers.design import parse_design_text
+    from notchtube.solvers.design import parse_design_text
 
     tab.set("notches.count", 9)
     tab.session.download_design(False)
@@ -230,8 +229,7 @@ def test_exports_are_valid_files(tab: Tab) -> None:
 
     import ezdxf
     import trimesh
-
-    from geometry import tube_mesh
+    from notchtube.geometry import tube_mesh
 
     expected = tube_mesh(tab.session.design)
     stl = trimesh.load(io.BytesIO(_download(tab, "stl")), file_type="stl")
@@ -271,7 +269,7 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
     import threading
     import time
 
-    from app.worker import FairLock, LatestWinsWorker, Wake
+    from notchtube.app.worker import FairLock, LatestWinsWorker, Wake
 
     seen: list[Wake] = []
     gate = threading.Event()
@@ -314,7 +312,7 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
 def test_locked_worker_serves_wakeups_that_arrive_while_it_waits_for_the_lock() -> None:
     import threading
 
-    from app.worker import FairLock, LatestWinsWorker
+    from notchtube.app.worker import FairLock, LatestWinsWorker
 
     lock, seen = FairLock(), []
     worker = LatestWinsWorker(seen.append, name="locked", lock=lock)
@@ -334,7 +332,7 @@ def test_activity_gate_counts_active_workers_and_wakes_waiters() -> None:
     import threading
     import time
 
-    from app.worker import ActivityGate, LatestWinsWorker
+    from notchtube.app.worker import ActivityGate, LatestWinsWorker
 
     gate, release = ActivityGate(), threading.Event()
     worker = LatestWinsWorker(lambda wake: release.wait(5), name="gated", gate=gate)
@@ -369,10 +367,9 @@ def test_review_glb_is_the_bent_coloured_assembly(tab: Tab, tmp_path) -> None:
     import io
 
     import trimesh
-
-    from geometry.export import export_files
-    from geometry.review import vertex_colours
-    from geometry.tube import tube_mesh
+    from notchtube.geometry.export import export_files
+    from notchtube.geometry.review import vertex_colours
+    from notchtube.geometry.tube import tube_mesh
 
     tab.set("cables.bending_tension", 1.0)
     assert tab.session.wait_idle()
@@ -397,9 +394,8 @@ def test_scene_gripper_quaternion_matches_the_tip_frame() -> None:
     """The closed-form y-rotation quaternion of app.scene equals SO3.from_matrix."""
     import numpy as np
     import viser
-
-    from app.scene import _wxyz
-    from solvers.bending import solve
+    from notchtube.app.scene import _wxyz
+    from notchtube.solvers.bending import solve
 
     for tension in (0.0, 0.7, 3.0):
         frame = solve(Design.default(), tension).chain.tip_frame()

@@ -9,10 +9,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from interface_keys import SOLVE_KEYS
-
-from solvers import Design, DesignError
-from solvers.bending import backbone_moments, capstan, segment_model, solve, tension_sweep
-from solvers.sections import section_for
+from notchtube.solvers import Design, DesignError
+from notchtube.solvers.bending import backbone_moments, capstan, segment_model, solve, tension_sweep
+from notchtube.solvers.sections import section_for
 
 LINEAR_60 = {"material.youngs_modulus": 60000.0, "material.plateau_modulus": 60000.0}
 

@@ -6,10 +6,9 @@ import math
 
 import numpy as np
 import pytest
-
-from solvers import Design, DesignError
-from solvers.bending import solve
-from solvers.calibrate import calibrate, parse_measurements
+from notchtube.solvers import Design, DesignError
+from notchtube.solvers.bending import solve
+from notchtube.solvers.calibrate import calibrate, parse_measurements
 
 LINEAR = {"material.plateau_modulus": 50000.0}
 

@@ -8,9 +8,8 @@ import sys
 
 import pytest
 from interface_keys import CHECK_KEYS, SOLVE_KEYS
-
-from app.cli import main, parse_value
-from solvers import Design
+from notchtube.app.cli import main, parse_value
+from notchtube.solvers import Design
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -79,7 +78,7 @@ def test_no_traceback_in_a_real_process(tmp_path) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text("[notches]\ndepth = [1.0, 2.0]\n")
     proc = subprocess.run(
-        [sys.executable, "-m", "app.cli", "solve", str(bad)],
+        [sys.executable, "-m", "notchtube.app.cli", "solve", str(bad)],
         capture_output=True,
         text=True,
         timeout=60,

@@ -8,10 +8,9 @@ import math
 
 import numpy as np
 import pytest
-
-from solvers import Design, DesignError
-from solvers.bending import solve
-from solvers.compensation import compensate, compensation_table, reachable_angle
+from notchtube.solvers import Design, DesignError
+from notchtube.solvers.bending import solve
+from notchtube.solvers.compensation import compensate, compensation_table, reachable_angle
 
 
 @pytest.mark.parametrize(("target", "grip"), [(20.0, 0.5), (40.0, 1.0), (60.0, 2.0)])

@@ -7,9 +7,8 @@ import os
 import tomllib
 
 import pytest
-
-from solvers import Design, DesignError
-from solvers.design import PRESET_DIR, parse_design_text, preset_names
+from notchtube.solvers import Design, DesignError
+from notchtube.solvers.design import PRESET_DIR, parse_design_text, preset_names
 
 
 def test_default_is_reference_design_d1() -> None:

@@ -7,12 +7,17 @@ import math
 
 import numpy as np
 import pytest
+from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.fea import (
+    DEFAULT_REFINEMENT,
+    Divisions,
+    build_mesh,
+    plain_tube_check,
+    verify,
+)
+from notchtube.solvers.fea.elastic import assemble, face_fit
 from skfem import Basis, ElementHex2, ElementVector, asm
 from skfem.models.elasticity import lame_parameters, linear_elasticity
-
-from solvers.design import Design, DesignError
-from solvers.fea import DEFAULT_REFINEMENT, Divisions, build_mesh, plain_tube_check, verify
-from solvers.fea.elastic import assemble, face_fit
 
 
 @pytest.fixture(scope="module")

@@ -6,10 +6,8 @@ import io
 
 import numpy as np
 import pytest
-from PIL import Image
-
-from geometry.bend import TIP_TOLERANCE_MM, bend_tube, bending_strain, chain_for
-from geometry.colours import (
+from notchtube.geometry.bend import TIP_TOLERANCE_MM, bend_tube, bending_strain, chain_for
+from notchtube.geometry.colours import (
     NOTCH_COLOURS,
     OVERSTRAIN,
     PLATEAU,
@@ -22,9 +20,10 @@ from geometry.colours import (
     strain_scale,
     utilisation_scale,
 )
-from geometry.errors import GeometryError
-from geometry.tube import tube_mesh
-from solvers.design import Design
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.tube import tube_mesh
+from notchtube.solvers.design import Design
+from PIL import Image
 
 D1 = Design.default()
 
@@ -120,7 +119,6 @@ def test_a_chain_of_another_design_is_caught() -> None:
 
 
 def test_solvers_chain_agrees_with_the_reference() -> None:
-    pytest.importorskip("solvers.chain")
     for values in ({}, {"notches.count": 20}):
         d = D1.with_values(values)
         mesh = tube_mesh(d)
@@ -132,14 +130,12 @@ def test_solvers_chain_agrees_with_the_reference() -> None:
 
 
 def test_solvers_chain_unilateral_tip() -> None:
-    pytest.importorskip("solvers.chain")
     d = D1.with_values({"notches.pattern": "unilateral", "notches.depth": 2.4})
     bent = bend_tube(tube_mesh(d), chain_for(d, _angles(d, 60.0)))
     assert bent.tip_error_mm <= TIP_TOLERANCE_MM and bent.tip_plane_error_mm <= TIP_TOLERANCE_MM
 
 
 def test_chain_for_checks_the_angle_count() -> None:
-    pytest.importorskip("solvers.chain")
     with pytest.raises(GeometryError, match="12"):
         chain_for(D1, np.zeros(3))
 

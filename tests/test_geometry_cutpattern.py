@@ -11,8 +11,7 @@ import xml.etree.ElementTree as ET
 import ezdxf
 import numpy as np
 import pytest
-
-from geometry.cutpattern import (
+from notchtube.geometry.cutpattern import (
     QUARTER_BULGE,
     cut_pattern,
     dxf_bytes,
@@ -20,7 +19,7 @@ from geometry.cutpattern import (
     sidecar_bytes,
     svg_bytes,
 )
-from solvers.design import Design
+from notchtube.solvers.design import Design
 
 D1 = Design.default()
 SVG = "{http://www.w3.org/2000/svg}"

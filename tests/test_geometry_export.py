@@ -12,11 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-
-from geometry import export
-from geometry.colours import section_colours
-from geometry.errors import GeometryError
-from geometry.export import (
+from notchtube.geometry import export
+from notchtube.geometry.colours import section_colours
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.export import (
     deformed_assembly,
     export_files,
     glb_bytes,
@@ -24,8 +23,8 @@ from geometry.export import (
     straight_assembly,
     threemf_bytes,
 )
-from geometry.tube import tube_mesh
-from solvers.design import Design
+from notchtube.geometry.tube import tube_mesh
+from notchtube.solvers.design import Design
 
 D1 = Design.default()
 CORE = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
@@ -36,8 +35,7 @@ def angles(d: Design, total_deg: float = 80.0) -> np.ndarray:
 
 
 def chain(d: Design):  # type: ignore[no-untyped-def]
-    pytest.importorskip("solvers.chain")
-    from geometry.bend import chain_for
+    from notchtube.geometry.bend import chain_for
 
     return chain_for(d, angles(d))
 
@@ -72,7 +70,8 @@ def test_3mf_round_trip() -> None:
     (back,) = read_3mf(data)
     assert back.is_watertight and back.is_winding_consistent
     assert back.volume == pytest.approx(mesh.volume_mm3, rel=1e-6)
-    pytest.importorskip("lxml")  # trimesh reads 3MF only with lxml installed
+    import lxml  # noqa: F401  trimesh reads 3MF with lxml and networkx (test extra)
+
     scene = trimesh.load(io.BytesIO(data), file_type="3mf")
     (loaded,) = scene.geometry.values()
     assert loaded.is_watertight
@@ -128,7 +127,6 @@ def test_export_files_writes_everything(tmp_path: Path) -> None:
 
 
 def test_export_deformed_from_angles(tmp_path: Path) -> None:
-    pytest.importorskip("solvers.chain")
     export_files(D1, glb=tmp_path / "a.glb", deformed=True, angles_rad=angles(D1))
     scene = trimesh.load(tmp_path / "a.glb")
     assert len(scene.geometry) == 5

@@ -6,10 +6,9 @@ import manifold3d as m3d
 import numpy as np
 import pytest
 import trimesh
-
-from geometry.errors import GeometryError
-from geometry.gripper_mesh import gripper_mesh
-from solvers.design import Design
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.gripper_mesh import gripper_mesh
+from notchtube.solvers.design import Design
 
 D1 = Design.default()
 

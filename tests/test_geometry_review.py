@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from geometry.errors import GeometryError
-from geometry.review import beam_roots, vertex_colours, vertex_strain, vertex_utilisation
-from geometry.tube import tube_mesh
-from solvers import Design
-from solvers.bending import solve
-from solvers.stress import check
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.review import beam_roots, vertex_colours, vertex_strain, vertex_utilisation
+from notchtube.geometry.tube import tube_mesh
+from notchtube.solvers import Design
+from notchtube.solvers.bending import solve
+from notchtube.solvers.stress import check
 
 
 def test_vertex_utilisation_peaks_match_the_check_per_notch() -> None:

@@ -8,12 +8,11 @@ import threading
 import manifold3d as m3d
 import numpy as np
 import pytest
-
-from geometry import tube as tube_module
-from geometry.errors import GeometryError
-from geometry.notchcut import NotchCut, notch_cuts
-from geometry.tube import build_tube_mesh, expected_genus, tube_mesh
-from solvers.design import Design
+from notchtube.geometry import tube as tube_module
+from notchtube.geometry.errors import GeometryError
+from notchtube.geometry.notchcut import NotchCut, notch_cuts
+from notchtube.geometry.tube import build_tube_mesh, expected_genus, tube_mesh
+from notchtube.solvers.design import Design
 
 D1 = Design.default()
 

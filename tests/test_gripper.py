@@ -9,10 +9,8 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
-
-from solvers.design import Design, DesignError, Gripper
-from solvers.gripper import (
+from notchtube.solvers.design import Design, DesignError, Gripper
+from notchtube.solvers.gripper import (
     gripper_report,
     groove_geometry,
     jaw_force_curve,
@@ -21,6 +19,7 @@ from solvers.gripper import (
     needle_seating,
     stroke_mm,
 )
+from scipy.optimize import brentq
 
 
 def gripper_with(**values: object) -> Gripper:

@@ -9,12 +9,11 @@ import time
 
 import numpy as np
 import pytest
+from notchtube.solvers.design import Design
+from notchtube.solvers.material import MomentCurvature, TwoDomainLaw, moment_curvature
+from notchtube.solvers.sections import NotchSection, notch_section, tube_section
 from scipy.integrate import quad
 from scipy.optimize import brentq
-
-from solvers.design import Design
-from solvers.material import MomentCurvature, TwoDomainLaw, moment_curvature
-from solvers.sections import NotchSection, notch_section, tube_section
 
 R_O, R_I = 1.5, 1.25
 D1_DEPTH = 1.3954

@@ -8,9 +8,8 @@ import math
 
 import numpy as np
 import pytest
-
-from solvers import Design, DesignError
-from solvers.optimise import (
+from notchtube.solvers import Design, DesignError
+from notchtube.solvers.optimise import (
     METHODS,
     OptimisationResult,
     StockTube,
@@ -18,7 +17,7 @@ from solvers.optimise import (
     optimise,
     optimise_tube,
 )
-from solvers.stress import check
+from notchtube.solvers.stress import check
 
 D1 = Design.default()
 

@@ -8,10 +8,9 @@ from collections.abc import Callable
 
 import numpy as np
 import pytest
+from notchtube.solvers.design import Design
+from notchtube.solvers.sections import NotchSection, notch_section, section_for, tube_section
 from scipy.integrate import quad
-
-from solvers.design import Design
-from solvers.sections import NotchSection, notch_section, section_for, tube_section
 
 R_O, R_I = 1.5, 1.25  # D1 tube, mm
 D1_EXACT = R_O * (1.0 - math.sin(math.radians(4.0)))  # depth for alpha = 4 deg exactly

@@ -9,12 +9,11 @@ import math
 import numpy as np
 import pytest
 from interface_keys import CHECK_KEYS
-
-from solvers import Design
-from solvers.bending import jaw_point, segment_model, solve
-from solvers.chain import Chain
-from solvers.sections import notch_section, section_for
-from solvers.stress import (
+from notchtube.solvers import Design
+from notchtube.solvers.bending import jaw_point, segment_model, solve
+from notchtube.solvers.chain import Chain
+from notchtube.solvers.sections import notch_section, section_for
+from notchtube.solvers.stress import (
     CORNERS,
     benchmarks,
     branch_angles,

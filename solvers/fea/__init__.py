@@ -2,9 +2,9 @@
 Structured 27-node hexahedral mesh, solve, comparison; never imports geometry/, app/ or a mesher.
 """
 
-from solvers.fea.bench import benchmarks
-from solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
-from solvers.fea.verify import (
+from notchtube.solvers.fea.bench import benchmarks
+from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
+from notchtube.solvers.fea.verify import (
     CornerStress,
     FeaResult,
     FeaSurface,

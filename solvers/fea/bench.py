@@ -19,8 +19,8 @@ QUICK_REFINEMENT = 1
 
 def _run(refinement: int, repeat: int) -> tuple[list[float], float, int]:
     """In the child: wall times (ms) of `repeat` verifications, peak RSS (MB), elements."""
-    from solvers.design import Design
-    from solvers.fea.verify import verify
+    from notchtube.solvers.design import Design
+    from notchtube.solvers.fea.verify import verify
 
     design = Design.default()
     samples, elements = [], 0
@@ -33,7 +33,7 @@ def _run(refinement: int, repeat: int) -> tuple[list[float], float, int]:
 
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     """`fea_3_notches`: D1, three notches, default refinement, 3 runs (quick: once, coarse)."""
-    from solvers.fea.mesh import DEFAULT_REFINEMENT
+    from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT
 
     refinement, repeat = (QUICK_REFINEMENT, 1) if quick else (DEFAULT_REFINEMENT, 3)
     with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:

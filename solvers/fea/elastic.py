@@ -12,10 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
+from notchtube.solvers.fea.mesh import TubeMesh
 from skfem import CellBasis, ElementHex2
 from skfem.models.elasticity import lame_parameters
-
-from solvers.fea.mesh import TubeMesh
 
 INTORDER = 4
 """Quadrature order of the stiffness: 3 x 3 x 3 Gauss points (full integration of Hex2)."""

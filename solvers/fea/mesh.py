@@ -15,10 +15,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.sections import NotchSection, section_for
 from skfem import Dofs, ElementHex2, MeshHex1, MeshHex2
-
-from solvers.design import Design, DesignError
-from solvers.sections import NotchSection, section_for
 
 GROWTH = 1.5
 """Size ratio of neighbouring cells in the graded transitions."""

@@ -19,10 +19,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-
-from solvers.bending import State, segment_model, solve
-from solvers.design import Design, DesignError
-from solvers.fea.elastic import (
+from notchtube.solvers.bending import State, segment_model, solve
+from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.fea.elastic import (
     ElasticModel,
     Wrench,
     assemble,
@@ -34,8 +33,8 @@ from solvers.fea.elastic import (
     solve_clamped,
     stress,
 )
-from solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
-from solvers.stress import (
+from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
+from notchtube.solvers.stress import (
     CORNERS,
     FACES,
     Governing,
@@ -44,7 +43,7 @@ from solvers.stress import (
     load_response,
     section_stress,
 )
-from solvers.stress import torsion_model as analytic_torsion
+from notchtube.solvers.stress import torsion_model as analytic_torsion
 
 Progress = Callable[[float, str], None]
 """progress(fraction in [0, 1], message): called between stages; raise from it to cancel."""
