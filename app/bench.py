@@ -34,9 +34,7 @@ def solver_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     return out
 
 
-# Benchmarks of later stages register here by module name: each module provides
-# `benchmarks(quick: bool) -> dict[str, dict[str, float]]`.
-OPTIONAL_BENCHMARKS = (
+BENCHMARK_MODULES = (
     "notchtube.solvers.stress",
     "notchtube.solvers.optimise",
     "notchtube.geometry.bench",
@@ -46,14 +44,10 @@ OPTIONAL_BENCHMARKS = (
 
 
 def run_benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
-    """Every available benchmark, keyed by operation name."""
+    """Every benchmark, keyed by operation name. Each module of `BENCHMARK_MODULES`
+    provides `benchmarks(quick: bool) -> dict[str, dict[str, float]]`; a missing module is
+    an error, never a silently shorter report."""
     out = solver_benchmarks(quick)
-    for name in OPTIONAL_BENCHMARKS:
-        try:
-            module = importlib.import_module(name)
-        except ImportError:
-            continue
-        func = getattr(module, "benchmarks", None)
-        if func is not None:
-            out.update(func(quick))
+    for name in BENCHMARK_MODULES:
+        out.update(importlib.import_module(name).benchmarks(quick))
     return out

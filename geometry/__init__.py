@@ -3,7 +3,7 @@
 Uses manifold3d, trimesh and ezdxf on top of solvers/; never imports app/ or viser.
 """
 
-from notchtube.geometry.bend import BentTube, bend_tube, bending_strain, chain_for
+from notchtube.geometry.bend import BentTube, bend_tube, chain_for
 from notchtube.geometry.colours import (
     ColourScale,
     Legend,
@@ -26,7 +26,6 @@ __all__ = [
     "Legend",
     "TubeMesh",
     "bend_tube",
-    "bending_strain",
     "chain_for",
     "expected_genus",
     "gripper_mesh",

@@ -5,11 +5,12 @@ Measures wall time over repeated runs and reports median and p95 in ms; asserts 
 
 from __future__ import annotations
 
-import numpy as np
-from notchtube.geometry.bend import bend_tube, bending_strain, chain_for
+from notchtube.geometry.bend import bend_tube, chain_for
 from notchtube.geometry.colours import scalar_colours, strain_scale
 from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes
+from notchtube.geometry.review import vertex_strain
 from notchtube.geometry.tube import build_tube_mesh, clear_cache, tube_mesh
+from notchtube.solvers.bending import solve
 from notchtube.solvers.design import Design
 from notchtube.solvers.timing import timeit
 
@@ -26,11 +27,9 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     the DXF cut pattern of the same design; each entry also carries its `target_ms`."""
     design = Design.default().with_values({"notches.count": 20})
     repeat = 10 if quick else 40
-    count = design.notches.count
-    angles = np.full(count, np.radians(90.0) / count)
+    state = solve(design, 1.5)
     mesh = tube_mesh(design)
-    chain = chain_for(design, angles)
-    neutral = np.zeros(count)  # bilateral notches bend about the tube axis
+    chain = chain_for(design, state.angles)
     scale = strain_scale(design)
 
     def build() -> None:
@@ -39,7 +38,7 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
 
     def bend_and_recolour() -> None:
         bend_tube(mesh, chain)
-        scalar_colours(bending_strain(mesh, angles, neutral), scale)
+        scalar_colours(vertex_strain(mesh, state), scale)
 
     out = {
         "geometry_tube_build_20_notches_64_segments": timeit(build, repeat),

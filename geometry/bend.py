@@ -86,23 +86,3 @@ def bend_tube(mesh: TubeMesh, chain: ChainLike) -> BentTube:
         tip_error_mm=error,
         tip_plane_error_mm=plane,
     )
-
-
-def bending_strain(
-    mesh: TubeMesh, notch_angles_rad: np.ndarray, neutral_x_mm: np.ndarray
-) -> np.ndarray:
-    """Axial bending strain at every vertex (dimensionless; rings carry none).
-
-    In notch j of width h_j bent by theta_j about the axis x = x_n,j, a fibre at x has
-    strain -(theta_j / h_j)(x - x_n,j): compression on the +x (cable) side.
-    """
-    theta = np.asarray(notch_angles_rad, dtype=float)
-    xn = np.asarray(neutral_x_mm, dtype=float)
-    if theta.shape != (mesh.notch_count,) or xn.shape != (mesh.notch_count,):
-        raise GeometryError(f"bending strain: need {mesh.notch_count} angles and neutral axes")
-    curvature = np.zeros(len(mesh.section_starts))
-    curvature[1::2] = theta / mesh.section_lengths[1::2]
-    offset = np.zeros(len(mesh.section_starts))
-    offset[1::2] = xn
-    k = mesh.section_index
-    return -curvature[k] * (mesh.vertices[:, 0] - offset[k])

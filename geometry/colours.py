@@ -1,6 +1,6 @@
 """Vertex colours of the review mesh on fixed, documented scales, and their legend (text + PNG).
 
-Pure numpy colour tables (no matplotlib), a PIL legend image; must not move vertices or write files.
+Colour tables as numpy arrays (viridis from trimesh's shipped table, no matplotlib), a PIL legend image; must not move vertices or write files.
 """
 
 from __future__ import annotations
@@ -12,22 +12,11 @@ import numpy as np
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.tube import TubeMesh
 from notchtube.solvers.design import Design
+from notchtube.solvers.material import TwoDomainLaw
+from trimesh.resources import get_json
 
-VIRIDIS = np.array(
-    [
-        [68, 1, 84],
-        [71, 44, 122],
-        [59, 81, 139],
-        [44, 113, 142],
-        [33, 145, 140],
-        [40, 174, 128],
-        [94, 201, 98],
-        [173, 220, 48],
-        [253, 231, 37],
-    ],
-    dtype=float,
-)
-"""sRGB stops of viridis at 0, 1/8, ..., 1 (the elastic band)."""
+VIRIDIS = 255.0 * np.asarray(get_json("color_map.json.gzip")["viridis"], dtype=float)
+"""(256, 3) sRGB of matplotlib's viridis (the table trimesh ships), 0 -> 1: the elastic band."""
 PLATEAU = np.array([[253, 174, 97], [244, 109, 67], [215, 48, 39], [165, 0, 38]], dtype=float)
 """sRGB stops of the warm band (ColorBrewer RdYlBu's warm half): the superelastic plateau."""
 OVERSTRAIN = np.array([255, 0, 255], dtype=np.uint8)
@@ -100,11 +89,7 @@ def utilisation_scale(design: Design) -> ColourScale:
     """Utilisation sigma / (sigma_y / SF): elastic band to 1, plateau band to the utilisation
     of the stress at the recoverable strain on the two-domain law, SF sigma(eps_r) / sigma_y."""
     m = design.material
-    eps_r = m.recoverable_strain
-    if eps_r <= m.yield_strain:
-        stress = m.youngs_modulus * eps_r
-    else:
-        stress = m.first_yield_stress + m.plateau_modulus * (eps_r - m.yield_strain)
+    stress = float(TwoDomainLaw.from_material(m).stress(np.array(m.recoverable_strain)))
     limit = design.load.safety_factor * stress / m.first_yield_stress
     return ColourScale(
         quantity="utilisation",

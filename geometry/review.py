@@ -7,8 +7,8 @@ build or bend meshes itself.
 from __future__ import annotations
 
 import numpy as np
-from notchtube.geometry.bend import bending_strain
 from notchtube.geometry.colours import (
+    notch_field,
     scalar_colours,
     section_colours,
     strain_scale,
@@ -16,7 +16,7 @@ from notchtube.geometry.colours import (
 )
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.tube import TubeMesh
-from notchtube.solvers.bending import State, segment_model
+from notchtube.solvers.bending import State
 
 COLOUR_MODES = ("utilisation", "strain", "sections")
 
@@ -59,9 +59,13 @@ def vertex_utilisation(mesh: TubeMesh, state: State) -> np.ndarray:
 
 
 def vertex_strain(mesh: TubeMesh, state: State) -> np.ndarray:
-    """(n,) axial bending strain at every vertex for the pose of `state`."""
-    neutral = segment_model(state.design).neutral_x
-    return bending_strain(mesh, state.angles, neutral)
+    """(n,) |bending strain| for the pose of `state`: every vertex of notch j carries the
+    notch's peak (extreme-fibre) strain `state.strains[j]` from the solver, rest angle
+    included, as the dashboard colours it; rings (rigid) carry 0.
+
+    A per-fibre field -(theta/h)(x - x_n) would be zero on every bilateral mesh: its beam
+    vertices sit at x = 0 because the beam is narrower than one polygon step."""
+    return notch_field(mesh, state.strains)
 
 
 def vertex_colours(mesh: TubeMesh, state: State, mode: str = "utilisation") -> np.ndarray:

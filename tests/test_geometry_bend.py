@@ -6,7 +6,7 @@ import io
 
 import numpy as np
 import pytest
-from notchtube.geometry.bend import TIP_TOLERANCE_MM, bend_tube, bending_strain, chain_for
+from notchtube.geometry.bend import TIP_TOLERANCE_MM, bend_tube, chain_for
 from notchtube.geometry.colours import (
     NOTCH_COLOURS,
     OVERSTRAIN,
@@ -140,13 +140,18 @@ def test_chain_for_checks_the_angle_count() -> None:
         chain_for(D1, np.zeros(3))
 
 
-def test_bending_strain_is_the_stretch_of_axial_edges() -> None:
+def test_bend_stretches_axial_edges_by_the_fibre_strain() -> None:
     d = D1.with_values({"notches.pattern": "unilateral", "notches.depth": 2.4})
     mesh = tube_mesh(d)
     angles = _angles(d, 60.0)
     neutral = np.full(d.notches.count, -0.3)
     bent = bend_tube(mesh, ReferenceChain(d, angles, neutral))
-    strain = bending_strain(mesh, angles, neutral)
+    # Closed form: in notch j (width h_j, angle theta_j, neutral axis x_n) a fibre at x has
+    # strain -(theta_j / h_j)(x - x_n); rings are rigid.
+    k = mesh.section_index
+    curvature = np.zeros(len(mesh.section_starts))
+    curvature[1::2] = angles / mesh.section_lengths[1::2]
+    strain = -curvature[k] * (mesh.vertices[:, 0] - np.where(k % 2 == 1, -0.3, 0.0))
     edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]])
     a, b = mesh.vertices[edges[:, 0]], mesh.vertices[edges[:, 1]]
     same_notch = (mesh.section_index[edges[:, 0]] == mesh.section_index[edges[:, 1]]) & (
@@ -178,11 +183,19 @@ def test_utilisation_scale_bands() -> None:
     )
     c = scalar_colours(np.array([0.0, 1.0, 1.0 + 1e-9, 577.5 / 450.0, 1.3, -0.5, np.nan]), scale)
     assert c.dtype == np.uint8 and c.shape == (7, 4) and (c[:, 3] == 255).all()
-    assert (c[0, :3] == VIRIDIS[0]).all() and (c[1, :3] == VIRIDIS[-1]).all()
+    assert (c[0, :3] == VIRIDIS[0].round()).all() and (c[1, :3] == VIRIDIS[-1].round()).all()
     assert (c[2, :3] == PLATEAU[0]).all() and (c[3, :3] == PLATEAU[-1]).all()
     assert (c[4, :3] == OVERSTRAIN).all()
     assert (c[5] == scalar_colours(np.array([0.5]), scale)[0]).all()  # magnitude
     assert (c[6, :3] == UNKNOWN).all()
+
+
+def test_elastic_band_is_viridis() -> None:
+    """Published viridis sRGB (matplotlib) at 0, 1/4, 1/2, 3/4, 1, within rounding."""
+    reference = [(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)]
+    scale = utilisation_scale(D1)
+    rgb = scalar_colours(np.linspace(0.0, 1.0, 5), scale)[:, :3].astype(int)
+    assert np.abs(rgb - np.array(reference)).max() <= 1
 
 
 def test_elastic_band_gets_lighter_monotonically() -> None:

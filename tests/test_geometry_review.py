@@ -28,13 +28,24 @@ def test_vertex_utilisation_peaks_match_the_check_per_notch() -> None:
     assert np.all(util[(mesh.section_index % 2 == 0) & (roots < 0)] == 0.0)
 
 
-def test_strain_is_zero_straight_and_grows_with_tension() -> None:
-    design = Design.default()
+@pytest.mark.parametrize(
+    "values",
+    [{}, {"notches.rest_angle": 2.0}, {"notches.pattern": "unilateral", "notches.depth": 2.4}],
+)
+def test_vertex_strain_is_the_solvers_notch_strain(values: dict[str, object]) -> None:
+    """Every notch vertex carries the solver's peak strain of its notch (rest angle
+    included), bilateral designs too; rings carry none."""
+    design = Design.default().with_values(values)
     mesh = tube_mesh(design)
-    assert np.all(vertex_strain(mesh, solve(design, 0.0)) == 0.0)
-    low = np.abs(vertex_strain(mesh, solve(design, 0.5))).max()
-    high = np.abs(vertex_strain(mesh, solve(design, 1.0))).max()
-    assert 0.0 < low < high
+    state = solve(design, 1.0)
+    strain = vertex_strain(mesh, state)
+    assert state.strains.min() > 1e-3  # D1 at 1 N: about 1-3 % in every notch
+    for j in range(design.notches.count):
+        notch = mesh.section_index == 2 * j + 1
+        assert np.all(strain[notch] == state.strains[j])
+    assert np.all(strain[mesh.section_index % 2 == 0] == 0.0)
+    straight = vertex_strain(mesh, solve(design, 0.0))
+    assert straight.max() == pytest.approx(solve(design, 0.0).strains.max(), abs=0)
 
 
 def test_colour_modes() -> None:

@@ -19,3 +19,14 @@ def test_no_bare_top_level_imports() -> None:
         for m in BARE.finditer(text)
     ]
     assert offenders == []
+
+
+def test_every_benchmark_module_exists() -> None:
+    """`notchtube bench` imports each benchmark module; none may be missing (the old
+    optional list skipped an absent FEA package in silence)."""
+    import importlib
+
+    from notchtube.app.bench import BENCHMARK_MODULES
+
+    for name in BENCHMARK_MODULES:
+        assert callable(importlib.import_module(name).benchmarks), name

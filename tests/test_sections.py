@@ -225,14 +225,18 @@ def test_unilateral_walls_coincide_for_a_cut_through_the_axis() -> None:
     assert radial.area == pytest.approx(0.5 * math.pi * (R_O**2 - R_I**2), rel=1e-14)
 
 
-def test_thin_parallel_and_radial_beams_converge() -> None:
-    """As d -> r_o the two wall models leave nearly the same thin beam."""
-    depth = R_O * 0.995
-    radial = notch_section(R_O, R_I, depth, "bilateral", "radial")
-    parallel = notch_section(R_O, R_I, depth, "bilateral", "parallel")
-    assert parallel.area == pytest.approx(radial.area, rel=0.1)
-    assert parallel.i_transverse == pytest.approx(radial.i_transverse, rel=0.1)
-    assert parallel.area > radial.area  # parallel walls keep more material at the ID
+def test_thin_parallel_and_radial_beams_limit_ratios() -> None:
+    """As d -> r_o the beams do not converge: a strip of half-width c = r_o - d keeps its
+    width down to the ID, a sector narrows to r_i c / r_o. Thin limits (c -> 0):
+    A_par / A_rad = 2 r_o / (r_o + r_i), I_x,par / I_x,rad = 4 r_o (r_o^3 - r_i^3) /
+    (3 (r_o^4 - r_i^4))."""
+    area_ratio = 2 * R_O / (R_O + R_I)
+    inertia_ratio = 4 * R_O * (R_O**3 - R_I**3) / (3 * (R_O**4 - R_I**4))
+    for fraction, rel in ((0.995, 2e-5), (0.9999, 1e-8)):
+        radial = notch_section(R_O, R_I, R_O * fraction, "bilateral", "radial")
+        parallel = notch_section(R_O, R_I, R_O * fraction, "bilateral", "parallel")
+        assert parallel.area / radial.area == pytest.approx(area_ratio, rel=rel)
+        assert parallel.i_transverse / radial.i_transverse == pytest.approx(inertia_ratio, rel=rel)
 
 
 def test_deeper_notches_are_softer() -> None:

@@ -300,4 +300,6 @@ def test_evaluate_matches_check_and_unilateral_runs() -> None:
 
 def test_benchmark_hook_reports_the_target() -> None:
     row = benchmarks(quick=True)["check_20_notches"]
-    assert row["target_ms"] == 20.0 and row["median_ms"] > 0.0 and row["p95_ms"] >= row["median_ms"]
+    # The figure is a real timing of check() on 20 notches: positive, ordered, and within a
+    # factor of the target (a hook that timed nothing, or the wrong call, fails).
+    assert 0.05 < row["median_ms"] <= row["p95_ms"] < 50 * row["target_ms"]
