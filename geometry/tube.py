@@ -5,6 +5,7 @@ Builds, verifies and caches the mesh of a design's geometry; must not bend, colo
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -165,9 +166,7 @@ def build_tube_mesh(
     for j, (cut, width) in enumerate(zip(cuts, widths, strict=True)):
         module = _MODULES.get(
             (cut, float(width), margin, subdivisions, segments),
-            lambda cut=cut, width=float(width): _Module.build(
-                cut, width, margin, subdivisions, ring
-            ),
+            functools.partial(_Module.build, cut, float(width), margin, subdivisions, ring),
         )
         slice_z = starts[j] + width * np.arange(subdivisions + 1) / subdivisions
         slice_z[-1] = ends[j]

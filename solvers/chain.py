@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from notchtube.solvers.design import Design
 
 
 def _chord(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -78,11 +82,11 @@ class Chain:
         )
 
     @classmethod
-    def from_design(cls, design: object, angles_rad: np.ndarray) -> Chain:
+    def from_design(cls, design: Design, angles_rad: np.ndarray) -> Chain:
         """Chain of a `solvers.design.Design` for the given notch angles (rad, base first)."""
         from notchtube.solvers.sections import section_for
 
-        notches = design.notches  # type: ignore[attr-defined]
+        notches = design.notches
         neutral = np.array([section_for(design, d).neutral_x for d in notches.depths])
         return cls.build(
             np.array(notches.notch_starts),

@@ -223,7 +223,8 @@ def _polar_grid(
     narrowest = min(beam_widths)
     fine = _symmetric(narrowest, divisions.beam)[0]
     cap = math.pi / (3.0 * divisions.beam)
-    lines, mask = [], []
+    lines: list[np.ndarray] = []
+    mask: list[np.ndarray] = []
     for g, wall in enumerate(order):
         nxt = order[(g + 1) % len(order)]
         lo = wall.phi(radii_q)
@@ -304,14 +305,14 @@ def build_mesh(
     z, parts = _axial_grid(design, notches, divisions, plain_length, plain_cells)
     n_i, n_j, n_k = len(radii) - 1, phi.shape[0] - 1, len(z) - 1
     part_of_layer = np.empty(n_k, dtype=int)
-    for index, part in enumerate(parts):
-        part_of_layer[part.k0 : part.k1] = index
+    for index, piece in enumerate(parts):
+        part_of_layer[piece.k0 : piece.k1] = index
     ii, jj, kk = (a.ravel() for a in np.meshgrid(*map(np.arange, (n_i, n_j, n_k)), indexing="ij"))
     part = part_of_layer[kk]
     keep = np.ones(len(ii), dtype=bool)
-    for index, p in enumerate(parts):
-        if p.kind == "notch":
-            keep &= ~((part == index) & ~material[p.notch][jj])
+    for index, piece in enumerate(parts):
+        if piece.kind == "notch":
+            keep &= ~((part == index) & ~material[piece.notch][jj])
     ii, jj, kk, part = ii[keep], jj[keep], kk[keep], part[keep]
     corners = ElementHex2.doflocs[:8].astype(int)  # reference vertex of t[v], axes (r, φ, z)
 
