@@ -17,7 +17,7 @@ import numpy as np
 import viser
 from notchtube.app.analysis import PoseStress
 from notchtube.geometry.cache import BuildCache
-from notchtube.solvers.bending import State, solve
+from notchtube.solvers.bending import State, closing_tension, tension_sweep
 from notchtube.solvers.design import Design
 from notchtube.solvers.gripper import jaw_force_curve
 
@@ -48,41 +48,14 @@ def curve_design(design: Design) -> Design:
     )
 
 
-def closing_tension(design: Design, pause: Callable[[], None] = lambda: None) -> float:
-    """N, smallest power-of-two tension (from 0.25 N) that closes every notch on the loading
-    branch, capped at twice optimisation.max_bending_tension."""
-    cap = 2.0 * design.optimisation.max_bending_tension
-    tension = 0.25
-    while tension < cap:
-        pause()
-        state = solve(design, tension, None, with_influence=False)
-        if bool(np.all(state.closed)):
-            return tension
-        tension *= 2.0
-    return cap
-
-
 def theta_curves(design: Design, pause: Callable[[], None] = lambda: None) -> ThetaCurves:
-    """Θ(F_b) on both branches over [0, 1.1 × closing tension] at the design's F_g."""
-    top = 1.1 * closing_tension(design, pause)
-    tensions = np.linspace(0.0, top, CURVE_POINTS)
-    out = {}
-    for unloading in (False, True):
-        angles, seed = [], None
-        for tension in tensions:
-            pause()
-            state = solve(
-                design,
-                float(tension),
-                None,
-                unloading=unloading,
-                initial=seed,
-                with_influence=False,
-            )
-            seed = state.angles
-            angles.append(math.degrees(state.bending_angle))
-        out[unloading] = np.array(angles)
-    return ThetaCurves(tensions, out[False], out[True])
+    """Θ(F_b) on both branches over [0, 1.1 × closing tension] at the design's F_g (the
+    closing tension capped at twice optimisation.max_bending_tension)."""
+    f_g = design.cables.gripper_tension
+    cap = 2.0 * design.optimisation.max_bending_tension
+    top = 1.1 * min(closing_tension(design, f_g, pause=pause), cap)
+    sweep = tension_sweep(design, top, CURVE_POINTS, f_g, pause)
+    return ThetaCurves(sweep.tensions, np.degrees(sweep.loading), np.degrees(sweep.unloading))
 
 
 _CURVES: BuildCache[ThetaCurves] = BuildCache(32)

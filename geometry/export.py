@@ -8,6 +8,7 @@ from __future__ import annotations
 import io
 import os
 import zipfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
@@ -19,7 +20,12 @@ from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes,
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.gripper_mesh import gripper_mesh
 from notchtube.geometry.tube import tube_mesh
-from notchtube.solvers.design import Design, atomic_write_bytes
+from notchtube.solvers.design import (
+    Design,
+    FileWriteError,
+    atomic_write_files,
+    check_output_paths,
+)
 
 PathLike = str | os.PathLike[str]
 
@@ -185,6 +191,7 @@ def export_files(
     chain: ChainLike | None = None,
     angles_rad: np.ndarray | None = None,
     colours: np.ndarray | None = None,
+    inputs: Sequence[tuple[str, PathLike | None]] = (),
 ) -> ExportResult:
     """Write the requested files (the `notchtube export` flags).
 
@@ -192,9 +199,25 @@ def export_files(
     tube + gripper) through `chain`, else the chain of `angles_rad` (rad, base first), else
     the design's own cable tensions solved with `solvers.bending.solve`. A DXF or SVG gets
     a JSON sidecar (design and program version): `sidecar`, else the DXF's (or SVG's)
-    path with suffix ".json". Every file's bytes are produced before the first is
-    written, and each is written atomically: an error leaves no partial file.
+    path with suffix ".json".
+
+    Refuses (`DesignError`, before anything is built) an output that is the same file as
+    another output or as one of `inputs` ((name, path) pairs, e.g. the design file read).
+    Every file's bytes are produced before the first is written, and all files are
+    written with `atomic_write_files`: all-or-nothing for the usual failures (full disk,
+    read-only file system, missing folder); should a final rename fail, the
+    `GeometryError` names exactly the files already written.
     """
+    side = (sidecar or Path(dxf or svg).with_suffix(".json")) if (dxf or svg) else None  # type: ignore[arg-type]
+    outputs = [
+        ("--stl", stl),
+        ("--3mf", threemf),
+        ("--glb", glb),
+        ("--dxf", dxf),
+        ("--svg", svg),
+        ("--dxf sidecar" if dxf else "--svg sidecar", side),
+    ]
+    check_output_paths(outputs, inputs)
     jobs: list[tuple[PathLike, bytes]] = []
     if stl or threemf or glb:
         meshes = (
@@ -214,16 +237,13 @@ def export_files(
             jobs.append((dxf, dxf_bytes(pattern)))
         if svg:
             jobs.append((svg, svg_bytes(pattern, design.name)))
-        side = sidecar or Path(dxf or svg).with_suffix(".json")  # type: ignore[arg-type]
+        assert side is not None
         jobs.append((side, sidecar_bytes(design, pattern)))
-    written: dict[str, int] = {}
-    for path, data in jobs:
-        try:
-            atomic_write_bytes(path, data)
-        except OSError as exc:
-            raise GeometryError(f"export: cannot write {str(path)!r}: {exc.strerror}") from None
-        written[str(path)] = len(data)
-    return ExportResult(files=written)
+    try:
+        atomic_write_files(jobs)
+    except FileWriteError as exc:
+        raise GeometryError(f"export: {exc.message}") from None
+    return ExportResult(files={str(path): len(data) for path, data in jobs})
 
 
 def _chain(design: Design, chain: ChainLike | None, angles_rad: np.ndarray | None) -> ChainLike:

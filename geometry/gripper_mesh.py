@@ -12,7 +12,7 @@ import numpy as np
 from notchtube.geometry.cache import BuildCache
 from notchtube.geometry.errors import GeometryError
 from notchtube.solvers.design import Design, DesignError, Gripper
-from notchtube.solvers.gripper import groove_geometry, linkage_pose
+from notchtube.solvers.gripper import JAW_FLOOR, groove_geometry, linkage_pose
 
 CIRCLE_SEGMENTS = 32
 """Polygon vertices of every pin, boss and body cylinder."""
@@ -174,16 +174,19 @@ class _Shapes:
             plates = [p - _box((-0.7 * r, 0.7 * r), (-r, r), window) for p in plates]
         pin = _cylinder_y(r_pin, y_out, (0.0, z_o))
         tip = g.length + 0.4 * r
-        slab = _box((-0.5 * r, 0.0), (-y_out, y_out), (z_fixed, tip))
-        rounded_end = _box((-r, r), (-y_out, y_out), (z_fixed - r, tip - y_out)) + _cylinder_x(
-            y_out, (tip - y_out, 0.0), (-r, r)
-        )
-        spatula = slab ^ rounded_end
         try:
             groove = groove_geometry(g)
             depth = groove.depth_mm
         except DesignError:
             depth = 0.0
+        # The fixed jaw is thick enough to keep JAW_FLOOR r_o of material under the groove's
+        # apex (validation keeps the groove within (1 - JAW_FLOOR) r_o of the face).
+        jaw_thickness = min(max(0.5 * r, depth + JAW_FLOOR * r), r)
+        slab = _box((-jaw_thickness, 0.0), (-y_out, y_out), (z_fixed, tip))
+        rounded_end = _box((-r, r), (-y_out, y_out), (z_fixed - r, tip - y_out)) + _cylinder_x(
+            y_out, (tip - y_out, 0.0), (-r, r)
+        )
+        spatula = slab ^ rounded_end
         body = m3d.Manifold.batch_boolean([sleeve, *plates, pin, spatula], m3d.OpType.Add)
         body = m3d.Manifold.batch_boolean([body, cylinder_z], m3d.OpType.Intersect)
         if depth > 0.0:

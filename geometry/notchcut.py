@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from notchtube.solvers.design import Design
+from notchtube.solvers.sections import beam_half_angle, cut_offset, window_half_angle
 
 _TANGENT_TOL = 1e-9
 """Relative (to r_o) band in which a parallel cut counts as tangent to the bore."""
@@ -44,22 +45,19 @@ class NotchCut:
     @property
     def window_half_angle(self) -> float:
         """Half the polar angle each window spans on the outer surface, rad."""
-        r_o, d = self.outer_radius, self.depth
-        if self.pattern == "bilateral":
-            if self.walls == "radial":
-                return 0.5 * math.pi - math.asin(1.0 - d / r_o)
-            return math.acos((r_o - d) / r_o)
-        if self.walls == "radial":
-            return math.pi - 0.5 * self.spine_angle
-        return math.acos((r_o - d) / r_o)
+        return window_half_angle(self.outer_radius, self.depth, self.pattern, self.walls)
 
     @property
     def spine_angle(self) -> float:
         """Unilateral radial walls: polar angle phi the spine spans, rad (0 otherwise)."""
         if self.pattern != "unilateral" or self.walls != "radial":
             return 0.0
-        r_o = self.outer_radius
-        return 2.0 * math.acos((self.depth - r_o) / r_o)
+        return 2.0 * beam_half_angle(self.outer_radius, self.depth, self.pattern, self.walls)
+
+    @property
+    def _alpha(self) -> float:
+        """Bilateral beam half-angle alpha, rad (solvers/sections.py)."""
+        return beam_half_angle(self.outer_radius, self.depth, self.pattern, self.walls)
 
     # -- topology -----------------------------------------------------------------------
     @property
@@ -68,14 +66,14 @@ class NotchCut:
         decided by rounding, so both through and blind are accepted for it."""
         if self.pattern != "bilateral" or self.walls != "parallel":
             return False
-        c = self.outer_radius - self.depth
+        c = cut_offset(self.outer_radius, self.depth)
         return abs(c - self.inner_radius) <= _TANGENT_TOL * self.outer_radius
 
     @property
     def through(self) -> bool:
         """The cut reaches the bore (opens windows through the wall)."""
         if self.pattern == "bilateral" and self.walls == "parallel":
-            return self.outer_radius - self.depth < self.inner_radius
+            return cut_offset(self.outer_radius, self.depth) < self.inner_radius
         return True  # radial walls always cross the wall; g > wall for unilateral cuts
 
     @property
@@ -90,8 +88,8 @@ class NotchCut:
         r_o, r_i, d = self.outer_radius, self.inner_radius, self.depth
         if self.pattern == "bilateral":
             if self.walls == "radial":
-                return 2.0 * math.asin(1.0 - d / r_o) * (r_o**2 - r_i**2)
-            c = r_o - d
+                return 2.0 * self._alpha * (r_o**2 - r_i**2)
+            c = cut_offset(r_o, d)
             return 2.0 * (_strip_half(r_o, c) - _strip_half(r_i, min(c, r_i)))
         if self.walls == "radial":
             return 0.5 * self.spine_angle * (r_o**2 - r_i**2)
@@ -108,8 +106,8 @@ class NotchCut:
         r_o, d = self.outer_radius, self.depth
         if self.pattern == "bilateral":
             if self.walls == "radial":
-                return 2.0 * math.asin(1.0 - d / r_o) / math.pi
-            return 2.0 * math.asin(min(1.0, (r_o - d) / radius)) / math.pi
+                return 2.0 * self._alpha / math.pi
+            return 2.0 * math.asin(min(1.0, cut_offset(r_o, d) / radius)) / math.pi
         if self.walls == "radial":
             return self.spine_angle / (2.0 * math.pi)
         return math.acos(max(-1.0, min(1.0, (d - r_o) / radius))) / math.pi
@@ -126,7 +124,7 @@ class NotchCut:
         r_o, r_i, d = self.outer_radius, self.inner_radius, self.depth
         far = 2.0 * r_o
         if self.walls == "parallel":
-            x0 = r_o - d
+            x0 = cut_offset(r_o, d)
             box = np.array([[x0, -far], [far, -far], [far, far], [x0, far]])
             return [box, -box] if self.pattern == "bilateral" else [box]
         half = self.window_half_angle

@@ -24,9 +24,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
 from notchtube.app.probe import ProbeClient
 from notchtube.app.server import start
 from notchtube.solvers.design import Design

@@ -6,9 +6,11 @@ moments, convergence). Pure numpy; no mesh or UI imports.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -300,13 +302,45 @@ def solve(
         reference = _equilibrium(design, model, f_b, 0.0, unloading, load, state.angles)
         influence = state.bending_angle - reference.bending_angle
     elapsed = (time.perf_counter() - start) * 1e3
-    return _replace(state, gripper_influence=influence, solve_ms=elapsed)
+    return dataclasses.replace(state, gripper_influence=influence, solve_ms=elapsed)
 
 
-def _replace(state: State, **changes: Any) -> State:
-    values = {f: getattr(state, f) for f in state.__dataclass_fields__}
-    values.update(changes)
-    return State(**values)
+def solve_path(
+    design: Design,
+    bending_tensions: Sequence[float] | np.ndarray,
+    gripper_tensions: float | Sequence[float] | np.ndarray | None = None,
+    unloading: bool | Sequence[bool] | np.ndarray = False,
+    pause: Callable[[], None] | None = None,
+) -> tuple[State, ...]:
+    """Equilibria along a path of cable tensions (N), each solve seeded with the shape of
+    the one before, so a path costs about one solve per point and follows the branch.
+
+    `gripper_tensions` and `unloading` are one value for the whole path or one per point
+    (default: the design's gripper tension, loading branch). `pause` runs before every
+    solve (the dashboard yields the CPU there). No gripper-influence solve is made.
+    The one seeded-path loop of the project: Θ–tension curves, the dashboard plots and
+    calibration use it.
+    """
+    tensions = np.asarray(bending_tensions, dtype=float).ravel()
+    grip = design.cables.gripper_tension if gripper_tensions is None else gripper_tensions
+    grips = np.broadcast_to(np.asarray(grip, dtype=float), tensions.shape)
+    branches = np.broadcast_to(np.asarray(unloading, dtype=bool), tensions.shape)
+    states: list[State] = []
+    seed: np.ndarray | None = None
+    for tension, f_g, unload in zip(tensions, grips, branches, strict=True):
+        if pause is not None:
+            pause()
+        state = solve(
+            design,
+            float(tension),
+            float(f_g),
+            unloading=bool(unload),
+            initial=seed,
+            with_influence=False,
+        )
+        seed = state.angles
+        states.append(state)
+    return tuple(states)
 
 
 def _fixed_point(
@@ -552,25 +586,45 @@ class TensionSweep:
 
 
 def tension_sweep(
-    design: Design, max_tension: float, samples: int = 41, gripper_tension: float = 0.0
+    design: Design,
+    max_tension: float,
+    samples: int = 41,
+    gripper_tension: float = 0.0,
+    pause: Callable[[], None] | None = None,
 ) -> TensionSweep:
-    """The loading/unloading loop Theta(F_b) from 0 to `max_tension` N (each solve seeded
-    with its neighbour, so a sweep costs about one solve per sample)."""
+    """The loading/unloading loop Theta(F_b) from 0 to `max_tension` N at a gripper tension
+    (N), by `solve_path` on each branch (about one solve per sample)."""
     tensions = np.linspace(0.0, float(max_tension), samples)
-    branches = []
-    for unloading in (False, True):
-        seed = None
-        values = np.empty(samples)
-        for i, f_b in enumerate(tensions):
-            state = solve(
-                design,
-                f_b,
-                gripper_tension,
-                unloading=unloading,
-                initial=seed,
-                with_influence=False,
-            )
-            seed = state.angles
-            values[i] = state.bending_angle
-        branches.append(values)
+    branches = [
+        np.array(
+            [s.bending_angle for s in solve_path(design, tensions, gripper_tension, unload, pause)]
+        )
+        for unload in (False, True)
+    ]
     return TensionSweep(tensions, branches[0], branches[1])
+
+
+def closing_tension(
+    design: Design,
+    gripper_tension: float | None = None,
+    rtol: float = 0.02,
+    pause: Callable[[], None] | None = None,
+) -> float:
+    """N, the bending tension at which every notch is closed on the loading branch (at
+    the design's gripper tension by default), bracketed by doubling from 0.25 N and
+    bisected to `rtol`; `MAX_TENSION_N` when the segment never closes below it."""
+
+    def closed(tension: float) -> bool:
+        if pause is not None:
+            pause()
+        return bool(np.all(solve(design, tension, gripper_tension, with_influence=False).closed))
+
+    lo, hi = 0.0, 0.25
+    while not closed(hi):
+        if hi >= MAX_TENSION_N:
+            return MAX_TENSION_N
+        lo, hi = hi, min(2.0 * hi, MAX_TENSION_N)
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if closed(mid) else (mid, hi)
+    return hi

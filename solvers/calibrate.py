@@ -7,8 +7,6 @@ Pure numpy/scipy; no mesh or UI imports.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import re
 from collections.abc import Sequence
@@ -16,11 +14,27 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from notchtube.solvers.bending import solve
-from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.bending import solve_path
+from notchtube.solvers.design import (
+    MAX_TENSION_N,
+    Design,
+    DesignError,
+    csv_rows,
+    excerpt,
+)
 from scipy.optimize import least_squares
 
 MAX_CSV_BYTES = 10 * 1024 * 1024
+"""bytes, the largest measured-data CSV read (file or upload)."""
+MAX_CSV_ROWS = 1000
+"""Data rows a CSV may hold: every fit evaluation solves every point (1000 points with
+two parameters fit in ~10 s)."""
+MAX_CSV_COLUMNS = 256
+"""Columns a CSV may have (up to 200 notch columns plus the named ones)."""
+MAX_CSV_NOTCHES = 200
+"""Highest notch column index without a design to compare with (notches.count <= 200)."""
+MAX_MEASURED_ANGLE_DEG = 360.0
+"""deg, largest magnitude of a measured total or notch angle."""
 
 # Fit parameter -> (dotted design key, lower bound, upper bound). Bounds are the physical
 # ranges a Nitinol segment can have (and lie inside the design validation ranges).
@@ -60,13 +74,20 @@ class Measurements:
         return len(self.tension_n)
 
 
-def _float(text: str, line: int, column: str) -> float:
+def _float(text: str, line: int, column: str, limit: float) -> float:
+    """The number of one cell; its magnitude must be at most `limit` (units of the column)."""
     try:
         value = float(text)
     except ValueError:
-        raise DesignError("csv", f"line {line}: {column} = {text!r} is not a number") from None
+        raise DesignError(
+            "csv", f"line {line}: {column} = {excerpt(text)} is not a number"
+        ) from None
     if not math.isfinite(value):
-        raise DesignError("csv", f"line {line}: {column} = {text!r} is not a finite number")
+        raise DesignError("csv", f"line {line}: {column} = {excerpt(text)} is not a finite number")
+    if abs(value) > limit:
+        raise DesignError(
+            "csv", f"line {line}: {column} = {value:g} is out of range: |value| <= {limit:g}"
+        )
     return value
 
 
@@ -74,8 +95,13 @@ def parse_measurements(text: str | bytes, notch_count: int | None = None) -> Mea
     """Parse the measured-data CSV (interfaces.md): header row, `tension_n`, then
     `total_deg` and/or `notch1_deg` ... `notchN_deg`; optional `trial`, `branch`
     ("loading"/"unloading") and `gripper_tension_n`. Blank lines and `#` comments are
-    ignored. Without a `branch` column a point whose tension is below the previous
-    point's in the same trial is on the unloading branch."""
+    ignored; LF, CRLF or CR line endings. Without a `branch` column a point whose tension
+    is below the previous point's in the same trial is on the unloading branch.
+
+    Bounds (each refused with a one-line `DesignError("csv", ...)` before any array is
+    built): MAX_CSV_BYTES, MAX_CSV_ROWS data rows, MAX_CSV_COLUMNS columns, cells of
+    MAX_CSV_FIELD_CHARS characters, notch columns 1 ... `notch_count` (or
+    MAX_CSV_NOTCHES), tensions up to MAX_TENSION_N N, angles up to MAX_MEASURED_ANGLE_DEG."""
     if isinstance(text, bytes):
         if len(text) > MAX_CSV_BYTES:
             raise DesignError(
@@ -85,13 +111,9 @@ def parse_measurements(text: str | bytes, notch_count: int | None = None) -> Mea
             text = text.decode("utf-8-sig")
         except UnicodeDecodeError:
             raise DesignError("csv", "file is not UTF-8 text") from None
-    rows: list[tuple[int, list[str]]] = []
-    for number, raw in enumerate(io.StringIO(text), start=1):
-        stripped = raw.strip()
-        if not stripped or stripped.startswith("#"):
-            continue
-        cells = next(csv.reader([stripped]))
-        rows.append((number, [c.strip() for c in cells]))
+    elif len(text) > MAX_CSV_BYTES:
+        raise DesignError("csv", f"text is {len(text)} characters; the limit is {MAX_CSV_BYTES}")
+    rows = csv_rows(text, key="csv", max_rows=MAX_CSV_ROWS, max_columns=MAX_CSV_COLUMNS)
     if not rows:
         raise DesignError("csv", "no header row and no data")
     header_line, header = rows[0]
@@ -102,12 +124,22 @@ def parse_measurements(text: str | bytes, notch_count: int | None = None) -> Mea
         raise DesignError("csv", f"line {header_line}: duplicate column names")
     notch_cols: dict[int, int] = {}
     known = {"tension_n", "total_deg", "trial", "branch", "gripper_tension_n"}
+    top = MAX_CSV_NOTCHES if notch_count is None else notch_count
     for index, name in enumerate(header):
         match = _NOTCH_COLUMN.match(name)
         if match:
-            notch_cols[int(match.group(1))] = index
+            digits = match.group(1)
+            k = int(digits) if len(digits) <= 6 else top + 1
+            if not 1 <= k <= top:
+                what = "the design has" if notch_count is not None else "the limit is"
+                raise DesignError(
+                    "csv",
+                    f"line {header_line}: column {excerpt(name)} names notch {excerpt(digits, 12)}; "
+                    f"{what} {top} notches",
+                )
+            notch_cols[k] = index
         elif name not in known:
-            raise DesignError("csv", f"line {header_line}: unknown column {name!r}")
+            raise DesignError("csv", f"line {header_line}: unknown column {excerpt(name)}")
     if notch_cols:
         n = max(notch_cols)
         if sorted(notch_cols) != list(range(1, n + 1)):
@@ -133,29 +165,34 @@ def parse_measurements(text: str | bytes, notch_count: int | None = None) -> Mea
             raise DesignError(
                 "csv", f"line {line}: {len(cells)} cells, the header has {len(header)}"
             )
-        tension = _float(cells[col["tension_n"]], line, "tension_n")
+        tension = _float(cells[col["tension_n"]], line, "tension_n", MAX_TENSION_N)
         if tension < 0:
             raise DesignError("csv", f"line {line}: tension_n = {tension:g} must be >= 0")
         tensions.append(tension)
         if "total_deg" in col:
             cell = cells[col["total_deg"]]
             totals.append(
-                math.nan if cell == "" and notch_cols else _float(cell, line, "total_deg")
+                math.nan
+                if cell == "" and notch_cols
+                else _float(cell, line, "total_deg", MAX_MEASURED_ANGLE_DEG)
             )
         if notch_cols:
             notch_rows.append(
-                [_float(cells[notch_cols[k]], line, f"notch{k}_deg") for k in sorted(notch_cols)]
+                [
+                    _float(cells[notch_cols[k]], line, f"notch{k}_deg", MAX_MEASURED_ANGLE_DEG)
+                    for k in sorted(notch_cols)
+                ]
             )
         trials.append(cells[col["trial"]] if "trial" in col else "1")
         if "branch" in col:
             branch = cells[col["branch"]].lower()
             if branch not in ("loading", "unloading"):
                 raise DesignError(
-                    "csv", f"line {line}: branch = {branch!r} must be loading or unloading"
+                    "csv", f"line {line}: branch = {excerpt(branch)} must be loading or unloading"
                 )
             branches.append(branch == "unloading")
         grip = (
-            _float(cells[col["gripper_tension_n"]], line, "gripper_tension_n")
+            _float(cells[col["gripper_tension_n"]], line, "gripper_tension_n", MAX_TENSION_N)
             if "gripper_tension_n" in col
             else 0.0
         )
@@ -194,23 +231,10 @@ class Prediction:
 
 def predict(design: Design, data: Measurements) -> Prediction:
     """Model total and notch angles at every measured point (each on its branch)."""
-    totals, notches = [], []
-    previous: np.ndarray | None = None
-    for tension, unloading, grip in zip(
-        data.tension_n, data.unloading, data.gripper_tension_n, strict=True
-    ):
-        state = solve(
-            design,
-            float(tension),
-            float(grip),
-            unloading=bool(unloading),
-            initial=previous,
-            with_influence=False,
-        )
-        previous = state.angles
-        totals.append(math.degrees(state.bending_angle))
-        notches.append(np.degrees(state.angles))
-    return Prediction(np.array(totals), np.array(notches))
+    states = solve_path(design, data.tension_n, data.gripper_tension_n, data.unloading)
+    totals = np.degrees([s.bending_angle for s in states])
+    notches = np.degrees(np.array([s.angles for s in states]).reshape(len(states), -1))
+    return Prediction(totals, notches)
 
 
 def _residuals(prediction: Prediction, data: Measurements) -> np.ndarray:

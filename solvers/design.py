@@ -6,20 +6,35 @@ Loads/saves TOML and JSON, applies dotted-key overrides, and rejects bad input w
 
 from __future__ import annotations
 
+import contextlib
+import csv
 import json
 import math
 import os
-import tempfile
+import secrets
+import stat
+import sys
 import tomllib
+import unicodedata
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
+
+import tomli_w
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 PRESET_DIR = STATIC_DIR / "presets"
 DEFAULT_PRESET = "default"
 MAX_TENSION_N = 1000.0
 """N, the largest cable tension a design or a solve accepts."""
+MAX_NOTCH_CLOSURE_DEG = 90.0
+"""deg, the largest angle one notch may close through (width or stop gap / r_t). The rings
+either side of a closed notch meet at 180 deg; 90 deg keeps the constant-curvature notch
+model (model.md §5) and the meshes meaningful."""
+MAX_TOTAL_CLOSURE_DEG = 360.0
+"""deg, the largest total bending angle at closure: beyond one full turn the planar
+segment runs into itself."""
 
 
 class DesignError(ValueError):
@@ -387,81 +402,320 @@ def preset_names() -> list[str]:
 # ----------------------------------------------------------------------------------------
 
 
-def read_design_dict(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Parse a design file into a plain dict (no validation beyond the syntax)."""
-    path = Path(path)
+MAX_DESIGN_BYTES = 1024 * 1024
+"""bytes, the largest design file (or upload) read; designs are a few kB."""
+MAX_NESTING = 8
+"""Deepest nesting of tables/arrays a data file may have (a design needs 3)."""
+MAX_INT_DIGITS = 309
+"""Digits of the longest integer a data file may hold (beyond it, no float can hold it)."""
+_EXCERPT = 40
+"""Characters of a bad value quoted in a message."""
+
+PathLike = str | os.PathLike[str]
+
+
+class FileWriteError(DesignError):
+    """A file could not be written. The message names the user's path (never a temporary
+    file) and, for a multi-file write, which files were written before the failure."""
+
+    def __init__(
+        self, path: PathLike, reason: str, written: Sequence[str] = (), *, of: int = 1
+    ) -> None:
+        self.path = str(path)
+        self.reason = reason
+        self.written = tuple(written)
+        if self.written:
+            tail = f"; already written: {', '.join(repr(w) for w in self.written)}"
+        elif of > 1:
+            tail = f"; none of the {of} files was written"
+        else:
+            tail = ""
+        super().__init__("file", f"cannot write {self.path!r}: {reason}{tail}")
+
+
+def excerpt(text: str, limit: int = _EXCERPT) -> str:
+    """`repr` of at most `limit` characters of `text` (with "..." when cut)."""
+    return repr(text) if len(text) <= limit else repr(text[:limit]) + "..."
+
+
+def read_bounded(path: PathLike, limit: int, key: str = "file") -> bytes:
+    """The bytes of a user file, refusing one larger than `limit` bytes.
+
+    Reads at most `limit` + 1 bytes, so an endless device (/dev/zero) or a huge file costs
+    no more than the limit. Raises `DesignError(key, ...)` naming the path and the limit.
+    """
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as handle:
+            data = handle.read(limit + 1)
     except OSError as exc:
-        raise DesignError("file", f"cannot read {str(path)!r}: {exc.strerror}") from None
-    return parse_design_text(raw, json_format=path.suffix.lower() == ".json", source=str(path))
-
-
-def parse_design_text(
-    raw: bytes | str, *, json_format: bool, source: str = "design"
-) -> dict[str, Any]:
-    """Parse TOML or JSON design text (e.g. an upload) into a dict; data only, no eval."""
-    if isinstance(raw, bytes):
-        try:
-            raw = raw.decode("utf-8")
-        except UnicodeDecodeError:
-            raise DesignError("file", f"{source} is not UTF-8 text") from None
-    try:
-        data = json.loads(raw) if json_format else tomllib.loads(raw)
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        kind = "JSON" if json_format else "TOML"
-        first = str(exc).splitlines()[0] if str(exc) else "syntax error"
-        raise DesignError("file", f"{source} is not valid {kind}: {first}") from None
-    if not isinstance(data, dict):
-        raise DesignError("file", f"{source} must hold a table of sections")
+        raise DesignError(key, f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    if len(data) > limit:
+        raise DesignError(key, f"{str(path)!r} is larger than the limit of {limit} bytes")
     return data
 
 
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write text to `path` via a temp file in the same folder and an atomic rename."""
-    atomic_write_bytes(path, text.encode("utf-8"))
+def read_design_dict(path: PathLike) -> dict[str, Any]:
+    """Parse a design file into a plain dict (no validation beyond the syntax and the
+    limits MAX_DESIGN_BYTES, MAX_NESTING and MAX_INT_DIGITS)."""
+    raw = read_bounded(path, MAX_DESIGN_BYTES)
+    suffix = Path(path).suffix.lower()
+    return parse_design_text(raw, json_format=suffix == ".json", source=str(path))
 
 
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write bytes to `path` via a temp file in the same folder and an atomic rename."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+def _json_int(text: str) -> int:
+    if len(text.lstrip("-")) > MAX_INT_DIGITS:
+        raise _TooManyDigits(text)
+    return int(text)
+
+
+class _TooManyDigits(ValueError):
+    pass
+
+
+def parse_design_text(
+    raw: bytes | str, *, json_format: bool, source: str = "design", key: str = "file"
+) -> dict[str, Any]:
+    """Parse TOML or JSON data text (a design, an upload, a stock catalogue) into a dict;
+    data only, no eval. A leading UTF-8 BOM is accepted. Refuses (with `DesignError(key,
+    ...)`) text over MAX_DESIGN_BYTES, nesting deeper than MAX_NESTING and integers of more
+    than MAX_INT_DIGITS digits."""
+    if len(raw) > MAX_DESIGN_BYTES:
+        raise DesignError(key, f"{source} is larger than the limit of {MAX_DESIGN_BYTES} bytes")
+    if isinstance(raw, bytes):
+        try:
+            raw = raw.decode("utf-8-sig")
+        except UnicodeDecodeError:
+            raise DesignError(key, f"{source} is not UTF-8 text") from None
+    raw = raw.removeprefix("\ufeff")
+    kind = "JSON" if json_format else "TOML"
     try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        data = json.loads(raw, parse_int=_json_int) if json_format else tomllib.loads(raw)
+    except _TooManyDigits as exc:
+        raise DesignError(
+            key,
+            f"{source}: integer {excerpt(str(exc))} has more than {MAX_INT_DIGITS} digits",
+        ) from None
+    except RecursionError:
+        raise DesignError(
+            key, f"{source}: nesting is deeper than the limit of {MAX_NESTING} levels"
+        ) from None
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, ValueError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else "syntax error"
+        raise DesignError(key, f"{source} is not valid {kind}: {first[:200]}") from None
+    if not isinstance(data, dict):
+        raise DesignError(key, f"{source} must hold a table of sections")
+    check_data(data, source, key)
+    return data
 
 
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+def check_data(data: dict[str, Any], source: str, key: str) -> None:
+    """Refuse nesting deeper than MAX_NESTING and integers no float can hold (iterative,
+    so it cannot itself recurse too deeply)."""
+    stack: list[tuple[Any, str, int]] = [(data, "", 1)]
+    while stack:
+        value, where, depth = stack.pop()
+        if isinstance(value, (dict, list)):
+            if depth > MAX_NESTING:
+                raise DesignError(
+                    key, f"{source}: nesting is deeper than the limit of {MAX_NESTING} levels"
+                )
+            items = value.items() if isinstance(value, dict) else enumerate(value, start=1)
+            for sub, item in items:
+                name = f"{where}.{sub}" if isinstance(value, dict) else f"{where}[{sub}]"
+                stack.append((item, name.lstrip("."), depth + 1))
+        elif (
+            isinstance(value, int)
+            and not isinstance(value, bool)
+            and abs(value) > sys.float_info.max
+        ):
+            digits = len(str(abs(value)))
+            raise DesignError(
+                where or key,
+                f"an integer of {digits} digits is beyond the float range "
+                f"(about {sys.float_info.max:.3g})",
+            )
+
+
+MAX_CSV_FIELD_CHARS = 256
+"""characters, the longest CSV cell (numbers and short labels) a reader accepts."""
+
+
+def csv_rows(
+    text: str,
+    *,
+    key: str,
+    max_rows: int,
+    max_columns: int,
+    max_field: int = MAX_CSV_FIELD_CHARS,
+) -> list[tuple[int, list[str]]]:
+    """The rows of CSV text as (1-based line number, stripped cells), header first.
+
+    LF, CRLF and CR-only line endings all end a row; blank lines and `#` comments are
+    skipped; a quoted cell may not span lines. Refuses (`DesignError(key, ...)`, before
+    parsing further) more than `max_rows` rows after the header, a row of more than
+    `max_columns` cells and a cell of more than `max_field` characters.
+    """
+    rows: list[tuple[int, list[str]]] = []
+    longest = max_columns * (max_field + 3)
+    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    for number, raw in enumerate(lines, start=1):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        if len(rows) > max_rows:
+            raise DesignError(key, f"more than {max_rows} data rows; the limit is {max_rows}")
+        if stripped.count(",") >= max_columns:
+            raise DesignError(
+                key, f"line {number}: more than {max_columns} columns; the limit is {max_columns}"
+            )
+        if len(stripped) > longest:
+            raise DesignError(
+                key,
+                f"line {number}: {len(stripped)} characters ({excerpt(stripped)}); the limit "
+                f"is {longest} ({max_columns} cells of {max_field} characters)",
+            )
+        try:
+            cells = next(csv.reader([stripped], strict=True))
+        except csv.Error as exc:
+            raise DesignError(key, f"line {number}: {exc}") from None
+        for cell in cells:
+            if len(cell) > max_field:
+                raise DesignError(
+                    key,
+                    f"line {number}: a cell of {len(cell)} characters ({excerpt(cell)}); "
+                    f"the limit is {max_field}",
+                )
+        rows.append((number, [c.strip() for c in cells]))
+    return rows
+
+
+def check_output_paths(
+    outputs: Sequence[tuple[str, PathLike | None]],
+    inputs: Sequence[tuple[str, PathLike | None]] = (),
+) -> None:
+    """Refuse an output that is the same file as an input or as another output.
+
+    Entries are (what the user typed, e.g. "--out" or "design", path); None paths are
+    skipped. Paths are compared resolved (symlinks, "..", case on case-insensitive
+    systems) and, when both exist, by device and inode (hard links). Raises
+    `DesignError(output key, ...)`.
+    """
+    seen: list[tuple[str, str, str]] = []
+    for index, (name, path) in enumerate([*inputs, *outputs]):
+        if path is None or str(path) == "":
+            continue
+        real = os.path.normcase(os.path.realpath(path))
+        for other_name, other_path, other_real in seen:
+            same = real == other_real
+            if not same:
+                with contextlib.suppress(OSError):
+                    same = os.path.samefile(real, other_real)
+            if same:
+                if index < len(inputs):
+                    break  # two inputs may be the same file
+                raise DesignError(
+                    name,
+                    f"{str(path)!r} is the same file as {other_name} {other_path!r}; "
+                    "choose another path",
+                )
+        seen.append((name, str(path), real))
+
+
+def atomic_write_text(path: PathLike, text: str) -> None:
+    """Write UTF-8 text to `path` atomically (see `atomic_write_files`)."""
+    atomic_write_files([(path, text.encode("utf-8"))])
+
+
+def atomic_write_bytes(path: PathLike, data: bytes) -> None:
+    """Write bytes to `path` atomically (see `atomic_write_files`)."""
+    atomic_write_files([(path, data)])
+
+
+def atomic_write_files(jobs: Sequence[tuple[PathLike, bytes]]) -> list[str]:
+    """Write every (path, bytes) job; returns the paths written, in order.
+
+    Each file goes to a temporary file beside its target (flushed to disk), then is
+    renamed over it, so no reader ever sees a half-written file. All temporary files are
+    written before the first rename: a failure while writing them (full disk, read-only
+    file system, missing folder, a directory in the way) writes none of the files. A
+    failure of a rename itself (rare) raises `FileWriteError` naming the files already
+    written. A symlink is written through: its target is replaced and the link kept. A
+    replaced file keeps its mode; a new file gets 0o666 minus the umask.
+    """
+    staged: list[tuple[str, Path, str]] = []
+    try:
+        for path, data in jobs:
+            try:
+                staged.append((str(path), *_stage(path, data)))
+            except FileWriteError as exc:
+                raise FileWriteError(exc.path, exc.reason, of=len(jobs)) from None
+        written: list[str] = []
+        for shown, target, tmp in staged:
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                reason = str(exc.strerror or exc)
+                raise FileWriteError(shown, reason, written, of=len(jobs)) from None
+            written.append(shown)
+    finally:
+        for _, _, tmp in staged:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+    return written
+
+
+def _stage(path: PathLike, data: bytes) -> tuple[Path, str]:
+    """Write `data` to a new temporary file beside the (symlink-resolved) target of
+    `path`; returns (target, temporary path)."""
+    target = Path(os.path.realpath(path))
+    folder = target.parent
+    if not folder.is_dir():
+        raise FileWriteError(path, f"the folder {str(folder)!r} does not exist")
+    try:
+        info = os.stat(target)
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        raise FileWriteError(path, str(exc.strerror or exc)) from None
+    else:
+        if stat.S_ISDIR(info.st_mode):
+            raise FileWriteError(path, "it is a directory")
+        if not stat.S_ISREG(info.st_mode):
+            raise FileWriteError(path, "it is not a regular file")
+        mode = stat.S_IMODE(info.st_mode)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    tmp = ""
+    try:
+        for _ in range(100):
+            tmp = str(folder / f".{target.name}.{secrets.token_hex(4)}.tmp")
+            try:
+                fd = os.open(tmp, flags, 0o666)  # the kernel applies the umask
+                break
+            except FileExistsError:
+                continue
+        else:
+            raise FileExistsError(17, "no free temporary name")
+        try:
+            if mode is not None:
+                os.fchmod(fd, mode)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view) :]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            if tmp:
+                os.unlink(tmp)
+        raise FileWriteError(path, str(exc.strerror or exc)) from None
+    return target, tmp
 
 
 def to_toml(data: dict[str, Any]) -> str:
-    """Serialise a design dict (top-level scalars, then one table per section)."""
-    lines = []
-    for key, value in data.items():
-        if not isinstance(value, dict):
-            lines.append(f"{key} = {_toml_value(value)}")
-    for key, value in data.items():
-        if isinstance(value, dict):
-            lines.append("")
-            lines.append(f"[{key}]")
-            lines.extend(f"{k} = {_toml_value(v)}" for k, v in value.items())
-    return "\n".join(lines) + "\n"
+    """Serialise a design dict as TOML (tomli-w: top-level scalars, then one table per
+    section; floats written with repr, so `tomllib` reads back exactly the same values)."""
+    return tomli_w.dumps(data)
 
 
 # ----------------------------------------------------------------------------------------
@@ -536,12 +790,33 @@ def _coerce(section: str, key: str, value: Any) -> Any:
     return _number(dotted, value)
 
 
+def _validate_name(name: str) -> None:
+    """Reject what no file format can carry: lone surrogates (not Unicode text: UTF-8, TOML
+    and XML cannot encode them) and control characters, tab and newline included, and
+    U+FFFE/U+FFFF (not XML 1.0 characters: the 3MF and SVG titles would be malformed)."""
+    for position, char in enumerate(name, start=1):
+        code = ord(char)
+        if 0xD800 <= code <= 0xDFFF:
+            raise DesignError(
+                "name",
+                f"holds a lone surrogate U+{code:04X} at character {position}; it is not "
+                "valid Unicode text",
+            )
+        if unicodedata.category(char) == "Cc" or code in (0xFFFE, 0xFFFF):
+            raise DesignError(
+                "name",
+                f"holds the control character U+{code:04X} at character {position}; names "
+                "may not contain control characters (one line of printable text)",
+            )
+
+
 def _build(data: dict[str, Any]) -> Design:
     name = data.get("name", "")
     if not isinstance(name, str):
         raise DesignError("name", f"{_show(name)} is not a string")
     if len(name) > 200:
         raise DesignError("name", f"is {len(name)} characters long; the limit is 200")
+    _validate_name(name)
     parts = {}
     for section, cls in SECTIONS.items():
         values = data[section]
@@ -550,9 +825,15 @@ def _build(data: dict[str, Any]) -> Design:
     return Design(name=name, **parts)
 
 
+def _shown(value: float) -> str:
+    """`value` with :g, or exactly (repr) when :g would round it onto a limit."""
+    short = f"{value:g}"
+    return short if float(short) == value else repr(float(value))
+
+
 def _require(key: str, value: float, ok: bool, limit: str) -> None:
     if not ok:
-        raise DesignError(key, f"{value:g} is out of range: {limit}")
+        raise DesignError(key, f"{_shown(value)} is out of range: {limit}")
 
 
 def _range(
@@ -571,7 +852,8 @@ def _range(
         left = "(" if lo_open else "["
         right = ")" if hi_open else "]"
         raise DesignError(
-            key, f"{value:g} is out of range: must be in {left}{lo:g}, {hi:g}{right}{unit}"
+            key,
+            f"{_shown(value)} is out of range: must be in {left}{lo:g}, {hi:g}{right}{unit}",
         )
 
 
@@ -586,6 +868,81 @@ def _validate_lists(n: Notches) -> None:
                     f"notches.{key}",
                     f"list has {len(value)} values; it needs {want} (one per notch: {what} = {want})",
                 )
+
+
+def _per_notch_key(n: Notches, key: str, j: int) -> str:
+    """Dotted key of notch j (0-based): ``notches.key`` for one value, ``notches.key[j+1]``
+    for a per-notch list."""
+    return f"notches.{key}[{j + 1}]" if isinstance(getattr(n, key), tuple) else f"notches.{key}"
+
+
+def _validate_depths(n: Notches, r_o: float, r_i: float, min_beam_width: float) -> None:
+    """Depths against the cut's range (solvers/sections.py `depth_range`, model.md §2.4)."""
+    from notchtube.solvers.sections import beam_width_at_id, depth_range
+
+    lowest, deepest = depth_range(r_o, r_i, n.pattern, n.walls, min_beam_width)
+    member = "beam" if n.pattern == "bilateral" else "spine"
+    for j, depth in enumerate(n.depths):
+        key = _per_notch_key(n, "depth", j)
+        if n.pattern == "bilateral":
+            _require(key, depth, 0.0 < depth < r_o, f"must be > 0 and < outer radius {r_o:g} mm")
+        else:
+            _require(
+                key,
+                depth,
+                r_o - r_i < depth < 2.0 * r_o,
+                f"must be > wall {r_o - r_i:g} mm (the cut must open the bore) and < OD "
+                f"{2.0 * r_o:g} mm",
+            )
+        if depth > deepest:
+            width = beam_width_at_id(r_o, r_i, depth, n.pattern, n.walls)
+            limit = (
+                f"the deepest cut that leaves one is {deepest:.4g} mm"
+                if deepest > lowest
+                else f"no {n.walls}-wall {n.pattern} depth leaves one in this tube"
+            )
+            raise DesignError(
+                key,
+                f"{depth:g} leaves a {width:.4g} mm {member} at the ID; the limit is "
+                f"manufacturing.min_beam_width {min_beam_width:g} mm ({limit})",
+            )
+
+
+def _validate_closure(n: Notches, r_o: float, r_i: float) -> None:
+    """Closure angle of every notch (<= `MAX_NOTCH_CLOSURE_DEG`), of the segment (<=
+    `MAX_TOTAL_CLOSURE_DEG`) and rest angles within closure (model.md §4)."""
+    from notchtube.solvers.sections import contact_radius, notch_closure_angle
+
+    total = 0.0
+    gap_key = "notches.stop_gap" if n.stop_gap > 0.0 else None
+    for j, (depth, width, rest) in enumerate(
+        zip(n.depths, n.widths, n.rest_angles_deg, strict=True)
+    ):
+        r_t = contact_radius(r_o, r_i, depth, n.pattern, n.walls)
+        closure = math.degrees(notch_closure_angle(width, n.stop_gap, r_t))
+        total += closure
+        if closure > MAX_NOTCH_CLOSURE_DEG:
+            key = gap_key or _per_notch_key(n, "width", j)
+            what = f"stop gap {n.stop_gap:g}" if gap_key else f"width {width:g}"
+            raise DesignError(
+                key,
+                f"{what} mm closes notch {j + 1} through {closure:.4g} deg (gap / r_t, r_t = "
+                f"{r_t:.4g} mm); the limit is {MAX_NOTCH_CLOSURE_DEG:g} deg per notch "
+                "(use a narrower notch or a stop gap)",
+            )
+        if abs(rest) > closure * (1.0 + 1e-12):
+            raise DesignError(
+                _per_notch_key(n, "rest_angle", j),
+                f"{rest:g} deg is beyond notch {j + 1}'s closure angle {closure:.4g} deg (the "
+                f"notch would start closed); must be within ±{closure:.4g} deg",
+            )
+    if total > MAX_TOTAL_CLOSURE_DEG:
+        raise DesignError(
+            "notches.count",
+            f"{n.count} notches close through {total:.4g} deg in total; the limit is "
+            f"{MAX_TOTAL_CLOSURE_DEG:g} deg (beyond one full turn the segment runs into "
+            "itself): use fewer or narrower notches, or a stop gap",
+        )
 
 
 def _validate(d: Design) -> None:
@@ -632,29 +989,7 @@ def _validate(d: Design) -> None:
     _range("notches.count", n.count, 1, 200)
     _validate_lists(n)
     r_o, r_i = t.outer_radius, t.inner_radius
-    for j, depth in enumerate(n.depths):
-        key = "notches.depth" if not isinstance(n.depth, tuple) else f"notches.depth[{j + 1}]"
-        if n.pattern == "bilateral":
-            _require(key, depth, 0.0 < depth < r_o, f"must be > 0 and < outer radius {r_o:g} mm")
-            if n.walls == "radial":
-                beam = 2.0 * r_i * (1.0 - depth / r_o)
-            else:
-                beam = 2.0 * min(r_o - depth, r_i)
-            if beam < mf.min_beam_width:
-                raise DesignError(
-                    key,
-                    f"{depth:g} leaves a {beam:.4g} mm beam at the ID; the limit is "
-                    f"manufacturing.min_beam_width {mf.min_beam_width:g} mm",
-                )
-        else:
-            upper = 2.0 * r_o - mf.min_beam_width
-            _require(
-                key,
-                depth,
-                r_o - r_i < depth < upper,
-                f"must be > wall {r_o - r_i:g} mm and < {upper:g} mm (OD minus "
-                f"manufacturing.min_beam_width)",
-            )
+    _validate_depths(n, r_o, r_i, mf.min_beam_width)
     for j, width in enumerate(n.widths):
         key = "notches.width" if not isinstance(n.width, tuple) else f"notches.width[{j + 1}]"
         _require(
@@ -686,6 +1021,7 @@ def _validate(d: Design) -> None:
             else f"notches.rest_angle[{j + 1}]"
         )
         _range(key, rest, -45.0, 45.0, unit=" deg")
+    _validate_closure(n, r_o, r_i)
 
     _range("cables.bending_tension", c.bending_tension, 0.0, MAX_TENSION_N, unit=" N")
     _range("cables.gripper_tension", c.gripper_tension, 0.0, MAX_TENSION_N, unit=" N")
@@ -765,6 +1101,9 @@ def _validate(d: Design) -> None:
     for j, dia in enumerate(g.needle_diameters):
         _range(f"gripper.needle_diameters[{j + 1}]", dia, 0.0, 5.0, lo_open=True, unit=" mm")
     _range("gripper.input_force", g.input_force, 0.0, 1000.0, unit=" N")
+    from notchtube.solvers.gripper import check_gripper
+
+    check_gripper(g, r_o)  # the gripper report's own checks: one copy (solvers/gripper.py)
 
     _range("load.transverse_tip_force", ld.transverse_tip_force, 0.0, 100.0, unit=" N")
     _range("load.safety_factor", ld.safety_factor, 1.0, 20.0)

@@ -17,6 +17,11 @@ JAW_CURVE_POINTS = 61
 _SEAT_TOL_MM = 1e-9
 """mm, slack on the flank-length test so a needle that needs exactly the flank seats."""
 
+JAW_FLOOR = 0.15
+"""Fraction of the tube's outer radius left as fixed-jaw material under the groove's apex:
+the fixed jaw fills at most the half of the tube's envelope below its face (r_o thick), so
+the groove may be at most (1 - JAW_FLOOR) r_o deep."""
+
 
 # ----------------------------------------------------------------------------------------
 # Three-bar lever
@@ -358,6 +363,29 @@ def gripper_report(
         groove=groove_geometry(gripper, groove_depth_mm),
         needles=needle_seating(gripper, input_force_n=force, groove_depth_mm=groove_depth_mm),
     )
+
+
+def check_gripper(gripper: Gripper, outer_radius: float) -> list[NeedleSeat]:
+    """Every check `gripper_report` makes on the design's own gripper, plus the groove's fit
+    in a fixed jaw within the tube's envelope (outer radius r_o, mm); design validation
+    calls this so a design that validates always reports and meshes. Returns the seats.
+
+    Raises `DesignError` naming the key: the groove's mouth outside the jaw, a needle that
+    cannot be held (`needle_seating`), or a groove deeper than (1 - JAW_FLOOR) r_o.
+    """
+    seats = needle_seating(gripper)
+    groove = groove_geometry(gripper)
+    room = (1.0 - JAW_FLOOR) * outer_radius
+    if groove.depth_mm > room:
+        raise DesignError(
+            "gripper.groove_half_angle",
+            f"{gripper.groove_half_angle:g} deg makes the V groove for the "
+            f"{max(gripper.needle_diameters):g} mm needle {groove.depth_mm:.4g} mm deep; the "
+            f"fixed jaw (within the tube's {outer_radius:g} mm radius, {JAW_FLOOR:g} r_o floor "
+            f"under the apex) holds at most {room:.4g} mm: use a larger half-angle or a "
+            "smaller needle",
+        )
+    return seats
 
 
 def _check_jaw_angles(gripper: Gripper, psi_deg: np.ndarray) -> None:

@@ -67,10 +67,11 @@ class CablePath:
 
     @property
     def wrap_angle(self) -> float:
-        """rad, angle the cable turns while on the wall."""
+        """rad, angle the cable turns while on the wall (>= 0: the Capstan loss only ever
+        lowers the tension along the wrap, whichever way the segment bends)."""
         if self.proximal is None or self.distal is None:
             return 0.0
-        return self.distal.heading - self.proximal.heading
+        return abs(self.distal.heading - self.proximal.heading)
 
     @property
     def tip_tension(self) -> float:
@@ -99,7 +100,9 @@ class CablePath:
             out[first_distal:] = force_moment(self.anchor, force, mid[first_distal:])
         if first_distal > first_inside:
             inside = slice(2 * first_inside + 1, 2 * first_distal + 1, 2)
-            wrap = chain.headings[inside] + 0.5 * chain.angles[inside] - self.proximal.heading
+            wrap = np.abs(
+                chain.headings[inside] + 0.5 * chain.angles[inside] - self.proximal.heading
+            )
             arm = self.wall_offset - chain.neutral_x[inside]
             out[first_inside:first_distal] = self.tension * np.exp(-self.friction * wrap) * arm
         return out

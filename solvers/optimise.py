@@ -4,19 +4,25 @@ Pure numpy/scipy on solvers/stress.py's evaluation and check; never imports geom
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import time
-import tomllib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from notchtube.solvers.design import STATIC_DIR, Design, DesignError
-from notchtube.solvers.sections import section_for
+from notchtube.solvers.design import (
+    MAX_DESIGN_BYTES,
+    STATIC_DIR,
+    Design,
+    DesignError,
+    csv_rows,
+    excerpt,
+    parse_design_text,
+    read_bounded,
+)
+from notchtube.solvers.sections import depth_range, section_for
 from notchtube.solvers.stress import CheckResult, Evaluation, check, evaluate
 from scipy.optimize import brentq, minimize
 
@@ -61,35 +67,79 @@ class StockTube:
         return 0.5 * (self.outer_diameter - self.inner_diameter)
 
 
+MAX_STOCK_TUBES = 1000
+"""Tubes a stock catalogue may list (each is optimised in turn)."""
+
+
 def load_stock(path: str | Path | None = None) -> tuple[StockTube, ...]:
     """Read a catalogue: TOML with `[[tube]]` tables (name, outer_diameter, inner_diameter
-    in mm) or CSV with the same columns; None reads the shipped catalogue."""
+    in mm) or CSV with the same columns; None reads the shipped catalogue. Read with the
+    design-file limits (size, nesting, integer digits) and at most MAX_STOCK_TUBES tubes;
+    anything else is a `DesignError("stock" or "stock[i]", ...)`."""
     path = Path(path) if path is not None else STOCK_FILE
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise DesignError("stock", f"cannot read {str(path)!r}: {exc.strerror}") from None
+    raw = read_bounded(path, MAX_DESIGN_BYTES, "stock")
+    source = repr(str(path))
+    rows: list[Any]
     if path.suffix.lower() == ".csv":
-        rows = list(csv.DictReader(line for line in io.StringIO(text) if not line.startswith("#")))
-    else:
         try:
-            rows = tomllib.loads(text).get("tube", [])
-        except tomllib.TOMLDecodeError as exc:
-            raise DesignError("stock", f"{str(path)!r} is not valid TOML: {exc}") from None
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError:
+            raise DesignError("stock", f"{source} is not UTF-8 text") from None
+        table = csv_rows(text, key="stock", max_rows=MAX_STOCK_TUBES, max_columns=16)
+        header = [h.lower() for h in table[0][1]] if table else []
+        rows = [dict(zip(header, cells, strict=False)) for _, cells in table[1:]]
+    else:
+        tubes_value = parse_design_text(raw, json_format=False, source=source, key="stock").get(
+            "tube", []
+        )
+        if not isinstance(tubes_value, list):
+            raise DesignError(
+                "stock.tube", f"{_show(tubes_value)} must be an array of [[tube]] tables"
+            )
+        rows = tubes_value
+        if len(rows) > MAX_STOCK_TUBES:
+            raise DesignError(
+                "stock", f"{source} lists {len(rows)} tubes; the limit is {MAX_STOCK_TUBES}"
+            )
     tubes = []
     for i, row in enumerate(rows, start=1):
+        if not isinstance(row, dict):
+            raise DesignError(f"stock[{i}]", f"{_show(row)} must be a table")
         try:
-            od, inner = float(row["outer_diameter"]), float(row["inner_diameter"])
-        except (KeyError, TypeError, ValueError):
+            od, inner = _stock_mm(row["outer_diameter"]), _stock_mm(row["inner_diameter"])
+        except (KeyError, TypeError, ValueError, OverflowError):
             raise DesignError(
-                f"stock[{i}]", "needs numeric outer_diameter and inner_diameter (mm)"
+                f"stock[{i}]", "needs finite numeric outer_diameter and inner_diameter (mm)"
             ) from None
-        if not 0.0 < inner < od:
-            raise DesignError(f"stock[{i}]", f"inner_diameter {inner:g} must be in (0, {od:g})")
-        tubes.append(StockTube(str(row.get("name") or f"{od:g} x {inner:g}"), od, inner))
+        if not 0.0 < inner < od <= 50.0:
+            raise DesignError(
+                f"stock[{i}]", f"inner_diameter {inner:g} must be in (0, {od:g}), OD <= 50 mm"
+            )
+        name = row.get("name")
+        if name is not None and not isinstance(name, str):
+            raise DesignError(f"stock[{i}].name", f"{_show(name)} is not a string")
+        tubes.append(StockTube(str(name or f"{od:g} x {inner:g}")[:200], od, inner))
     if not tubes:
         raise DesignError("stock", f"{str(path)!r} lists no tubes")
     return tuple(tubes)
+
+
+def _stock_mm(value: Any) -> float:
+    """A catalogue diameter, mm: a finite number (TOML) or numeric text (CSV)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise TypeError(type(value).__name__)
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(value)
+    return number
+
+
+def _show(value: Any) -> str:
+    """A short excerpt of a bad catalogue value for a message."""
+    if isinstance(value, str):
+        return excerpt(value)
+    text = repr(value)
+    return text if len(text) <= 40 else text[:40] + "..."
 
 
 # ----------------------------------------------------------------------------------------
@@ -150,16 +200,8 @@ class _Problem:
         self.length = op.notched_length
         self.r_o, self.r_i = t.outer_radius, t.inner_radius
         self.res = mf.laser_resolution
-        bilateral = n.pattern == "bilateral"
-        if bilateral:
-            if n.walls == "radial":
-                d_hi = self.r_o * (1.0 - mf.min_beam_width / (2.0 * self.r_i))
-            else:
-                d_hi = self.r_o - 0.5 * mf.min_beam_width
-            d_lo = 0.3 * self.r_o
-        else:
-            d_lo = (self.r_o - self.r_i) + self.res
-            d_hi = 2.0 * self.r_o - mf.min_beam_width
+        lowest, d_hi = depth_range(self.r_o, self.r_i, n.pattern, n.walls, mf.min_beam_width)
+        d_lo = 0.3 * self.r_o if n.pattern == "bilateral" else lowest + self.res
         self.depth_bounds = (d_lo, d_hi - 1e-9)
         self.h_lo = max(mf.kerf + self.res, n.stop_gap)
         self.memo: dict[tuple[int, float, float], tuple[Evaluation | None, np.ndarray]] = {}

@@ -94,12 +94,7 @@ class NotchSection:
 
         `width` h and `stop_gap` s in mm; s = 0 means a plain notch, otherwise 0 < s <= h.
         """
-        if not width > 0.0:
-            raise ValueError(f"width: {width!r} must be > 0 mm")
-        if not 0.0 <= stop_gap <= width:
-            raise ValueError(f"stop_gap: {stop_gap!r} must be 0 or in (0, width {width:g}] mm")
-        gap = stop_gap if stop_gap > 0.0 else width
-        return gap / self.contact_radius
+        return notch_closure_angle(width, stop_gap, self.contact_radius)
 
     def closure_strain(self) -> float:
         """Extreme-fibre strain when a plain notch closes, c_max / r_t (independent of h).
@@ -109,6 +104,103 @@ class NotchSection:
         (a tube has no gap that closes).
         """
         return self.extreme_fibre / self.contact_radius
+
+
+# ----------------------------------------------------------------------------------------
+# Cut geometry (model.md §2, §2.4): wall offsets and angles, beam width at the ID, and the
+# depth range validation allows. The one copy: design validation, the optimiser's bounds,
+# the closed forms and geometry/notchcut.py all call these.
+# ----------------------------------------------------------------------------------------
+
+
+def cut_offset(outer_radius: float, depth: float) -> float:
+    """x of the cut wall nearest the section's material (parallel walls), mm.
+
+    Bilateral: c = r_o - d (the cuts are |x| >= c); unilateral: -d' = r_o - g (the cut is
+    x >= r_o - g, d' = g - r_o as in model.md §2.2). For radial walls it is where the cut
+    walls meet the outer surface projected on x.
+    """
+    return outer_radius - depth
+
+
+def beam_half_angle(outer_radius: float, depth: float, pattern: str, walls: str) -> float:
+    """rad, polar half-angle of each beam (bilateral, about ±y) or of the spine
+    (unilateral, about -x) at the outer surface.
+
+    Bilateral: sin alpha = 1 - d/r_o (both wall types: a radial wall through the outer
+    corner at x = r_o - d). Unilateral: cos(phi/2) = (g - r_o)/r_o (both wall types).
+    """
+    r_o = outer_radius
+    if pattern == "bilateral":
+        return math.asin(max(-1.0, min(1.0, 1.0 - depth / r_o)))
+    return math.acos(max(-1.0, min(1.0, (depth - r_o) / r_o)))
+
+
+def window_half_angle(outer_radius: float, depth: float, pattern: str, walls: str) -> float:
+    """rad, half the polar angle each cut window spans on the outer surface (centred on +x,
+    and on -x for bilateral): pi/2 - alpha (bilateral) or pi - phi/2 (unilateral)."""
+    half = beam_half_angle(outer_radius, depth, pattern, walls)
+    return (0.5 * math.pi if pattern == "bilateral" else math.pi) - half
+
+
+def beam_width_at_id(
+    outer_radius: float, inner_radius: float, depth: float, pattern: str, walls: str
+) -> float:
+    """mm, width of the narrowest beam (bilateral) or of the spine (unilateral) measured
+    across it at the inner diameter; 0 when the spine does not reach the bore.
+
+    Bilateral radial 2 r_i sin alpha; bilateral parallel 2 min(c, r_i); unilateral radial
+    2 r_i sin(phi/2); unilateral parallel the chord 2 sqrt(r_i^2 - d'^2) of the bore at the
+    cut plane, and for both unilateral walls at most the spine's depth 2 r_o - g on -x
+    (model.md §2.4: "g < 2 r_o - minimum spine").
+    """
+    r_o, r_i = outer_radius, inner_radius
+    if pattern == "bilateral":
+        if walls == "radial":
+            return 2.0 * r_i * (1.0 - depth / r_o)
+        return 2.0 * min(r_o - depth, r_i)
+    spine = 2.0 * r_o - depth
+    if walls == "radial":
+        return min(2.0 * r_i * math.sin(beam_half_angle(r_o, depth, pattern, walls)), spine)
+    offset = depth - r_o
+    chord = 2.0 * math.sqrt(r_i * r_i - offset * offset) if abs(offset) < r_i else 0.0
+    return min(chord, spine)
+
+
+def depth_range(
+    outer_radius: float, inner_radius: float, pattern: str, walls: str, min_beam_width: float
+) -> tuple[float, float]:
+    """(lowest, deepest) depth, mm: a valid depth is > lowest and <= deepest.
+
+    lowest: 0 (bilateral) or the wall r_o - r_i (unilateral: the cut must open the bore).
+    deepest: the depth at which `beam_width_at_id` falls to `min_beam_width` (mm); it is
+    below r_o (bilateral) and keeps the unilateral parallel cut inside the bore, so the
+    spine always crosses the mid-wall radius (the open-arc torsion model needs it). When
+    no depth leaves the minimum width, deepest <= lowest.
+    """
+    r_o, r_i, w = outer_radius, inner_radius, min_beam_width
+    half = 0.5 * w
+    lowest = 0.0 if pattern == "bilateral" else r_o - r_i
+    if half >= r_i:  # no beam at the ID can be that wide
+        return lowest, lowest
+    if pattern == "bilateral":
+        return lowest, (r_o * (1.0 - half / r_i) if walls == "radial" else r_o - half)
+    if walls == "radial":  # 2 r_i sin(phi/2) = w with cos(phi/2) = (g - r_o) / r_o
+        chord_limit = r_o + r_o * math.sqrt(1.0 - (half / r_i) ** 2)
+    else:  # 2 sqrt(r_i^2 - d'^2) = w
+        chord_limit = r_o + math.sqrt(r_i * r_i - half * half)
+    return lowest, min(chord_limit, 2.0 * r_o - w)
+
+
+def notch_closure_angle(width: float, stop_gap: float, contact_radius: float) -> float:
+    """Notch angle at contact, rad: h / r_t for a plain notch (stop_gap 0), s / r_t with a
+    stop gap s (model.md §4); width h, stop_gap s and contact_radius r_t in mm, 0 < s <= h."""
+    if not width > 0.0:
+        raise ValueError(f"width: {width!r} must be > 0 mm")
+    if not 0.0 <= stop_gap <= width:
+        raise ValueError(f"stop_gap: {stop_gap!r} must be 0 or in (0, width {width:g}] mm")
+    gap = stop_gap if stop_gap > 0.0 else width
+    return gap / contact_radius
 
 
 # ----------------------------------------------------------------------------------------
@@ -198,7 +290,7 @@ def _mirror(four: list[tuple[float, float]]) -> np.ndarray:
 
 
 def _bilateral_radial(r_o: float, r_i: float, depth: float) -> _Shape:
-    alpha = math.asin(1.0 - depth / r_o)
+    alpha = beam_half_angle(r_o, depth, "bilateral", "radial")
     a_b, y_b, along, across = _sector(r_o, r_i, alpha)
     s, c = math.sin(alpha), math.cos(alpha)
     return _Shape(
@@ -219,7 +311,7 @@ def _bilateral_radial(r_o: float, r_i: float, depth: float) -> _Shape:
 
 
 def _bilateral_parallel(r_o: float, r_i: float, depth: float) -> _Shape:
-    c = r_o - depth
+    c = cut_offset(r_o, depth)
     c_i = min(c, r_i)
     a_b = _strip_area(r_o, c) - _strip_area(r_i, c_i)
     i_soft = _strip_ixx(r_o, c) - _strip_ixx(r_i, c_i)
@@ -232,7 +324,7 @@ def _bilateral_parallel(r_o: float, r_i: float, depth: float) -> _Shape:
         beam_area=a_b,
         beam_centroid=(_strip_first_moment(r_o, c) - _strip_first_moment(r_i, c_i)) / a_b,
         beam_i_soft=i_soft,
-        half_angle=math.asin(c / r_o),
+        half_angle=beam_half_angle(r_o, depth, "bilateral", "parallel"),
         corners=_mirror([(c, y_o), (-c, y_o), (c, y_i), (-c, y_i)]),
         x_min=-c,
         x_max=c,
@@ -240,7 +332,7 @@ def _bilateral_parallel(r_o: float, r_i: float, depth: float) -> _Shape:
 
 
 def _unilateral_radial(r_o: float, r_i: float, depth: float) -> _Shape:
-    beta = math.acos((depth - r_o) / r_o)
+    beta = beam_half_angle(r_o, depth, "unilateral", "radial")
     area, dist, along, across = _sector(r_o, r_i, beta)
     s, c = math.sin(beta), math.cos(beta)
     spine = [(-r_o * c, r_o * s), (-r_o * c, -r_o * s), (-r_i * c, r_i * s), (-r_i * c, -r_i * s)]
@@ -260,7 +352,7 @@ def _unilateral_radial(r_o: float, r_i: float, depth: float) -> _Shape:
 
 
 def _unilateral_parallel(r_o: float, r_i: float, depth: float) -> _Shape:
-    offset = depth - r_o  # d': the cut plane is x = -d'
+    offset = -cut_offset(r_o, depth)  # d': the cut plane is x = -d'
     a_o, q_o, ixx_o, iyy_o = _segment(r_o, offset)
     a_i, q_i, ixx_i, iyy_i = _segment(r_i, offset)
     area = a_o - a_i
@@ -274,7 +366,7 @@ def _unilateral_parallel(r_o: float, r_i: float, depth: float) -> _Shape:
         beam_area=area,
         beam_centroid=0.0,
         beam_i_soft=None,
-        half_angle=math.acos(offset / r_o),
+        half_angle=beam_half_angle(r_o, depth, "unilateral", "parallel"),
         corners=np.array(spine + spine, dtype=float),
         x_min=-r_o,
         x_max=-offset,
@@ -439,6 +531,18 @@ def _build(
         weights=weights,
         quadrature=n,
     )
+
+
+@lru_cache(maxsize=4096)
+def contact_radius(
+    outer_radius: float, inner_radius: float, depth: float, pattern: str, walls: str = "radial"
+) -> float:
+    """r_t = r_o - x_n, mm: where the faces of a notch of `depth` (mm) touch, measured from
+    the section's neutral axis; the closed form only (no quadrature), for validation."""
+    r_o, r_i, depth = float(outer_radius), float(inner_radius), float(depth)
+    _check_radii(r_o, r_i, 24)
+    _check_depth(r_o, depth, pattern, walls)
+    return r_o - _CLOSED_FORMS[(pattern, walls)](r_o, r_i, depth).centroid_x
 
 
 @lru_cache(maxsize=1024)

@@ -139,7 +139,8 @@ def _coefficients(
     omega = r_m * (r_m * psi - e * np.sin(psi))
     share = torsion.warping_share
     warp = -along * share * width * omega / (2.0 * gamma)
-    tau_w = r_m * (0.5 * r_m * (beta**2 - psi**2) - e * (np.cos(psi) - math.cos(beta))) / gamma
+    # warping shear flow / t = T_w S_w / Gamma with S_w / t = int omega ds = r_m int omega dpsi
+    tau_w = r_m**2 * (0.5 * r_m * (beta**2 - psi**2) - e * (np.cos(psi) - math.cos(beta))) / gamma
     tau_sv = 2.0 * np.abs(np.hypot(x, y) - r_m) / torsion.torsion_constant
     shear_t = share * np.abs(tau_w) + (1.0 - share) * tau_sv
     shear_v = r_m**2 * (np.cos(psi) - math.cos(beta)) / section.i_transverse
@@ -247,7 +248,7 @@ def _tension_nodes(
     moment = np.asarray(table.moment_at(kappa), dtype=float)
     angle = np.clip(rest + width * kappa, -closure, closure)
     wrap = friction * np.abs(angle)
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", over="ignore"):  # a vanishing arm: inf = cannot
         scale = 2.0 * moment / arm if arm > 0.0 else np.where(moment > 0.0, np.inf, 0.0)
     load = np.maximum.accumulate(scale / (1.0 + np.exp(-wrap)))
     unload = np.maximum.accumulate(scale / (1.0 + np.exp(wrap)))

@@ -290,3 +290,30 @@ def test_tension_sweep_is_a_hysteresis_loop() -> None:
     assert np.all(np.diff(sweep.loading) > 0) and np.all(np.diff(sweep.unloading) > 0)
     assert np.all(sweep.unloading[1:] > sweep.loading[1:])
     assert sweep.loading[-1] == pytest.approx(solve(d1(), 4.0).bending_angle, rel=1e-9)
+
+
+def test_solve_path_follows_each_branch_like_seeded_solves() -> None:
+    """solve_path is the seeded loop: per-point branches and gripper tensions, each
+    point equal to a solve seeded with the previous point's shape."""
+    from notchtube.solvers.bending import solve_path
+
+    design = d1()
+    tensions = [0.5, 2.0, 4.0, 2.0]
+    branches = [False, False, False, True]
+    states = solve_path(design, tensions, [0.0, 0.0, 0.3, 0.3], branches)
+    seed = None
+    for state, f_b, f_g, unload in zip(states, tensions, [0, 0, 0.3, 0.3], branches, strict=True):
+        ref = solve(design, f_b, f_g, unloading=unload, initial=seed, with_influence=False)
+        seed = ref.angles
+        assert np.allclose(state.angles, ref.angles, atol=1e-9) and state.unloading == unload
+    # friction: at 2 N the unloading branch sits above the loading branch (hysteresis)
+    assert states[3].bending_angle > states[1].bending_angle
+
+
+def test_closing_tension_brackets_full_closure() -> None:
+    from notchtube.solvers.bending import closing_tension
+
+    design = d1()
+    f_close = closing_tension(design, rtol=0.01)
+    assert np.all(solve(design, f_close).closed)
+    assert not np.all(solve(design, 0.98 * f_close).closed)

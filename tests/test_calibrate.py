@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import math
+import re
+import time
 
 import numpy as np
 import pytest
 from notchtube.solvers import Design, DesignError
 from notchtube.solvers.bending import solve
-from notchtube.solvers.calibrate import calibrate, parse_measurements
+from notchtube.solvers.calibrate import (
+    MAX_CSV_COLUMNS,
+    MAX_CSV_ROWS,
+    calibrate,
+    parse_measurements,
+)
+from notchtube.solvers.design import MAX_CSV_FIELD_CHARS
 
 LINEAR = {"material.plateau_modulus": 50000.0}
 
@@ -115,3 +123,60 @@ def test_per_notch_rest_angles_recovered() -> None:
     np.testing.assert_allclose(result.fitted["rest_angle"], rest, atol=1e-4)
     assert result.fitted["friction"] == pytest.approx(0.2, rel=1e-3)
     assert result.design.notches.rest_angles_deg == pytest.approx(tuple(rest), abs=1e-4)
+
+
+# -- CSV bounds ---------------------------------------------------------------------------
+
+
+def test_too_many_rows_is_refused_before_parsing_them_all() -> None:
+    text = "tension_n,total_deg\n" + "0.5,5\n" * 1_000_000  # 6 MB
+    start = time.perf_counter()
+    with pytest.raises(DesignError, match=f"more than {MAX_CSV_ROWS} data rows"):
+        parse_measurements(text.encode())
+    assert time.perf_counter() - start < 5.0
+    assert parse_measurements("tension_n,total_deg\n" + "0.5,5\n" * MAX_CSV_ROWS).points == 1000
+
+
+def test_a_huge_notch_index_is_refused_before_allocating() -> None:
+    start = time.perf_counter()
+    with pytest.raises(DesignError) as info:
+        parse_measurements(b"tension_n,notch100000000_deg\n", 12)
+    assert time.perf_counter() - start < 0.5
+    assert "notch '100000000'; the design has 12 notches" in str(info.value)
+    with pytest.raises(DesignError, match="the limit is 200 notches"):
+        parse_measurements("tension_n,notch201_deg\n1,2\n")
+    with pytest.raises(DesignError, match="the limit is 200 notches"):
+        parse_measurements("tension_n,notch" + "9" * 200 + "_deg\n1,2\n")
+
+
+def test_too_many_columns() -> None:
+    header = "tension_n," + ",".join(f"notch{k}_deg" for k in range(1, 301))
+    with pytest.raises(DesignError, match=f"more than {MAX_CSV_COLUMNS} columns"):
+        parse_measurements(header + "\n")
+
+
+@pytest.mark.parametrize("size", [MAX_CSV_FIELD_CHARS + 1, 200_000])
+def test_a_long_cell_is_refused(size: int) -> None:
+    with pytest.raises(DesignError) as info:
+        parse_measurements("tension_n,total_deg\n0.5," + "1" * size + "\n")
+    message = str(info.value)
+    assert info.value.key == "csv" and message.startswith("csv: line 2: ")
+    assert "the limit is" in message and len(message) < 200
+
+
+@pytest.mark.parametrize("ending", ["\r", "\r\n", "\n"])
+def test_any_line_ending(ending: str) -> None:
+    data = parse_measurements(ending.join(["tension_n,total_deg", "0.2,2.5", "0.5,6.4", ""]))
+    assert data.points == 2 and data.lines == (2, 3)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("tension_n,total_deg\n0.2,1e200\n", "total_deg = 1e+200 is out of range: |value| <= 360"),
+        ("tension_n,total_deg\n1e300,2\n", "tension_n = 1e+300 is out of range: |value| <= 1000"),
+    ],
+)
+def test_absurd_values_are_refused(text: str, fragment: str) -> None:
+    with pytest.raises(DesignError, match=re.escape(fragment)):
+        parse_measurements(text)

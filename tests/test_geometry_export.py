@@ -24,7 +24,7 @@ from notchtube.geometry.export import (
     threemf_bytes,
 )
 from notchtube.geometry.tube import tube_mesh
-from notchtube.solvers.design import Design
+from notchtube.solvers.design import Design, DesignError
 
 D1 = Design.default()
 CORE = "{http://schemas.microsoft.com/3dmanufacturing/core/2015/02}"
@@ -165,3 +165,36 @@ def test_an_existing_file_survives_a_failed_rewrite(
         export_files(D1.with_values({"notches.count": 3}), dxf=target)
     assert target.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.dxf", "cut.json"]
+
+
+@pytest.mark.parametrize(
+    ("targets", "key"),
+    [
+        ({"dxf": "p.dxf", "svg": "p.json"}, "--dxf sidecar"),
+        ({"stl": "same", "threemf": "same"}, "--3mf"),
+        ({"svg": "cut.svg", "sidecar": "cut.svg"}, "--svg sidecar"),
+    ],
+)
+def test_an_output_may_not_overwrite_another(tmp_path: Path, targets: dict, key: str) -> None:
+    paths = {flag: tmp_path / name for flag, name in targets.items()}
+    with pytest.raises(DesignError) as info:
+        export_files(D1, **paths)
+    assert info.value.key == key and "is the same file as" in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_may_not_overwrite_the_design(tmp_path: Path) -> None:
+    design = tmp_path / "part.json"
+    design.write_text("{}")
+    with pytest.raises(DesignError, match=r"--dxf sidecar: .* is the same file as design"):
+        export_files(D1, dxf=tmp_path / "part.dxf", inputs=[("design", design)])
+    assert design.read_text() == "{}" and sorted(p.name for p in tmp_path.iterdir()) == [
+        "part.json"
+    ]
+
+
+def test_a_multi_file_export_that_cannot_write_one_writes_none(tmp_path: Path) -> None:
+    with pytest.raises(GeometryError) as info:
+        export_files(D1, stl=tmp_path / "t.stl", glb=tmp_path / "missing" / "t.glb")
+    assert "does not exist; none of the 2 files was written" in str(info.value)
+    assert list(tmp_path.iterdir()) == []

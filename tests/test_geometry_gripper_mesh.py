@@ -8,7 +8,7 @@ import pytest
 import trimesh
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.gripper_mesh import gripper_mesh
-from notchtube.solvers.design import Design
+from notchtube.solvers.design import Design, DesignError
 
 D1 = Design.default()
 
@@ -52,7 +52,8 @@ ODD_GRIPPERS = {
         "gripper.coupler_length": 2.55,
         "gripper.lever_angle": 63.9,
         "gripper.max_jaw_angle": 23.0,
-        "gripper.groove_position": 0.16,
+        "gripper.groove_position": 0.5,  # the 0.2 mm needle's groove fits the short jaw
+        "gripper.needle_diameters": [0.2],
         "gripper.jaw_angle": 10.0,
     },
     "pivot-next-to-the-base": {
@@ -161,3 +162,50 @@ def test_mounting_on_a_frame() -> None:
 def test_jaw_angle_out_of_range_is_an_error() -> None:
     with pytest.raises(GeometryError, match="jaw_angle"):
         gripper_mesh(D1, 75.0)
+
+
+def test_smallest_stock_tube_meshes_with_the_default_gripper() -> None:
+    """OD 1.0 / ID 0.8 from static/stock_tubes.toml with the default gripper: the 0.8 mm
+    needle's groove (0.283 mm deep) is deeper than a half-radius jaw, so the fixed jaw
+    thickens to keep a floor under the apex instead of being cut in two."""
+    d = D1.with_values(
+        {
+            "tube.outer_diameter": 1.0,
+            "tube.inner_diameter": 0.8,
+            "notches.depth": 0.43,
+            "cables.bending_cable_offset": 0.25,
+        }
+    )
+    g = gripper_mesh(d)
+    assert g.groove_depth_mm == pytest.approx(0.4 * 0.5 / np.sin(np.radians(45.0)))
+    for part in g.parts:
+        assert len(solid(part).decompose()) == 1
+    body = g.part("body").vertices
+    assert body[:, 0].min() < -g.groove_depth_mm  # material under the groove's apex
+
+
+@pytest.mark.parametrize("half_angle", [31.0, 35.0, 60.0, 85.0])
+def test_groove_angles_that_validate_mesh(half_angle: float) -> None:
+    g = gripper_mesh(D1.with_values({"gripper.groove_half_angle": half_angle}))
+    assert all(len(solid(p).decompose()) == 1 for p in g.parts)
+
+
+def test_groove_too_deep_for_the_jaw_or_needle_sunk_is_rejected_at_construction() -> None:
+    # Below 30 deg the 0.4 mm needle sinks under the jaw face of the 0.8 mm needle's groove:
+    # the gripper report's own check, now run by validation.
+    with pytest.raises(DesignError, match=r"0\.4 mm needle sinks") as err:
+        D1.with_values({"gripper.groove_half_angle": 20.0})
+    assert err.value.key == "gripper.needle_diameters"
+    # A groove deeper than the jaw within the tube's envelope can hold (0.85 r_o).
+    with pytest.raises(DesignError, match=r"holds at most 0\.255 mm") as err:
+        D1.with_values(
+            {
+                "tube.outer_diameter": 0.6,
+                "tube.inner_diameter": 0.5,
+                "notches.depth": 0.2,
+                "notches.count": 4,
+                "cables.cable_diameter": 0.1,
+                "cables.bending_cable_offset": 0.15,
+            }
+        )
+    assert err.value.key == "gripper.groove_half_angle"

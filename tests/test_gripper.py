@@ -5,6 +5,7 @@ Every expected value comes from an independent construction, never from solvers.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -209,7 +210,7 @@ def test_default_design_seats_both_needles() -> None:
 
 @pytest.mark.parametrize(
     ("half_angle", "depth", "diameters"),
-    [(30.0, 0.35, (0.3, 0.6)), (60.0, 0.15, (0.25, 0.5)), (45.0, 0.2, (0.3, 0.8))],
+    [(30.0, 0.35, (0.3, 0.55)), (60.0, 0.15, (0.25, 0.5)), (45.0, 0.2, (0.3, 0.8))],
 )
 def test_seat_geometry_against_construction(half_angle: float, depth: float, diameters) -> None:
     """Flank seats (r / sin φ, r cot φ) and mouth-edge rests alike, against brentq."""
@@ -241,12 +242,16 @@ def test_needle_force_is_lever_law_at_the_groove() -> None:
 
 
 def test_too_big_needle_raises_naming_it() -> None:
-    g = gripper_with(needle_diameters=[2.0])
+    g = dataclasses.replace(Design.default().gripper, needle_diameters=(2.0,))
     with pytest.raises(DesignError) as err:
         needle_seating(g)
     assert err.value.key == "gripper.needle_diameters"
     assert "2 mm needle" in str(err.value)
     assert "max_jaw_angle 60" in str(err.value)
+    # Validation runs the same check: such a design is rejected at construction, same words.
+    with pytest.raises(DesignError) as at_build:
+        gripper_with(needle_diameters=[2.0])
+    assert str(at_build.value) == str(err.value)
     # The same needle in a shallow groove rests on the edges and still needs too much opening.
     with pytest.raises(DesignError, match="2 mm needle"):
         needle_seating(g, groove_depth_mm=0.2)
@@ -274,3 +279,18 @@ def test_report_contract_and_defaults() -> None:
     other = gripper_report(g, input_force_n=2.0, jaw_angle_deg=30.0).to_dict()
     assert other["jaw_force_n"] == pytest.approx(lever_force(g, 2.0, 30.0).jaw_force_n)
     assert other["gamma_deg"] == pytest.approx(g.lever_angle + 30.0)
+
+
+def test_capstan_never_amplifies_tension_when_the_segment_bends_backwards() -> None:
+    """Negative notch angles (rest angles towards -x) turn the headings the other way; the
+    wrap angle is a magnitude, so the tension at the anchor never exceeds the actuator's."""
+    from notchtube.solvers.chain import Chain
+    from notchtube.solvers.gripper_cable import gripper_cable_path
+
+    d = Design.default().with_values({"cables.friction": 0.5})
+    for sign in (1.0, -1.0):
+        chain = Chain.from_design(d, np.full(12, sign * 0.16))
+        path = gripper_cable_path(chain, d, 10.0)
+        assert path.wrap_angle >= 0.0
+        assert path.tip_tension <= path.tension
+        assert np.all(np.isfinite(path.moments(chain.points[1::2, None].real * [1, 0])))

@@ -146,3 +146,31 @@ def test_stock_catalogue_is_realistic_and_readable(tmp_path) -> None:
     with pytest.raises(DesignError, match="cannot read"):
         load_stock(tmp_path / "missing.toml")
     assert math.isfinite(tubes[0].wall)
+
+
+@pytest.mark.parametrize(
+    ("content", "key", "fragment"),
+    [
+        (b"tube = 5\n", "stock.tube", "must be an array of [[tube]] tables"),
+        (b"\xff\xfe[[tube]]\n", "stock", "is not UTF-8 text"),
+        (b"tube = " + b"[" * 1000 + b"]" * 1000 + b"\n", "stock", "nesting is deeper"),
+        (b"tube = [5]\n", "stock[1]", "must be a table"),
+        (b"[[tube]]\nouter_diameter = " + b"9" * 400 + b"\n", "tube[1].outer_diameter", "float"),
+        (b"[[tube]]\nouter_diameter = inf\ninner_diameter = 1\n", "stock[1]", "finite"),
+    ],
+)
+def test_bad_stock_catalogues_are_one_line_errors(
+    tmp_path, content: bytes, key: str, fragment: str
+) -> None:
+    path = tmp_path / "tubes.toml"
+    path.write_bytes(content)
+    with pytest.raises(DesignError) as info:
+        load_stock(path)
+    assert info.value.key == key and fragment in str(info.value)
+    assert "\n" not in str(info.value) and len(str(info.value)) < 300
+
+
+def test_stock_csv_with_cr_line_endings(tmp_path) -> None:
+    path = tmp_path / "tubes.csv"
+    path.write_bytes(b"name,outer_diameter,inner_diameter\rA,2.0,1.7\r")
+    assert load_stock(path) == (StockTube("A", 2.0, 1.7),)

@@ -409,3 +409,38 @@ def test_section_for_uses_the_design_tube_pattern_and_walls() -> None:
         R_O,
         R_I,
     )
+
+
+# -- cut geometry owned by the section module (validation, optimiser and mesh call it) ------
+
+
+@pytest.mark.parametrize("pattern", ["bilateral", "unilateral"])
+@pytest.mark.parametrize("walls", ["radial", "parallel"])
+def test_depth_range_ends_where_the_beam_at_the_id_reaches_the_minimum(
+    pattern: str, walls: str
+) -> None:
+    from notchtube.solvers.sections import beam_width_at_id, depth_range
+
+    r_o, r_i, w = 1.5, 1.25, 0.1
+    lowest, deepest = depth_range(r_o, r_i, pattern, walls, w)
+    assert lowest == (0.0 if pattern == "bilateral" else r_o - r_i)
+    assert beam_width_at_id(r_o, r_i, deepest, pattern, walls) == pytest.approx(w, abs=1e-12)
+    assert beam_width_at_id(r_o, r_i, deepest + 1e-6, pattern, walls) < w
+    # The deepest valid cut still has a section whose spine crosses the mid-wall radius.
+    section = notch_section(r_o, r_i, deepest, pattern, walls)
+    assert section.area > 0.0 and section.i_bend > 0.0
+    if pattern == "unilateral" and walls == "parallel":
+        assert deepest - r_o < r_i  # the chord cut stays inside the bore
+
+
+def test_window_and_beam_half_angles_are_complementary() -> None:
+    from notchtube.solvers.sections import beam_half_angle, window_half_angle
+
+    for pattern, full in (("bilateral", 0.5 * math.pi), ("unilateral", math.pi)):
+        for walls in ("radial", "parallel"):
+            depth = 1.2 if pattern == "bilateral" else 2.2
+            s = notch_section(1.5, 1.25, depth, pattern, walls)
+            assert s.half_angle == pytest.approx(beam_half_angle(1.5, depth, pattern, walls))
+            assert window_half_angle(1.5, depth, pattern, walls) == pytest.approx(
+                full - s.half_angle
+            )

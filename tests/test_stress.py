@@ -303,3 +303,45 @@ def test_benchmark_hook_reports_the_target() -> None:
     # The figure is a real timing of check() on 20 notches: positive, ordered, and within a
     # factor of the target (a hook that timed nothing, or the wrong call, fails).
     assert 0.05 < row["median_ms"] <= row["p95_ms"] < 50 * row["target_ms"]
+
+
+def test_deepest_valid_unilateral_parallel_notch_checks_finite() -> None:
+    """The open-arc torsion model needs the chord cut to cross the mid-wall radius; the
+    validated depth limit (sections.depth_range) keeps it there, so check() never divides
+    by a zero arc (it did for 2.875 <= g < 2.9 on the default tube)."""
+    from notchtube.solvers import DesignError
+    from notchtube.solvers.sections import depth_range
+
+    base = Design.default().with_values(
+        {"notches.pattern": "unilateral", "notches.walls": "parallel"}
+    )
+    _, deepest = depth_range(1.5, 1.25, "unilateral", "parallel", 0.1)
+    result = check(base.with_values({"notches.depth": deepest}))
+    assert json.dumps(result.to_dict(), allow_nan=False)
+    assert math.isfinite(result.utilisation) and result.utilisation > 0.0
+    for depth in (deepest + 1e-3, 2.875, 2.89):
+        with pytest.raises(DesignError, match=r"min_beam_width 0\.1 mm") as err:
+            base.with_values({"notches.depth": depth})
+        assert err.value.key == "notches.depth" and f"{deepest:.4g}" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("pattern", "walls", "depth"),
+    [("bilateral", "radial", 1.3954), ("bilateral", "parallel", 1.2),
+     ("unilateral", "radial", 2.4), ("unilateral", "parallel", 2.4)],
+)  # fmt: skip
+def test_stress_coefficients_scale_as_a_stress(pattern: str, walls: str, depth: float) -> None:
+    """Dimensional check: scaling every length by s scales the stress per unit torque or
+    moment by s^-3 and per unit force by s^-2 (the unilateral warping shear once lacked
+    a factor r_m and scaled as s^-4)."""
+    from notchtube.solvers.stress import _check_points, _coefficients, torsion_model
+
+    out = []
+    for s in (1.0, 2.0):
+        section = notch_section(1.5 * s, 1.25 * s, depth * s, pattern, walls)
+        torsion = torsion_model(section, 0.25 * s, 50e3, 18.8e3)
+        points = _check_points(section)[0]
+        out.append(_coefficients(section, 0.25 * s, torsion, points, np.ones(len(points))))
+    for name, power in (("warp", 3), ("bend", 3), ("shear_t", 3), ("shear_v", 2)):
+        a, b = np.asarray(getattr(out[0], name)), np.asarray(getattr(out[1], name))
+        assert np.allclose(a, b * 2.0**power, rtol=1e-9, atol=0.0), name
