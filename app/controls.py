@@ -7,12 +7,16 @@ itself (the session validates) and never does heavy work in a callback.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import viser
+from notchtube.app.text import clip
 from notchtube.solvers.design import Design, DesignError
+
+NUMBERS_TEXT_CHARS = 1000
+"""Longest text of a list-valued input (e.g. needle diameters), characters."""
 
 
 @dataclass(frozen=True)
@@ -132,8 +136,34 @@ def _format_numbers(values: tuple[float, ...]) -> str:
     return ", ".join(f"{v:g}" for v in values)
 
 
+def offered(key: str, value: Any, options: Sequence[str]) -> str:
+    """`value` when it is one of the `options` the panel offered, else a DesignError naming
+    the input, the value and the choices. Every dropdown value the server uses goes
+    through this: a crafted client can send any value (and viser lets it rewrite the
+    handle's own option list, so the handle is no reference)."""
+    if isinstance(value, str) and value in options:
+        return value
+    raise DesignError(key, f"{clip(value)} is not one of the choices ({', '.join(options)})")
+
+
+def bounded(key: str, value: Any, lo: float, hi: float) -> float:
+    """`value` as a float when it is a finite number in [lo, hi] (the range the panel
+    offered), else a DesignError naming the input, the value and the range."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if isinstance(value, bool) or not lo <= number <= hi:
+        raise DesignError(key, f"{clip(value)} is outside the offered range {lo:g} to {hi:g}")
+    return number
+
+
 def parse_numbers(key: str, text: str) -> list[float]:
     """Comma- or space-separated numbers (a list-valued key typed by hand)."""
+    if len(text) > NUMBERS_TEXT_CHARS:
+        raise DesignError(
+            key, f"{len(text)} characters typed; the limit is {NUMBERS_TEXT_CHARS} characters"
+        )
     parts = [p for p in text.replace(",", " ").split() if p]
     values: list[float] = []
     for part in parts:
@@ -210,4 +240,6 @@ class Control:
             return False, None
         if self.spec.kind == "numbers":
             return True, parse_numbers(self.spec.key, str(current))
+        if self.spec.kind == "dropdown":
+            return True, offered(self.spec.key, current, self.spec.options)
         return True, current

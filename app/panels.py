@@ -18,6 +18,7 @@ from notchtube.app.controls import (
     GRIPPER_CONTROLS,
     LOAD_CONTROLS,
     Control,
+    offered,
 )
 from notchtube.geometry.review import COLOUR_MODES
 from notchtube.solvers.design import Design, preset_names
@@ -120,7 +121,9 @@ class Panels:
 
     def _build_files(self, design: Design, actions: PanelActions) -> None:
         gui = self.gui
-        names = preset_names()
+        names = tuple(preset_names())
+        self.preset_names = names
+        """The presets offered (the only names `load_preset` accepts)."""
         self.preset = gui.add_dropdown("Preset", names, initial_value=names[0])
         load = gui.add_button("Load preset")
         load.on_click(lambda _e: actions.load_preset(self.preset.value))
@@ -152,10 +155,11 @@ class Panels:
         return out
 
     def options(self) -> ViewOptions:
-        """The current view options."""
+        """The current view options (DesignError for a value the panel did not offer)."""
+        branch = offered("Branch", self.branch.value, BRANCHES)
         return ViewOptions(
-            unloading=self.branch.value == "unloading",
-            colour_mode=self.colour_mode.value,
+            unloading=branch == "unloading",
+            colour_mode=offered("Colour by", self.colour_mode.value, COLOUR_MODES),
             show_ghost=bool(self.show_ghost.value),
             show_cables=bool(self.show_cables.value),
         )

@@ -11,9 +11,11 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import viser
+from notchtube.app.guard import viser_server
 from notchtube.app.session import Session, opening_design
 from notchtube.solvers.design import Design
 
@@ -90,19 +92,23 @@ class Dashboard:
         self.server.stop()
 
 
-def start(design: Design, host: str = "127.0.0.1", port: int = 0) -> Dashboard:
-    """Start the dashboard without blocking (port 0 picks a free port)."""
-    server = viser.ViserServer(host=host, port=port, label="notchtube", verbose=False)
+def start(
+    design: Design, host: str = "127.0.0.1", port: int = 0, allowed_origins: Iterable[str] = ()
+) -> Dashboard:
+    """Start the dashboard without blocking (port 0 picks a free port). Browser pages of
+    other origins than the dashboard's own and `allowed_origins` (e.g.
+    ``https://proxy.example:443``) are refused (app.guard)."""
+    server = viser_server(host, port, allowed_origins)
     dashboard = Dashboard(server=server, design=opening_design(design), host=host)
     server.on_client_connect(dashboard.connect)
     server.on_client_disconnect(dashboard.disconnect)
     return dashboard
 
 
-def serve(design: Design, host: str, port: int) -> None:
+def serve(design: Design, host: str, port: int, allowed_origins: Iterable[str] = ()) -> None:
     """Run the dashboard until Ctrl-C; says the URL (and warns off-localhost) on start."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
-    dashboard = start(design, host, port)
+    dashboard = start(design, host, port, allowed_origins)
     sys.stderr.write(f"notchtube dashboard: {dashboard.url}  (Ctrl-C to stop)\n")
     if host not in LOCAL_HOSTS:
         sys.stderr.write(

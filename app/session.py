@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import viser
 from notchtube.app.analysis import UNAVAILABLE, PoseStress, pose_stress, stress_check
+from notchtube.app.controls import offered
 from notchtube.app.downloads import design_file, export_file, review_file
 from notchtube.app.panels import Panels, ViewOptions
 from notchtube.app.plots import Plots, cached_theta_curves
@@ -29,6 +30,8 @@ from notchtube.app.results import (
     summary_markdown,
 )
 from notchtube.app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
+from notchtube.app.tasks import Task, TaskStopped
+from notchtube.app.text import error_text, quoted
 from notchtube.app.tools import ToolsPanel
 from notchtube.app.transport import wait_until_sent
 from notchtube.app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
@@ -67,6 +70,16 @@ def opening_design(design: Design) -> Design:
     if design.cables.bending_tension > 0.0:
         return design
     return design.with_values({"cables.bending_tension": DEFAULT_BENDING_TENSION_N})
+
+
+def _attempt(part: str, compute: Callable[[], Any]) -> tuple[Any, str | None]:
+    """(compute(), None), or (None, the escaped one-line reason) when it raised."""
+    try:
+        return compute(), None
+    except Exception as exc:  # the reason replaces the part's panel
+        if not isinstance(exc, (DesignError, ValueError)):
+            log.exception("%s failed", part)
+        return None, error_text(exc)
 
 
 def png_pixels(png: bytes) -> np.ndarray:
@@ -157,6 +170,7 @@ class Session:
         self.tools = ToolsPanel(
             client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"
         )
+        self.tools.report_to("export", self.panels.files_status)
         self._ready = True
         self.worker.wake()
 
@@ -173,15 +187,25 @@ class Session:
         self.worker.wake()
 
     def load_preset(self, name: str) -> None:
-        """Load a shipped preset."""
-        self.load(lambda: opening_design(Design.preset(name)), f"preset {name!r}")
+        """Load a shipped preset (only the names the Preset dropdown offers: a crafted
+        client could send a path)."""
+        try:
+            name = offered("Preset", name, self.panels.preset_names)
+        except DesignError as exc:
+            self._set_notice(
+                f"**Error:** Could not load the preset: {error_text(exc)}. Kept the last good "
+                "design."
+            )
+            return
+        self.load(lambda: opening_design(Design.preset(name)), f"preset {quoted(name)}")
 
     def upload_design(self, filename: str, content: bytes) -> None:
         """Load an uploaded TOML/JSON design (≤ 1 MB, parsed as data only)."""
         if len(content) > DESIGN_UPLOAD_LIMIT:
             self._set_notice(
-                f"**Error:** Upload rejected: {filename!r} is {len(content) / 1e6:.1f} MB; design "
-                f"files are limited to {DESIGN_UPLOAD_LIMIT / 1e6:.0f} MB. Kept the last good design."
+                f"**Error:** Upload rejected: {quoted(filename)} is {len(content) / 1e6:.1f} MB; "
+                f"design files are limited to {DESIGN_UPLOAD_LIMIT / 1e6:.0f} MB. Kept the last "
+                "good design."
             )
             return
         json_format = filename.lower().endswith(".json")
@@ -191,20 +215,28 @@ class Session:
                 parse_design_text(content, json_format=json_format, source="uploaded file")
             )
 
-        self.load(make, f"uploaded {filename!r}")
+        self.load(make, f"uploaded {quoted(filename)}")
 
     def download_design(self, json_format: bool) -> None:
         """Send the last good design file to the browser (generated in memory)."""
-        filename, data = design_file(self.design, json_format)
+        try:
+            filename, data = design_file(self.design, json_format)
+        except Exception as exc:  # e.g. a name that cannot be written as UTF-8
+            log.warning("design download failed: %s", exc)
+            self.panels.files_status.content = (
+                f"**Error:** Design download failed: {error_text(exc)}."
+            )
+            return
         self.client.send_file_download(filename, data, save_immediately=True)
 
     def export(self, fmt: str) -> None:
         """Build a manufacturing/review file in the background and send it ("review" is
         the bent, coloured GLB of the pose on screen)."""
         design, state = self.design, self.state
-        colour_mode = self.panels.options().colour_mode
+        shown = self.options_shown()
+        colour_mode = "utilisation" if shown is None else shown.colour_mode
 
-        def job() -> None:
+        def job(task: Task) -> None:
             self.panels.files_status.content = f"Building {fmt.upper()}…"
             try:
                 if fmt == "review":
@@ -213,9 +245,14 @@ class Session:
                     filename, data = review_file(state, colour_mode)
                 else:
                     filename, data = export_file(design, fmt)
+                task.check()
+            except TaskStopped:
+                raise
             except Exception as exc:  # shown and logged; the session carries on
                 log.exception("export %s failed", fmt)
-                self.panels.files_status.content = f"**Error:** {fmt.upper()} export failed: {exc}"
+                self.panels.files_status.content = (
+                    f"**Error:** {fmt.upper()} export failed: {error_text(exc)}"
+                )
                 return
             self.client.send_file_download(filename, data, save_immediately=True)
             self.panels.files_status.content = f"Sent {filename} ({len(data) / 1024:.0f} kB)."
@@ -227,8 +264,9 @@ class Session:
 
     # -- lifecycle ----------------------------------------------------------------------
     def close(self) -> None:
-        """Stop the worker (client disconnected)."""
+        """Stop the workers and cancel the background tasks (client disconnected)."""
         self._closed = True
+        self.tools.close()
         self.worker.close()
         self.analysis.close()
 
@@ -254,40 +292,66 @@ class Session:
             pending, self._pending_load = self._pending_load, None
             return pending
 
-    def _apply_load(self) -> None:
+    def _apply_load(self) -> tuple[Design, str] | None:
+        """Build a requested design and show it in the panels, without committing it:
+        (design, source), or None when nothing was requested or it was rejected."""
         pending = self._take_load()
         if pending is None:
-            return
+            return None
         make, source = pending
         try:
             design = make()
-        except DesignError as exc:
+        except Exception as exc:  # DesignError, or a file the parser could not read
+            if not isinstance(exc, DesignError):
+                log.warning("could not load %s: %s", source, exc)
             self._set_notice(
-                f"**Error:** Could not load {source}: {exc}. Kept the last good design."
+                f"**Error:** Could not load {source}: {error_text(exc)}. Kept the last good design."
             )
-            return
-        self.design = design
+            return None
         self.panels.show_design(design)  # fires on_update -> one more, empty, pass
-        self._set_notice(f"Loaded {source}: {design.name}")
+        self._set_notice(f"Loaded {source}: {quoted(design.name)}")
+        return design, source
+
+    def _roll_back(self, source: str, reason: str) -> None:
+        """A loaded design failed its first update: show the last good design again."""
+        self._shown = None  # push the last good design again (readouts and scene)
+        self.panels.show_design(self.design)
+        self._set_notice(
+            f"**Error:** Could not load {source}: {reason}. Kept the last good design."
+        )
 
     def _update(self, wake: Wake) -> None:
-        """Worker job (holds LIVE_LOCK): read the panels, validate, solve, prepare, push."""
-        self._apply_load()
+        """Worker job (holds LIVE_LOCK): read the panels, validate, solve, prepare, push.
+        A loaded design becomes the last good design only once its update is pushed."""
+        loaded = self._apply_load()
+        base = self.design if loaded is None else loaded[0]
         try:
-            overrides = self.panels.overrides(self.design)
-            design = self.design.with_values(overrides) if overrides else self.design
+            overrides = self.panels.overrides(base)
+            design = base.with_values(overrides) if overrides else base
+            options = self.panels.options()
         except DesignError as exc:
-            self.panels.show_status(f"**Error:** {exc} — kept the last good design.")
+            if loaded is not None:
+                self._roll_back(loaded[1], error_text(exc))
+                return
+            self.panels.show_status(f"**Error:** {error_text(exc)} — kept the last good design.")
             return
-        if overrides:
+        if overrides and loaded is None:
             with self._lock:
                 self._notice = ""
-        options = self.panels.options()
         if self._shown == (design, options):
+            self.design = design
             self.panels.show_status(self._notice)
             return
-        if not self._closed:
+        if self._closed:
+            return
+        try:
             self._push(wake, design, options)
+        except Exception as exc:
+            if loaded is None:
+                raise  # the worker logs it and calls _failed
+            log.exception("first update of %s failed", loaded[1])
+            self.errors += 1
+            self._roll_back(loaded[1], f"its update failed ({error_text(exc)})")
 
     def _push(self, wake: Wake, design: Design, options: ViewOptions) -> None:
         """Compute and push one live update (under LIVE_LOCK): the readouts first, in a
@@ -372,7 +436,10 @@ class Session:
             self._analyse()
 
     def _analyse(self) -> None:
-        """Compute and push the check/plots of the newest state (under ANALYSIS_LOCK)."""
+        """Compute and push the check/plots of the newest state (under ANALYSIS_LOCK).
+
+        Each part stands alone: a part that fails for this design replaces its panel
+        with the reason, so no panel keeps a verdict of an earlier design."""
         self._yield_to_live()
         self._analysed = time.monotonic()
         state = self.state
@@ -380,28 +447,35 @@ class Session:
             return
         curves = cached_theta_curves(state.design, pause=self._yield_to_live)
         self._yield_to_live()
-        check = stress_check(state.design)
+        check, check_error = _attempt("stress check", lambda: stress_check(state.design))
         latest, pose = self.state, self.pose
         if latest is None or latest.design != state.design:
             self.analysis.wake()  # the design moved on while this was computed
             return
-        report = gripper_markdown(latest.design)
-        text = check_markdown(check, UNAVAILABLE)
+        report, report_error = _attempt("gripper report", lambda: gripper_markdown(latest.design))
+        if check_error is None:
+            text = check_markdown(check, UNAVAILABLE)
+        else:
+            text = f"**Stress check: not available for this design** — {check_error}"
+        if report_error is not None:
+            report = f"**Gripper report: not available for this design** — {report_error}"
         if self._closed:
             return
         with self.client.atomic():
             self.panels.check_text.content = text
+            self.panels.gripper_report.content = report
             self.plots.update_theta(curves, latest)
             self.plots.update_notches(latest, pose, check)
-            self.plots.update_deflection(check, pose, latest, UNAVAILABLE)
-            self.plots.update_jaw(latest.design)
-            self.panels.gripper_report.content = report
+            note = UNAVAILABLE if check_error is None else "not available for this design"
+            self.plots.update_deflection(check, pose, latest, note)
+            if report_error is None:
+                self.plots.update_jaw(latest.design)
         self.client.flush()
 
     def _failed(self, exc: BaseException) -> None:
         self.errors += 1
         self.panels.show_status(
-            f"**Error:** Update failed ({type(exc).__name__}: {exc}). Still showing the last good "
+            f"**Error:** Update failed: {error_text(exc)}. Still showing the last good "
             "design; the next change retries."
         )
 

@@ -18,9 +18,11 @@ from typing import Any, Protocol
 
 import numpy as np
 import viser
+from notchtube.app.controls import bounded, offered
 from notchtube.app.plots import add_xy_plot
 from notchtube.app.scene import SceneView, fea_skin
-from notchtube.app.tasks import TaskRunner
+from notchtube.app.tasks import Task, TaskRunner, TaskStopped
+from notchtube.app.text import error_text, quoted, safe
 from notchtube.solvers.design import Design, DesignError
 
 log = logging.getLogger(__name__)
@@ -47,6 +49,20 @@ FEA_LOCK = threading.Lock()
 FEA_MAX_NOTCHES = 5
 """Most proximal notches the dashboard models (the FE cost grows with each)."""
 FEA_BUSY = "**Busy:** another tab is running an FEA; try again when it is done."
+FEA_REFINEMENTS = ("1", "2")
+"""Mesh refinements offered (2 holds ~2 GB; nothing finer is accepted)."""
+STOCK_CHOICES = ("design tube", "stock catalogue")
+"""Tube sources of the optimiser."""
+TARGET_RANGE_DEG = (0.1, 359.0)
+"""Offered range of the compensation target angle, deg."""
+GRIP_RANGE_N = (0.0, 1000.0)
+"""Offered range of the compensation gripping tension, N."""
+TOOL_TIME_LIMIT_S = 120.0
+"""Time limit of the short tools (compensate, calibrate, exports), s."""
+OPTIMISE_TIME_LIMIT_S = 600.0
+"""Time limit of an optimisation, s."""
+FEA_TIME_LIMIT_S = 300.0
+"""Time limit of an FEA (refinement 2 takes 10–20 s alone), s."""
 
 
 class ToolHost(Protocol):
@@ -141,12 +157,14 @@ class ToolsPanel:
     def __init__(self, gui: viser.GuiApi, folder: Any, host: ToolHost, name: str) -> None:
         self.gui = gui
         self.host = host
-        self.tasks = TaskRunner(f"{name}-tools", self._task_failed)
-        """Short jobs (compensate, calibrate); one at a time."""
-        self.optimiser = TaskRunner(f"{name}-optimiser", self._task_failed)
+        self.tasks = TaskRunner(f"{name}-tools", self._task_failed, TOOL_TIME_LIMIT_S)
+        """Short jobs (compensate, calibrate, exports); one at a time."""
+        self.optimiser = TaskRunner(f"{name}-optimiser", self._task_failed, OPTIMISE_TIME_LIMIT_S)
         """The optimisation (long; runs beside the short jobs)."""
-        self.fea = TaskRunner(f"{name}-fea", self._task_failed)
+        self.fea = TaskRunner(f"{name}-fea", self._task_failed, FEA_TIME_LIMIT_S)
         """The FEA verification (long; also limited to one in the process by FEA_LOCK)."""
+        self._texts: dict[str, Any] = {}
+        """Task label (its first word) -> markdown handle its failures are shown in."""
         self._results: dict[str, dict[str, Any]] = {}
         """Tool name -> dotted-key changes its result would apply to the current design."""
         self._fit_plot: Any = None
@@ -154,13 +172,17 @@ class ToolsPanel:
         with folder:
             with gui.add_folder("Compensate", expand_by_default=False):
                 self.target = gui.add_number(
-                    "Target angle (deg)", 60.0, min=0.1, max=359.0, step=0.5
+                    "Target angle (deg)",
+                    60.0,
+                    min=TARGET_RANGE_DEG[0],
+                    max=TARGET_RANGE_DEG[1],
+                    step=0.5,
                 )
                 self.grip = gui.add_number(
                     "Gripping tension (N)",
                     float(design.cables.gripper_tension) or 1.0,
-                    min=0.0,
-                    max=1000.0,
+                    min=GRIP_RANGE_N[0],
+                    max=GRIP_RANGE_N[1],
                     step=0.1,
                 )
                 gui.add_button("Compensate").on_click(lambda _e: self.compensate())
@@ -188,9 +210,7 @@ class ToolsPanel:
                 self.apply_calibration = gui.add_button("Apply calibrated values", disabled=True)
                 self.apply_calibration.on_click(lambda _e: self._apply("calibrated"))
             with gui.add_folder("Optimise", expand_by_default=False):
-                self.stock = gui.add_dropdown(
-                    "Tubes", ("design tube", "stock catalogue"), initial_value="design tube"
-                )
+                self.stock = gui.add_dropdown("Tubes", STOCK_CHOICES, initial_value="design tube")
                 self.optimise_button = gui.add_button("Optimise")
                 self.optimise_button.on_click(lambda _e: self.optimise())
                 self.progress = gui.add_progress_bar(0.0, animated=False)
@@ -207,7 +227,7 @@ class ToolsPanel:
                 )
                 self.fea_refinement = gui.add_dropdown(
                     "Refinement (default 1 for speed, ~3 s; 2: 10–20 s, ~2 GB)",
-                    ("1", "2"),
+                    FEA_REFINEMENTS,
                     initial_value="1",
                 )
                 self.fea_show = gui.add_checkbox("Show FE skin (von Mises)", True)
@@ -224,17 +244,24 @@ class ToolsPanel:
     # -- compensate ---------------------------------------------------------------------
     def compensate(self) -> None:
         """Bending tension that holds the target angle with the gripping tension."""
-        design, target, grip = self.host.design, float(self.target.value), float(self.grip.value)
+        design = self.host.design
+        try:
+            target = bounded("Target angle (deg)", self.target.value, *TARGET_RANGE_DEG)
+            grip = bounded("Gripping tension (N)", self.grip.value, *GRIP_RANGE_N)
+        except DesignError as exc:
+            self.compensate_text.content = f"**Error:** {error_text(exc)}"
+            return
 
-        def job() -> None:
+        def job(task: Task) -> None:
             from notchtube.solvers.compensation import compensate
 
             self.compensate_text.content = "Computing…"
             try:
                 result = compensate(design, target, grip).to_dict()
             except DesignError as exc:
-                self.compensate_text.content = f"**Error:** {exc}"
+                self.compensate_text.content = f"**Error:** {error_text(exc)}"
                 return
+            task.check()
             self._results["compensated"] = {
                 "cables.bending_tension": result["bending_tension_n"],
                 "cables.gripper_tension": grip,
@@ -255,23 +282,28 @@ class ToolsPanel:
         """Fit the checked constants to an uploaded measurement CSV (data only)."""
         if len(content) > CSV_UPLOAD_LIMIT:
             self.calibrate_text.content = (
-                f"**Error:** {filename!r} is {len(content) / 1e6:.1f} MB; measurement files are "
-                "limited to 10 MB. Nothing was fitted."
+                f"**Error:** {quoted(filename)} is {len(content) / 1e6:.1f} MB; measurement "
+                "files are limited to 10 MB. Nothing was fitted."
             )
             return
         design = self.host.design
-        names = [key for key, box in self.fit.items() if box.value]
+        names = [key for key, box in self.fit.items() if box.value is True]
 
-        def job() -> None:
+        def job(task: Task) -> None:
             from notchtube.solvers.calibrate import calibrate, parse_measurements
 
-            self.calibrate_text.content = f"Fitting {', '.join(names) or 'nothing'}…"
-            try:
+            self.calibrate_text.content = f"Reading {quoted(filename)}…"
+            try:  # the parser bounds and checks the file before any fitting starts
                 data = parse_measurements(content, design.notches.count)
+                task.check()
+                self.calibrate_text.content = f"Fitting {', '.join(names) or 'nothing'}…"
                 result = calibrate(design, data, fit=names)
             except DesignError as exc:
-                self.calibrate_text.content = f"**Error:** {filename}: {exc}. Nothing was fitted."
+                self.calibrate_text.content = (
+                    f"**Error:** {quoted(filename)}: {error_text(exc)}. Nothing was fitted."
+                )
                 return
+            task.check()
             self._results["calibrated"] = changes(design, result.design)
             report = result.to_dict()
             fitted = ", ".join(
@@ -281,7 +313,7 @@ class ToolsPanel:
             self.calibrate_text.content = (
                 f"**Fitted** {fitted}\n\nRMSE {report['rmse_deg']:.3f}° over {report['points']} "
                 f"points; model error {100 * report['model_error']:.1f} % "
-                f"({'converged' if report['success'] else 'not converged: ' + report['message']})"
+                f"({'converged' if report['success'] else 'not converged: ' + safe(report['message'])})"
             )
             self._draw_fit(report)
             self.apply_calibration.disabled = False
@@ -326,20 +358,26 @@ class ToolsPanel:
     def optimise(self) -> None:
         """Maximise Θ_max in the background; the result is shown, not applied."""
         design = self.host.design
-        stock = "default" if self.stock.value == "stock catalogue" else None
+        try:
+            tubes = offered("Tubes", self.stock.value, STOCK_CHOICES)
+        except DesignError as exc:
+            self.optimise_text.content = f"**Error:** {error_text(exc)}"
+            return
+        stock = "default" if tubes == "stock catalogue" else None
 
-        def job() -> None:
+        def job(task: Task) -> None:
             from notchtube.solvers.optimise import optimise
             from notchtube.solvers.stress import check
 
-            progress = self._reporter(self.progress, self.optimise_text, "Optimising")
+            progress = self._reporter(self.progress, self.optimise_text, "Optimising", task)
             with self._busy(self.optimise_button, self.progress):
                 try:
                     result = optimise(design, stock=stock, progress=progress)
                 except DesignError as exc:
-                    self.optimise_text.content = f"**Error:** {exc}"
+                    self.optimise_text.content = f"**Error:** {error_text(exc)}"
                     return
             current = math.degrees(check(design).bending_angle_max)
+            task.check()
             self._results["optimum"] = changes(design, result.design)
             self.progress.value = 100.0
             self.optimise_text.content = (
@@ -347,7 +385,7 @@ class ToolsPanel:
                     design, result.design, math.degrees(result.bending_angle_max), current
                 )
                 + "\n\n"
-                + "\n\n".join(f"- {m}" for m in result.messages)
+                + "\n\n".join(f"- {safe(m)}" for m in result.messages)
             )
             self.apply_optimum.disabled = False
 
@@ -370,29 +408,40 @@ class ToolsPanel:
         """FEA of the proximal notches in the background (one in the process at a time):
         comparison table in the panel, von Mises skin beside the tube."""
         design = self.host.design
-        notches, refinement = int(self.fea_notches.value), int(self.fea_refinement.value)
+        try:
+            limit = self._fea_notch_limit(design)
+            count = bounded("Proximal notches", self.fea_notches.value, 1, limit)
+            if count != int(count):
+                raise DesignError("Proximal notches", f"{count:g} is not a whole number")
+            notches = int(count)
+            refinement = int(offered("Refinement", self.fea_refinement.value, FEA_REFINEMENTS))
+        except DesignError as exc:
+            self.fea_text.content = f"**Error:** {error_text(exc)}"
+            return
         if not FEA_LOCK.acquire(blocking=False):
             self.fea_text.content = FEA_BUSY
             return
 
-        def job() -> None:
+        def job(task: Task) -> None:
             from notchtube.solvers.fea import verify
 
             try:
-                progress = self._reporter(self.fea_progress, self.fea_text, "Running FEA")
+                progress = self._reporter(self.fea_progress, self.fea_text, "Running FEA", task)
                 with self._busy(self.fea_button, self.fea_progress):
                     try:
                         result = verify(design, notches, refinement, progress=progress)
                     except (ValueError, DesignError) as exc:
                         log.warning("FEA of %r rejected: %s", design.name, exc)
-                        self.fea_text.content = f"**Error:** {exc}"
+                        self.fea_text.content = f"**Error:** {error_text(exc)}"
                         return
+                    task.check()
                     report = result.to_dict()
                     surface = result.surface("transverse")
                     skin = fea_skin(design, surface.vertices, surface.triangles, surface.von_mises)
                     del result, surface  # the factorisation is the bulk of the memory
             finally:
                 FEA_LOCK.release()
+            task.check()
             self.fea_progress.value = 100.0
             text = fea_markdown(report)
             current = self.host.design
@@ -411,7 +460,9 @@ class ToolsPanel:
             FEA_LOCK.release()
 
     # -- shared -------------------------------------------------------------------------
-    def _start(self, runner: TaskRunner, label: str, job: Callable[[], None], text: Any) -> bool:
+    def _start(
+        self, runner: TaskRunner, label: str, job: Callable[[Task], None], text: Any
+    ) -> bool:
         """Start `job` on `runner`; say so in `text` when it is busy. True if started."""
         if not runner.start(label, job):
             text.content = (
@@ -421,12 +472,14 @@ class ToolsPanel:
         return True
 
     @staticmethod
-    def _reporter(bar: Any, text: Any, verb: str) -> Callable[[float, str], None]:
-        """progress(fraction in [0, 1], message) that drives a progress bar (%) and a text."""
+    def _reporter(bar: Any, text: Any, verb: str, task: Task) -> Callable[[float, str], None]:
+        """progress(fraction in [0, 1], message) that drives a progress bar (%) and a text,
+        and stops the job (TaskStopped) when its tab closed or its time is up."""
 
         def progress(fraction: float, message: str) -> None:
+            task.check()
             bar.value = float(np.clip(100.0 * fraction, 0.0, 100.0))
-            text.content = f"{verb}… {message}"
+            text.content = f"{verb}… {safe(message)}"
 
         return progress
 
@@ -449,14 +502,27 @@ class ToolsPanel:
             host = self.host
             self.host.load(lambda: host.design.with_values(values), f"the {which} values")
 
+    def report_to(self, label: str, text: Any) -> None:
+        """Show failures of tasks whose label starts with `label` in `text` (a markdown
+        handle outside the Tools folder, e.g. the Files status for "export")."""
+        self._texts[label] = text
+
+    def close(self) -> None:
+        """Cancel every background task of the tab and refuse new ones (tab closed)."""
+        for runner in (self.tasks, self.optimiser, self.fea):
+            runner.close()
+
     def _task_failed(self, label: str, exc: BaseException) -> None:
         text = {
             "compensate": self.compensate_text,
             "calibrate": self.calibrate_text,
             "optimise": self.optimise_text,
             "FEA": self.fea_text,
-        }.get(label)
-        if text is not None:
-            text.content = (
-                f"**Error:** {label} failed ({type(exc).__name__}: {exc}); see the server log."
-            )
+            **self._texts,
+        }.get(label.split()[0])
+        if text is None:
+            return
+        if isinstance(exc, TaskStopped):
+            text.content = f"**Stopped:** {error_text(exc)}."
+        else:
+            text.content = f"**Error:** {label} failed: {error_text(exc)}; see the server log."

@@ -3,6 +3,7 @@ and a protocol-level probe tab (no browser)."""
 
 from __future__ import annotations
 
+import html
 import math
 from collections.abc import Iterator
 
@@ -38,7 +39,8 @@ class Tab:
 
     @property
     def status(self) -> str:
-        return self.session.panels.status.content
+        """The status line as the browser shows it (markdown entities decoded)."""
+        return html.unescape(self.session.panels.status.content)
 
     @property
     def results(self) -> str:
@@ -110,7 +112,9 @@ def test_invalid_value_is_rejected_and_last_good_design_kept(tab: Tab) -> None:
     assert "kept the last good design" in tab.status
     assert tab.session.design == good_design
     assert tab.session.state is good_state
-    assert tab.probe.wait_for(lambda p: p.markdown_containing("tube.inner_diameter") is not None)
+    assert tab.probe.wait_for(
+        lambda p: any("tube.inner_diameter" in html.unescape(m) for m in p.markdown.values())
+    )
     tab.set("tube.inner_diameter", 2.6)  # a valid value works again and clears the message
     assert tab.session.design.tube.inner_diameter == 2.6
     assert "Error" not in tab.status
