@@ -7,7 +7,6 @@ no viser calls, no formatting.
 
 from __future__ import annotations
 
-import dataclasses
 import importlib
 from dataclasses import dataclass
 from types import ModuleType
@@ -42,19 +41,14 @@ class PoseStress:
     """N, the transverse tip force."""
 
 
-def pose_key(design: Design) -> Design:
-    """`design` with both cable tensions zeroed: the load response of a pose depends on
-    the notch angles, not on the tensions that made them, so this keys its caches."""
-    cables = dataclasses.replace(design.cables, bending_tension=0.0, gripper_tension=0.0)
-    return dataclasses.replace(design, cables=cables)
-
-
 def pose_stress(state: State) -> PoseStress | None:
     """Stress at the state's pose (its branch and gripper tension), or None."""
     module = stress_module()
     if module is None:
         return None
-    response = module.load_response(pose_key(state.design), state.angles)
+    # The stress segment is cached on `Design.mechanics_key()` (tensions left out): the
+    # response of a pose depends on its notch angles, not on the tensions that made them.
+    response = module.load_response(state.design, state.angles)
     return PoseStress(
         utilisation=np.asarray(response.utilisation, dtype=float),
         tip_deflection_mm=float(response.tip_deflection),
@@ -66,9 +60,12 @@ _CHECKS: BuildCache[dict[str, Any]] = BuildCache(16)
 
 
 def stress_check(design: Design) -> dict[str, Any] | None:
-    """`check(design).to_dict()` (the `notchtube check --json` keys), cached per design;
-    None when the stress module is missing."""
+    """`check(design).to_dict()` (the `notchtube check --json` keys), cached per design
+    (its mechanics key and the two tensions, which set the current pose); None when the
+    stress module is missing."""
     module = stress_module()
     if module is None:
         return None
-    return _CHECKS.get(design, lambda: module.check(design).to_dict())
+    cables = design.cables
+    key = (design.mechanics_key(), cables.bending_tension, cables.gripper_tension)
+    return _CHECKS.get(key, lambda: module.check(design).to_dict())

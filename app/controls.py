@@ -13,7 +13,7 @@ from typing import Any
 
 import viser
 from notchtube.app.text import clip
-from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.design import Design, DesignError, SliderRange, limit, limits_for
 
 NUMBERS_TEXT_CHARS = 1000
 """Longest text of a list-valued input (e.g. needle diameters), characters."""
@@ -21,24 +21,33 @@ NUMBERS_TEXT_CHARS = 1000
 
 @dataclass(frozen=True)
 class ControlSpec:
-    """One GUI input bound to one dotted design key."""
+    """One GUI input bound to one dotted design key. A slider's range, step and unit come
+    from the design-key table for the current design (`limits_for`), not from here."""
 
     key: str
     """Dotted design key, e.g. ``notches.count``."""
     label: str
     """Label shown in the panel (unique: the browser tests select by it)."""
-    lo: float = 0.0
-    """Slider minimum (design units)."""
-    hi: float = 1.0
-    """Slider maximum (design units)."""
-    step: float = 0.01
-    """Slider step (design units)."""
     kind: str = "slider"
     """"slider", "int" (integer slider), "dropdown" or "numbers" (comma-separated list)."""
-    options: tuple[str, ...] = ()
-    """Dropdown choices."""
     hint: str | None = None
-    """Hover text."""
+    """Hover text (default: the key's help in the design-key table)."""
+
+    @property
+    def options(self) -> tuple[str, ...]:
+        """Dropdown choices (the key's choices in the design-key table)."""
+        return limit(self.key).choices if self.kind == "dropdown" else ()
+
+    def slider_range(self, design: Design) -> SliderRange:
+        """(lo, hi, step, unit, help) of a slider for `design`."""
+        return limits_for(design, self.key)
+
+    def hover(self) -> str:
+        """The hover text: `hint`, else the key's help and unit."""
+        if self.hint is not None:
+            return self.hint
+        lim = limit(self.key)
+        return f"{lim.help} ({lim.unit})" if lim.unit else lim.help
 
 
 S = ControlSpec
@@ -47,38 +56,36 @@ DESIGN_CONTROLS: tuple[tuple[str, tuple[ControlSpec, ...]], ...] = (
     (
         "Tube",
         (
-            S("tube.outer_diameter", "Outer diameter (mm)", 0.5, 10.0, 0.01),
-            S("tube.inner_diameter", "Inner diameter (mm)", 0.2, 9.8, 0.01),
+            S("tube.outer_diameter", "Outer diameter (mm)"),
+            S("tube.inner_diameter", "Inner diameter (mm)"),
         ),
     ),
     (
         "Material",
         (
-            S("material.youngs_modulus", "Young's modulus E1 (MPa)", 10000.0, 100000.0, 500.0),
-            S("material.first_yield_stress", "First yield stress (MPa)", 100.0, 1200.0, 5.0),
-            S("material.plateau_modulus", "Plateau modulus E2 (MPa)", 0.0, 20000.0, 100.0),
-            S("material.recoverable_strain", "Recoverable strain", 0.01, 0.1, 0.001),
-            S("material.poisson_ratio", "Poisson ratio", 0.2, 0.49, 0.01),
+            S("material.youngs_modulus", "Young's modulus E1 (MPa)"),
+            S("material.first_yield_stress", "First yield stress (MPa)"),
+            S("material.plateau_modulus", "Plateau modulus E2 (MPa)"),
+            S("material.recoverable_strain", "Recoverable strain"),
+            S("material.poisson_ratio", "Poisson ratio"),
         ),
     ),
     (
         "Notches",
         (
-            S("notches.pattern", "Pattern", kind="dropdown", options=("bilateral", "unilateral")),
-            S("notches.walls", "Walls", kind="dropdown", options=("radial", "parallel")),
-            S("notches.count", "Notch count", 1, 60, 1, kind="int"),
+            S("notches.pattern", "Pattern", kind="dropdown"),
+            S("notches.walls", "Walls", kind="dropdown"),
+            S("notches.count", "Notch count", kind="int"),
             S(
                 "notches.depth",
                 "Notch depth (mm)",
-                0.05,
-                5.0,
-                0.0001,
-                hint="bilateral: per side; unilateral: across the diameter",
+                hint="bilateral: per side; unilateral: across the diameter; at most the "
+                "depth that leaves manufacturing.min_beam_width at the ID",
             ),
-            S("notches.width", "Notch width (mm)", 0.03, 2.0, 0.005),
-            S("notches.spacing", "Notch spacing (mm)", 0.05, 3.0, 0.005),
-            S("notches.base_length", "Base length (mm)", 0.1, 20.0, 0.1),
-            S("notches.tip_length", "Tip length (mm)", 0.1, 20.0, 0.1),
+            S("notches.width", "Notch width (mm)"),
+            S("notches.spacing", "Notch spacing (mm)"),
+            S("notches.base_length", "Base length (mm)"),
+            S("notches.tip_length", "Tip length (mm)"),
         ),
     ),
     (
@@ -87,25 +94,22 @@ DESIGN_CONTROLS: tuple[tuple[str, tuple[ControlSpec, ...]], ...] = (
             S(
                 "cables.bending_cable_offset",
                 "Bending cable offset (mm)",
-                0.0,
-                5.0,
-                0.01,
                 hint="from the tube axis, on the +x wall; at most inner radius minus cable radius",
             ),
-            S("cables.cable_diameter", "Cable diameter (mm)", 0.05, 1.0, 0.01),
+            S("cables.cable_diameter", "Cable diameter (mm)"),
         ),
     ),
 )
 
 ACTUATION_CONTROLS: tuple[ControlSpec, ...] = (
-    S("cables.bending_tension", "Bending tension (N)", 0.0, 20.0, 0.05),
-    S("cables.gripper_tension", "Gripper tension (N)", 0.0, 20.0, 0.05),
-    S("cables.friction", "Friction coefficient", 0.0, 1.0, 0.01),
+    S("cables.bending_tension", "Bending tension (N)"),
+    S("cables.gripper_tension", "Gripper tension (N)"),
+    S("cables.friction", "Friction coefficient"),
 )
 
 GRIPPER_CONTROLS: tuple[ControlSpec, ...] = (
-    S("gripper.jaw_angle", "Jaw angle (deg)", 0.0, 60.0, 0.5),
-    S("gripper.input_force", "Input force (N)", 0.0, 50.0, 0.1),
+    S("gripper.jaw_angle", "Jaw angle (deg)"),
+    S("gripper.input_force", "Input force (N)"),
     S(
         "gripper.needle_diameters",
         "Needle diameters (mm)",
@@ -115,9 +119,15 @@ GRIPPER_CONTROLS: tuple[ControlSpec, ...] = (
 )
 
 LOAD_CONTROLS: tuple[ControlSpec, ...] = (
-    S("load.transverse_tip_force", "Transverse tip force (N)", 0.0, 10.0, 0.05),
-    S("load.safety_factor", "Safety factor", 1.0, 5.0, 0.05),
+    S("load.transverse_tip_force", "Transverse tip force (N)"),
+    S("load.safety_factor", "Safety factor"),
 )
+
+
+def all_controls() -> tuple[ControlSpec, ...]:
+    """Every design control, in panel order (tests)."""
+    design = tuple(spec for _, specs in DESIGN_CONTROLS for spec in specs)
+    return (*ACTUATION_CONTROLS, *design, *GRIPPER_CONTROLS, *LOAD_CONTROLS)
 
 
 def design_value(design: Design, key: str) -> Any:
@@ -192,17 +202,20 @@ class Control:
     ) -> Control:
         """Create the handle in the current GUI container, showing `design`'s value."""
         value = cls._shown(spec, design)
+        hint = spec.hover()
         if spec.kind == "dropdown":
-            handle = gui.add_dropdown(spec.label, spec.options, initial_value=value, hint=spec.hint)
+            handle = gui.add_dropdown(spec.label, spec.options, initial_value=value, hint=hint)
         elif spec.kind == "numbers":
-            handle = gui.add_text(spec.label, value, hint=spec.hint)
+            handle = gui.add_text(spec.label, value, hint=hint)
         elif spec.kind == "int":
-            lo, hi = int(min(spec.lo, value)), int(max(spec.hi, value))
-            handle = gui.add_slider(spec.label, lo, hi, int(spec.step), int(value), hint=spec.hint)
+            rng = spec.slider_range(design)
+            lo, hi = int(min(rng.lo, value)), int(max(rng.hi, value))
+            handle = gui.add_slider(spec.label, lo, hi, int(rng.step), int(value), hint=hint)
         else:
-            lo, hi = min(spec.lo, value), max(spec.hi, value)
+            rng = spec.slider_range(design)
+            lo, hi = min(rng.lo, value), max(rng.hi, value)
             handle = gui.add_slider(
-                spec.label, float(lo), float(hi), float(spec.step), float(value), hint=spec.hint
+                spec.label, float(lo), float(hi), float(rng.step), float(value), hint=hint
             )
         handle.on_update(lambda _event: on_change())
         return cls(spec, handle)
@@ -223,13 +236,19 @@ class Control:
         return self._shown(self.spec, design)
 
     def show(self, design: Design) -> None:
-        """Display `design`'s value, widening a slider's range when the value is outside."""
+        """Display `design`'s value; a slider takes the range computed for `design`,
+        widened when the value is outside it."""
         value = self.shown(design)
         if self.spec.kind in ("slider", "int"):
-            if value < self.handle.min:
-                self.handle.min = value
-            if value > self.handle.max:
-                self.handle.max = value
+            rng = self.spec.slider_range(design)
+            lo, hi = min(rng.lo, value), max(rng.hi, value)
+            if self.spec.kind == "int":
+                lo, hi = int(lo), int(hi)
+            order = ("max", "min") if lo > self.handle.max else ("min", "max")
+            for name in order:  # never min > max in between
+                bound = lo if name == "min" else hi
+                if getattr(self.handle, name) != bound:
+                    setattr(self.handle, name, bound)
         self.handle.value = value
 
     def override(self, design: Design) -> tuple[bool, Any]:

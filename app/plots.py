@@ -7,7 +7,6 @@ on the session's plot worker; never on a callback thread, never invented.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -41,13 +40,6 @@ class ThetaCurves:
     """(m,) deg, unloading branch."""
 
 
-def curve_design(design: Design) -> Design:
-    """`design` with the bending tension zeroed: the key of its Θ–tension curves."""
-    return dataclasses.replace(
-        design, cables=dataclasses.replace(design.cables, bending_tension=0.0)
-    )
-
-
 def theta_curves(design: Design, pause: Callable[[], None] = lambda: None) -> ThetaCurves:
     """Θ(F_b) on both branches over [0, 1.1 × closing tension] at the design's F_g (the
     closing tension capped at twice optimisation.max_bending_tension)."""
@@ -62,9 +54,10 @@ _CURVES: BuildCache[ThetaCurves] = BuildCache(32)
 
 
 def cached_theta_curves(design: Design, pause: Callable[[], None] = lambda: None) -> ThetaCurves:
-    """`theta_curves` cached per tension-independent design."""
-    key = curve_design(design)
-    return _CURVES.get(key, lambda: theta_curves(key, pause))
+    """`theta_curves` cached per design without its bending tension (the curves sweep it):
+    its mechanics key and the gripper tension."""
+    key = (design.mechanics_key(), design.cables.gripper_tension)
+    return _CURVES.get(key, lambda: theta_curves(design, pause))
 
 
 def with_current_point(curves: ThetaCurves, state: State) -> tuple[np.ndarray, ...]:

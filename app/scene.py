@@ -20,8 +20,8 @@ from notchtube.geometry import (
     TubeMesh,
     gripper_mesh,
     legend,
+    piece_colours,
     scalar_colours,
-    section_colours,
     strain_scale,
     tube_mesh,
     utilisation_scale,
@@ -85,8 +85,7 @@ def fea_skin(
     design: Design, vertices: np.ndarray, triangles: np.ndarray, von_mises: np.ndarray
 ) -> FeaSkin:
     """Colour an FE skin (mm, MPa) by utilisation σ_vm / (σ_y / SF) (no viser calls)."""
-    allowable = design.material.first_yield_stress / design.load.safety_factor  # MPa
-    utilisation = np.asarray(von_mises, dtype=float) / allowable
+    utilisation = np.asarray(von_mises, dtype=float) / design.allowable_stress
     offset = FEA_SKIN_OFFSET_OD * design.tube.outer_diameter
     return FeaSkin(
         vertices=np.asarray(vertices, dtype=np.float32),
@@ -99,7 +98,7 @@ def fea_skin(
 
 @dataclass(frozen=True)
 class Colouring:
-    """One colour per section and what the colours mean."""
+    """One colour per axial piece and what the colours mean."""
 
     rgb: np.ndarray
     """(2N+1, 3) uint8, base first."""
@@ -164,19 +163,19 @@ def colouring(
     count = 2 * len(state.angles) + 1
     if mode == "sections":
         sections = _legend(None)
-        return Colouring(section_colours(np.arange(count))[:, :3], sections, sections.text)
-    per_section = np.zeros(count)
+        return Colouring(piece_colours(np.arange(count))[:, :3], sections, sections.text)
+    per_piece = np.zeros(count)
     if mode == "utilisation" and utilisation is not None:
         scale = utilisation_scale(design)
-        per_section[1::2] = utilisation
+        per_piece[1::2] = utilisation
         what = "Each notch is drawn in the colour of its largest utilisation at this pose."
     else:
         scale = strain_scale(design)
-        per_section[1::2] = state.strains
+        per_piece[1::2] = state.strains
         what = "Each notch is drawn in the colour of its largest bending strain at this pose."
         if mode == "utilisation":
             what = f"Utilisation {utilisation_note}; showing strain instead. {what}"
-    rgb = scalar_colours(per_section, scale)[:, :3]
+    rgb = scalar_colours(per_piece, scale)[:, :3]
     rgb[0::2] = RING_RGB
     bands = scale.describe().replace(" Rings are rigid and show 0.", "")
     text = f"{bands}\n\n{what} Base, rings and tip are rigid (no strain) and drawn light grey."

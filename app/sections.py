@@ -43,10 +43,10 @@ class SectionMeshes:
     """(parts + 1,) row offsets of each part in `straight`."""
 
 
-def face_sections(section_index: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def face_sections(piece_index: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(m,) section of every face: the notch if any vertex is in a notch (odd section) or
     the face spans two rings (then the notch between them), else its ring."""
-    per_vertex = section_index[faces]
+    per_vertex = piece_index[faces]
     lo, hi = per_vertex.min(axis=1), per_vertex.max(axis=1)
     odd = per_vertex % 2 == 1
     notch = np.where(odd, per_vertex, -1).max(axis=1)
@@ -60,8 +60,8 @@ def _part(vertices: np.ndarray, faces: np.ndarray) -> Part:
 
 def split_sections(mesh: TubeMesh) -> SectionMeshes:
     """Cut `mesh` into notch parts and merged ring groups (boundary vertices duplicated)."""
-    owner = face_sections(mesh.section_index, mesh.faces)
-    count = len(mesh.section_starts)
+    owner = face_sections(mesh.piece_index, mesh.faces)
+    count = len(mesh.piece_starts)
     notches = tuple(_part(mesh.vertices, mesh.faces[owner == k]) for k in range(1, count, 2))
     even = owner % 2 == 0
     rings = tuple(

@@ -36,12 +36,12 @@ from notchtube.app.tools import ToolsPanel
 from notchtube.app.transport import wait_until_sent
 from notchtube.app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
 from notchtube.solvers.bending import State, solve
-from notchtube.solvers.design import Design, DesignError, parse_design_text
+from notchtube.solvers.design import MAX_DESIGN_BYTES, Design, DesignError, parse_design_text
 
 log = logging.getLogger(__name__)
 
-DESIGN_UPLOAD_LIMIT = 1 << 20
-"""Largest accepted design upload, bytes (1 MB)."""
+DESIGN_UPLOAD_LIMIT = MAX_DESIGN_BYTES
+"""Largest accepted design upload, bytes: the design-file limit (1 MB)."""
 DEFAULT_BENDING_TENSION_N = 2.0
 """N, tension a design without one opens with, so a new tab shows a bent segment."""
 

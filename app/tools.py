@@ -23,12 +23,13 @@ from notchtube.app.plots import add_xy_plot
 from notchtube.app.scene import SceneView, fea_skin
 from notchtube.app.tasks import Task, TaskRunner, TaskStopped
 from notchtube.app.text import error_text, quoted, safe
-from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.calibrate import MAX_CSV_BYTES
+from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError
 
 log = logging.getLogger(__name__)
 
-CSV_UPLOAD_LIMIT = 10 * 1024 * 1024
-"""Largest accepted measurement upload, bytes (10 MB)."""
+CSV_UPLOAD_LIMIT = MAX_CSV_BYTES
+"""Largest accepted measurement upload, bytes: the calibrate CSV limit (10 MB)."""
 
 FIT_CHOICES = ("youngs_modulus", "friction", "first_yield_stress", "plateau_modulus")
 """Design keys calibration can fit (interfaces.md)."""
@@ -55,7 +56,7 @@ STOCK_CHOICES = ("design tube", "stock catalogue")
 """Tube sources of the optimiser."""
 TARGET_RANGE_DEG = (0.1, 359.0)
 """Offered range of the compensation target angle, deg."""
-GRIP_RANGE_N = (0.0, 1000.0)
+GRIP_RANGE_N = (0.0, MAX_TENSION_N)
 """Offered range of the compensation gripping tension, N."""
 TOOL_TIME_LIMIT_S = 120.0
 """Time limit of the short tools (compensate, calibrate, exports), s."""

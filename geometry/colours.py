@@ -90,7 +90,7 @@ def utilisation_scale(design: Design) -> ColourScale:
     of the stress at the recoverable strain on the two-domain law, SF sigma(eps_r) / sigma_y."""
     m = design.material
     stress = float(TwoDomainLaw.from_material(m).stress(np.array(m.recoverable_strain)))
-    limit = design.load.safety_factor * stress / m.first_yield_stress
+    limit = stress / design.allowable_stress
     return ColourScale(
         quantity="utilisation",
         elastic_limit=1.0,
@@ -115,9 +115,9 @@ def scalar_colours(values: np.ndarray, scale: ColourScale) -> np.ndarray:
     return out
 
 
-def section_colours(section_index: np.ndarray) -> np.ndarray:
+def piece_colours(piece_index: np.ndarray) -> np.ndarray:
     """(n, 4) uint8 RGBA: rings alternate two greys, notches alternate blue and orange."""
-    k = np.asarray(section_index)
+    k = np.asarray(piece_index)
     out = np.empty((k.size, 4), dtype=np.uint8)
     out[:, 3] = 255
     notch = k % 2 == 1
@@ -132,9 +132,9 @@ def notch_field(mesh: TubeMesh, per_notch: np.ndarray, ring_value: float = 0.0) 
     values = np.asarray(per_notch, dtype=float)
     if values.shape != (mesh.notch_count,):
         raise GeometryError(f"colours: need {mesh.notch_count} notch values, got {values.size}")
-    table = np.full(len(mesh.section_starts), float(ring_value))
+    table = np.full(len(mesh.piece_starts), float(ring_value))
     table[1::2] = values
-    return table[mesh.section_index]
+    return table[mesh.piece_index]
 
 
 def legend(scale: ColourScale | None) -> Legend:

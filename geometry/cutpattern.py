@@ -149,7 +149,7 @@ def svg_bytes(pattern: CutPattern, title: str = "") -> bytes:
     def pt(x: float, y: float) -> str:
         return f"{_num(x)} {_num(length - y)}"
 
-    paths = []
+    paths: list[str] = []
     for window in pattern.windows:
         outline = window.outline()
         d = [f"M {pt(*outline[0][:2])}"]

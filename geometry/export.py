@@ -15,7 +15,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 from notchtube.geometry.bend import ChainLike, bend_tube, chain_for
-from notchtube.geometry.colours import section_colours
+from notchtube.geometry.colours import piece_colours
 from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.gripper_mesh import gripper_mesh
@@ -48,7 +48,7 @@ def straight_assembly(design: Design, colours: np.ndarray | None = None) -> list
     """The straight as-cut tube (for manufacturing); `colours` (n, 4) uint8 per vertex,
     default the sections palette."""
     mesh = tube_mesh(design)
-    return [_tube(mesh.vertices, mesh.faces, mesh.section_index, colours)]
+    return [_tube(mesh.vertices, mesh.faces, mesh.piece_index, colours)]
 
 
 def deformed_assembly(
@@ -71,13 +71,13 @@ def deformed_assembly(
         )
         for p in gripper.parts
     ]
-    return [_tube(bent.vertices, mesh.faces, mesh.section_index, colours), *parts]
+    return [_tube(bent.vertices, mesh.faces, mesh.piece_index, colours), *parts]
 
 
 def _tube(
-    vertices: np.ndarray, faces: np.ndarray, sections: np.ndarray, colours: np.ndarray | None
+    vertices: np.ndarray, faces: np.ndarray, pieces: np.ndarray, colours: np.ndarray | None
 ) -> ExportMesh:
-    rgba = section_colours(sections) if colours is None else np.asarray(colours, dtype=np.uint8)
+    rgba = piece_colours(pieces) if colours is None else np.asarray(colours, dtype=np.uint8)
     if rgba.shape != (len(vertices), 4):
         raise GeometryError(f"export: colours must be ({len(vertices)}, 4) RGBA, got {rgba.shape}")
     return ExportMesh(name="tube", vertices=vertices, faces=faces, colours=rgba)
@@ -92,9 +92,9 @@ def stl_bytes(meshes: list[ExportMesh]) -> bytes:
     """Binary STL of all meshes together (float32 coordinates, mm)."""
     import trimesh
 
-    return trimesh.util.concatenate([_trimesh(m, colour=False) for m in meshes]).export(
-        file_type="stl"
-    )
+    merged = trimesh.util.concatenate([_trimesh(m, colour=False) for m in meshes])
+    data: bytes = merged.export(file_obj=None, file_type="stl")
+    return data
 
 
 def glb_bytes(meshes: list[ExportMesh]) -> bytes:
@@ -154,7 +154,7 @@ def threemf_bytes(meshes: list[ExportMesh], title: str = "") -> bytes:
     return buffer.getvalue()
 
 
-def _trimesh(mesh: ExportMesh, colour: bool):  # type: ignore[no-untyped-def]
+def _trimesh(mesh: ExportMesh, colour: bool):  # returns a trimesh.Trimesh (untyped)
     import trimesh
 
     return trimesh.Trimesh(

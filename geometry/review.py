@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 from notchtube.geometry.colours import (
     notch_field,
+    piece_colours,
     scalar_colours,
-    section_colours,
     strain_scale,
     utilisation_scale,
 )
@@ -22,15 +22,15 @@ COLOUR_MODES = ("utilisation", "strain", "sections")
 
 
 def beam_roots(mesh: TubeMesh) -> np.ndarray:
-    """(n,) int: for every ring vertex on a face shared with notch j's beams, the section
+    """(n,) int: for every ring vertex on a face shared with notch j's beams, the piece
     index 2j + 1 of that notch; -1 elsewhere. These vertices are the beams' roots, where
     the guided-beam moment peaks (mesh vertices on a notch end belong to the ring)."""
-    section = mesh.section_index[mesh.faces]
-    odd = section % 2 == 1
-    notch_of_face = np.where(odd, section, -1).max(axis=1)
+    piece = mesh.piece_index[mesh.faces]
+    odd = piece % 2 == 1
+    notch_of_face = np.where(odd, piece, -1).max(axis=1)
     touch = (notch_of_face >= 0)[:, None] & ~odd
     out = np.full(len(mesh.vertices), -1)
-    out[mesh.faces[touch]] = np.broadcast_to(notch_of_face[:, None], section.shape)[touch]
+    out[mesh.faces[touch]] = np.broadcast_to(notch_of_face[:, None], piece.shape)[touch]
     return out
 
 
@@ -42,12 +42,12 @@ def vertex_utilisation(mesh: TubeMesh, state: State) -> np.ndarray:
 
     design = state.design
     out = np.zeros(len(mesh.vertices))
-    lengths, starts = mesh.section_lengths, mesh.section_starts
+    lengths, starts = mesh.piece_lengths, mesh.piece_starts
     roots = beam_roots(mesh)
     z = mesh.vertices[:, 2]
     for j in range(mesh.notch_count):
         k = 2 * j + 1
-        inner = np.flatnonzero(mesh.section_index == k)
+        inner = np.flatnonzero(mesh.piece_index == k)
         root = np.flatnonzero(roots == k)
         index = np.concatenate([inner, root])
         if not len(index):
@@ -76,5 +76,5 @@ def vertex_colours(mesh: TubeMesh, state: State, mode: str = "utilisation") -> n
     if mode == "strain":
         return scalar_colours(vertex_strain(mesh, state), strain_scale(state.design))
     if mode == "sections":
-        return section_colours(mesh.section_index)
+        return piece_colours(mesh.piece_index)
     raise GeometryError(f"colour mode {mode!r} is not one of {', '.join(COLOUR_MODES)}")

@@ -1,4 +1,4 @@
-"""The straight as-cut tube as a checked triangle mesh with per-vertex section ids (manifold3d).
+"""The straight as-cut tube as a checked triangle mesh with per-vertex piece ids (manifold3d).
 
 Builds, verifies and caches the mesh of a design's geometry; must not bend, colour or write files.
 """
@@ -37,22 +37,22 @@ _Z_TOL = 1e-9
 class TubeMesh:
     """The straight as-cut tube, z along the axis (0 at the base), mm. Arrays are read-only.
 
-    Sections (base first): 0 = base piece, 2j-1 = notch j, 2j = ring after notch j (1-based
-    j; section 2N is the tip piece). A vertex exactly on a notch end belongs to the ring side.
+    Axial pieces (base first, as in solvers/chain.py `Chain`): 0 = base, 2j-1 = notch j,
+    2j = ring after notch j (1-based j; piece 2N is the tip). A vertex exactly on a notch end belongs to the ring side.
     """
 
     vertices: np.ndarray
     """(n, 3) float64, mm."""
     faces: np.ndarray
     """(m, 3) int64, counter-clockwise seen from outside."""
-    section_index: np.ndarray
-    """(n,) int32, section of every vertex."""
+    piece_index: np.ndarray
+    """(n,) int32, axial piece of every vertex."""
     local_z: np.ndarray
-    """(n,) float64 mm, vertex z measured from the proximal face of its section."""
-    section_starts: np.ndarray
-    """(2N+1,) mm, z of each section's proximal face."""
-    section_lengths: np.ndarray
-    """(2N+1,) mm, axial length of each section."""
+    """(n,) float64 mm, vertex z measured from the proximal face of its piece."""
+    piece_starts: np.ndarray
+    """(2N+1,) mm, z of each piece's proximal face."""
+    piece_lengths: np.ndarray
+    """(2N+1,) mm, axial length of each piece."""
     distal_vertices: np.ndarray
     """Indices of the vertices on the distal (tip) face."""
     segments: int
@@ -71,12 +71,12 @@ class TubeMesh:
     @property
     def notch_count(self) -> int:
         """N."""
-        return (len(self.section_starts) - 1) // 2
+        return (len(self.piece_starts) - 1) // 2
 
     @property
     def length_mm(self) -> float:
         """Straight segment length L, mm."""
-        return float(self.section_starts[-1] + self.section_lengths[-1])
+        return float(self.piece_starts[-1] + self.piece_lengths[-1])
 
 
 def expected_genus(design: Design) -> tuple[int, ...]:
@@ -177,12 +177,12 @@ def build_tube_mesh(
     vertices = np.concatenate(verts)
     tri = np.concatenate(faces).astype(np.int64)
 
-    section_starts = np.empty(2 * n.count + 1)
-    section_starts[0] = 0.0
-    section_starts[1::2] = starts
-    section_starts[2::2] = ends
-    section_lengths = np.diff(np.append(section_starts, length))
-    section, local_z = _sections(vertices[:, 2], starts, ends, section_starts, section_lengths)
+    piece_starts = np.empty(2 * n.count + 1)
+    piece_starts[0] = 0.0
+    piece_starts[1::2] = starts
+    piece_starts[2::2] = ends
+    piece_lengths = np.diff(np.append(piece_starts, length))
+    piece, local_z = _pieces(vertices[:, 2], starts, ends, piece_starts, piece_lengths)
 
     genus, volume = _verify_manifold(vertices, tri)
     allowed = expected_genus(design)
@@ -201,10 +201,10 @@ def build_tube_mesh(
     return TubeMesh(
         vertices=_frozen(vertices),
         faces=_frozen(tri),
-        section_index=_frozen(section),
+        piece_index=_frozen(piece),
         local_z=_frozen(local_z),
-        section_starts=_frozen(section_starts),
-        section_lengths=_frozen(section_lengths),
+        piece_starts=_frozen(piece_starts),
+        piece_lengths=_frozen(piece_lengths),
         distal_vertices=_frozen(distal),
         segments=segments,
         subdivisions=subdivisions,
@@ -389,18 +389,18 @@ def _blank(
 # ----------------------------------------------------------------------------------------
 
 
-def _sections(
+def _pieces(
     z: np.ndarray,
     starts: np.ndarray,
     ends: np.ndarray,
-    section_starts: np.ndarray,
-    section_lengths: np.ndarray,
+    piece_starts: np.ndarray,
+    piece_lengths: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Section of every z (notch ends go to the ring side) and z within that section."""
+    """Piece of every z (notch ends go to the ring side) and z within that piece."""
     index = np.searchsorted(starts + _Z_TOL, z, side="left") + np.searchsorted(
         ends - _Z_TOL, z, side="right"
     )
-    local = np.clip(z - section_starts[index], 0.0, section_lengths[index])
+    local = np.clip(z - piece_starts[index], 0.0, piece_lengths[index])
     return index.astype(np.int32), local
 
 

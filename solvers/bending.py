@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 from notchtube.solvers.cache import BuildCache
 from notchtube.solvers.chain import Chain, ChainLayout
-from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError
+from notchtube.solvers.design import MAX_TENSION_N, Design, check_value
 from notchtube.solvers.gripper_cable import CablePath, gripper_cable_path
 from notchtube.solvers.material import TwoDomainLaw, moment_curvature
-from notchtube.solvers.sections import NotchSection, section_for
+from notchtube.solvers.sections import NotchSection, bending_strain, section_for
 from notchtube.solvers.statics import load_moments
 from scipy.optimize import root
 
@@ -29,8 +29,8 @@ from scipy.optimize import root
 class SegmentModel:
     """Everything about a design that does not change with the tensions (built once).
 
-    Cached on geometry, material, cable offset and rest angles: `design` is the first
-    design that built it, so read tensions, friction and settings from the caller's design.
+    Cached on `Design.mechanics_key()` (the design without its cable tensions): `design`
+    is the first design that built it, so read the tensions from the caller's design.
     """
 
     design: Design
@@ -83,14 +83,8 @@ _MODELS: BuildCache[SegmentModel] = BuildCache(64)
 
 
 def segment_model(design: Design) -> SegmentModel:
-    """The tension-independent model of a design (cached on geometry + material + cable)."""
-    key = (
-        design.geometry_key(),
-        design.material,
-        design.cables.bending_cable_offset,
-        design.notches.rest_angles_deg,
-    )
-    return _MODELS.get(key, lambda: _build_model(design))
+    """The tension-independent model of a design (cached on `Design.mechanics_key()`)."""
+    return _MODELS.get(design.mechanics_key(), lambda: _build_model(design))
 
 
 def _build_model(design: Design) -> SegmentModel:
@@ -289,11 +283,8 @@ def solve(
     cables = design.cables
     f_b = cables.bending_tension if bending_tension is None else float(bending_tension)
     f_g = cables.gripper_tension if gripper_tension is None else float(gripper_tension)
-    for key, value in (("cables.bending_tension", f_b), ("cables.gripper_tension", f_g)):
-        if not (math.isfinite(value) and 0.0 <= value <= MAX_TENSION_N):
-            raise DesignError(
-                key, f"{value:g} is out of range: must be in [0, {MAX_TENSION_N:g}] N"
-            )
+    check_value(design, "cables.bending_tension", f_b)  # the design-key table's range
+    check_value(design, "cables.gripper_tension", f_g)
     load = np.zeros(3) if tip_load is None else np.asarray(tip_load, dtype=float)
     model = segment_model(design)
     state = _equilibrium(design, model, f_b, f_g, unloading, load, initial)
@@ -476,7 +467,7 @@ def _equilibrium(
     cable = capstan(f_b, theta, mu, unloading)
     kappa = model.curvature(moment)
     closed = np.abs(theta) >= model.closure * (1.0 - 1e-9)
-    strains = np.abs(theta - model.rest) / model.widths * model.extreme_fibre
+    strains = bending_strain(theta, model.rest, model.widths, model.extreme_fibre)
     return State(
         design=design,
         bending_tension=f_b,

@@ -338,11 +338,14 @@ def calibrate(design: Design, data: Measurements, fit: Sequence[str] = DEFAULT_F
         )
     if "rest_angle" in names and data.notch_deg is None:
         raise DesignError("fit", "rest_angle needs per-notch angles (notch1_deg ... columns)")
-    x0, lower, upper, scale = [], [], [], []
+    x0: list[float] = []
+    lower: list[float] = []
+    upper: list[float] = []
+    scale: list[float] = []
     initial: dict[str, float | list[float]] = {}
     for name in names:
         key, lo, hi = PARAMETERS[name]
-        section, _, attr = key.partition(".")
+        table, _, attr = key.partition(".")
         if name == "rest_angle":
             start = list(design.notches.rest_angles_deg)
             initial[name] = start
@@ -351,12 +354,12 @@ def calibrate(design: Design, data: Measurements, fit: Sequence[str] = DEFAULT_F
             upper.extend([hi] * len(start))
             scale.extend([1.0] * len(start))
             continue
-        start = float(getattr(getattr(design, section), attr))
-        initial[name] = start
-        x0.append(min(max(start, lo), hi))
+        value = float(getattr(getattr(design, table), attr))
+        initial[name] = value
+        x0.append(min(max(value, lo), hi))
         lower.append(lo)
         upper.append(hi)
-        scale.append(max(abs(start), 0.05 * (hi - lo), 1e-3))
+        scale.append(max(abs(value), 0.05 * (hi - lo), 1e-3))
     x0_arr = np.array(x0)
     scale_arr = np.array(scale)
 

@@ -272,22 +272,76 @@ class ChainLayout:
         return cls(starts, lengths, nx, widths, xn, lengths.astype(complex))
 
     def chain(self, theta: np.ndarray) -> Chain:
-        """The chain for notch angles theta (rad, base first).
+        """The chain for notch angles theta (N,) rad, base first (one pose of `batch`)."""
+        return self.batch(np.asarray(theta, dtype=float)[None, :]).chain(0)
+
+    def batch(self, theta: np.ndarray) -> ChainBatch:
+        """The chains of P poses at once, notch angles theta (P, N) rad, base first.
 
         Every piece's step in the plane is a complex number z + i x: rigid pieces move along
         their axis; a notch moves its tube-axis point along the chord of an arc of radius
         h/theta + x_n, i.e. (h + x_n theta) sinc(theta/2), at half the notch angle.
         """
-        pieces = len(self.lengths)
-        angles = np.zeros(pieces)
-        angles[1::2] = theta
-        headings = np.zeros(pieces)
-        np.cumsum(angles[:-1], out=headings[1:])
+        theta = np.asarray(theta, dtype=float)
+        poses, pieces = len(theta), len(self.lengths)
+        angles = np.zeros((poses, pieces))
+        angles[:, 1::2] = theta
+        headings = np.zeros((poses, pieces))
+        np.cumsum(angles[:, :-1], axis=1, out=headings[:, 1:])
         sinc, turn = _chord(0.5 * theta)
         rotations = np.exp(1j * headings)
-        steps = self.steps.copy()
-        steps[1::2] = (self.widths + self.notch_neutral_x * theta) * sinc * turn
+        steps = np.repeat(self.steps[None, :], poses, axis=0)
+        steps[:, 1::2] = (self.widths + self.notch_neutral_x * theta) * sinc * turn
         steps *= rotations
-        points = np.zeros(pieces, dtype=complex)
-        np.cumsum(steps[:-1], out=points[1:])
-        return Chain(self.starts, self.lengths, angles, self.neutral_x, headings, points, rotations)
+        points = np.zeros((poses, pieces), dtype=complex)
+        np.cumsum(steps[:, :-1], axis=1, out=points[:, 1:])
+        return ChainBatch(self, angles, headings, points, rotations, steps)
+
+
+@dataclass(frozen=True)
+class ChainBatch:
+    """The chains of P poses of one layout (arrays (P, 2N+1), pieces as in `Chain`), for
+    work vectorised over poses x notches (solvers/stress)."""
+
+    layout: ChainLayout
+    angles: np.ndarray
+    """(P, 2N+1) rad, bend of each piece (zero for rings)."""
+    headings: np.ndarray
+    """(P, 2N+1) rad, heading of each piece's proximal frame."""
+    points: np.ndarray
+    """(P, 2N+1) complex mm, each piece's proximal tube-axis point as z + i x."""
+    rotations: np.ndarray
+    """(P, 2N+1) complex, exp(i heading) of each piece's proximal frame."""
+    steps: np.ndarray
+    """(P, 2N+1) complex mm, tube-axis step across each piece (its chord for a notch)."""
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def chain(self, pose: int) -> Chain:
+        """The `Chain` of one pose."""
+        lay = self.layout
+        return Chain(
+            lay.starts,
+            lay.lengths,
+            self.angles[pose],
+            lay.neutral_x,
+            self.headings[pose],
+            self.points[pose],
+            self.rotations[pose],
+        )
+
+    def tip_points(self, beyond: float = 0.0) -> np.ndarray:
+        """(P,) complex mm, the tube-axis point `beyond` mm past the distal face, along
+        the tip tangent (0: the distal face centre)."""
+        return self.points[:, -1] + (self.layout.lengths[-1] + beyond) * self.rotations[:, -1]
+
+    def notch_axis_points(self, fraction: float) -> tuple[np.ndarray, np.ndarray]:
+        """(P, N) complex: the tube-axis point at `fraction` (0 proximal face, 1 distal)
+        along each notch, and the unit direction of the section there, exp(i heading)."""
+        theta = self.angles[:, 1::2]
+        lay = self.layout
+        sinc, turn = _chord(0.5 * fraction * theta)
+        local = fraction * lay.widths * sinc * turn + 1j * lay.notch_neutral_x * (1.0 - turn * turn)
+        rot = self.rotations[:, 1::2]
+        return self.points[:, 1::2] + rot * local, rot * turn * turn

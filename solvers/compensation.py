@@ -15,7 +15,13 @@ from typing import Any
 
 import numpy as np
 from notchtube.solvers.bending import segment_model, solve
-from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError, atomic_write_text
+from notchtube.solvers.design import (
+    MAX_TENSION_N,
+    Design,
+    DesignError,
+    atomic_write_text,
+    check_value,
+)
 from scipy.optimize import brentq
 
 
@@ -102,10 +108,7 @@ def compensate(
     """Bending tension holding Theta* (deg) while the gripper cable carries F_g (N)."""
     if not math.isfinite(target_angle_deg) or not 0.0 < target_angle_deg < 360.0:
         raise DesignError("target_angle", f"{target_angle_deg:g} deg must be in (0, 360)")
-    if not math.isfinite(gripper_tension) or not 0.0 <= gripper_tension <= MAX_TENSION_N:
-        raise DesignError(
-            "gripper_tension", f"{gripper_tension:g} N is out of range: must be in [0, 1000] N"
-        )
+    check_value(design, "cables.gripper_tension", gripper_tension, "gripper_tension")
     target = math.radians(target_angle_deg)
     limit = reachable_angle(design)
     if target >= limit:

@@ -190,7 +190,7 @@ def groove_geometry(gripper: Gripper, groove_depth_mm: float | None = None) -> G
     """
     phi = np.radians(gripper.groove_half_angle)
     derived = groove_depth_mm is None
-    if derived:
+    if groove_depth_mm is None:
         r_max = 0.5 * max(gripper.needle_diameters)
         depth = r_max * np.cos(phi) ** 2 / np.sin(phi)
     else:

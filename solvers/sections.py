@@ -9,7 +9,7 @@ import itertools
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -96,14 +96,16 @@ class NotchSection:
         """
         return notch_closure_angle(width, stop_gap, self.contact_radius)
 
-    def closure_strain(self) -> float:
-        """Extreme-fibre strain when a plain notch closes, c_max / r_t (independent of h).
-
-        Closure means curvature theta_max / h = 1 / r_t, so the strain is c_max / r_t
-        (model.md §4); with a stop gap s it scales by s / h. For the uncut tube it is 1
-        (a tube has no gap that closes).
+    def closure_strain(
+        self, width: float = 1.0, stop_gap: float = 0.0, rest_angle: float = 0.0
+    ) -> float:
+        """Extreme-fibre strain when the notch closes: `bending_strain` at the closure
+        angle (model.md §4). A plain notch from straight gives c_max / r_t, whatever its
+        width h (mm); a stop gap s (mm) scales it by s / h; a rest angle (rad) moves it.
+        For the uncut tube it is 1 (a tube has no gap that closes).
         """
-        return self.extreme_fibre / self.contact_radius
+        closed = self.closure_angle(width, stop_gap)
+        return float(bending_strain(closed, rest_angle, width, self.extreme_fibre))
 
 
 # ----------------------------------------------------------------------------------------
@@ -190,6 +192,24 @@ def depth_range(
     else:  # 2 sqrt(r_i^2 - d'^2) = w
         chord_limit = r_o + math.sqrt(r_i * r_i - half * half)
     return lowest, min(chord_limit, 2.0 * r_o - w)
+
+
+def bending_strain(angle: Any, rest_angle: Any, width: Any, extreme_fibre: Any) -> Any:
+    """Extreme-fibre bending strain of notches at angle theta (rad): |theta - theta_rest|
+    c_max / h. The notch turns by theta - theta_rest about its neutral axis over its width
+    h (mm), so its curvature is (theta - theta_rest) / h and the fibre c_max (mm) from the
+    neutral axis strains by that times c_max (model.md §2.2, §4). Arrays broadcast.
+
+    The one formula of the actuation strain (solvers/bending.py `State.strains`, shown on
+    the review mesh) and the closure strain (stress check, optimiser).
+    """
+    return np.abs(angle - rest_angle) / width * extreme_fibre
+
+
+def tube_second_moment(outer_radius: float, inner_radius: float) -> float:
+    """I = pi (r_o^4 - r_i^4) / 4, mm^4: second moment of area of the uncut tube about a
+    diameter (radii in mm)."""
+    return 0.25 * math.pi * (outer_radius**4 - inner_radius**4)
 
 
 def notch_closure_angle(width: float, stop_gap: float, contact_radius: float) -> float:
@@ -585,7 +605,7 @@ def tube_section(outer_radius: float, inner_radius: float, quadrature: int = 24)
     r_o, r_i = float(outer_radius), float(inner_radius)
     _check_radii(r_o, r_i, quadrature)
     area = math.pi * (r_o**2 - r_i**2)
-    inertia = 0.25 * math.pi * (r_o**4 - r_i**4)
+    inertia = tube_second_moment(r_o, r_i)
     on_x = [(r_o, 0.0), (-r_o, 0.0), (r_i, 0.0), (-r_i, 0.0)]
     shape = _Shape(
         area=area,

@@ -123,8 +123,8 @@ def test_validation_names_key_value_and_limit(values, key, fragment) -> None:
     assert "\n" not in message
 
 
-def test_unknown_section_and_syntax_errors() -> None:
-    with pytest.raises(DesignError, match="unknown section"):
+def test_unknown_table_and_syntax_errors() -> None:
+    with pytest.raises(DesignError, match="unknown table"):
         Design.from_dict({"tubes": {"outer_diameter": 3}})
     with pytest.raises(DesignError) as info:
         parse_design_text(b"[tube\nouter = ", json_format=False)

@@ -15,8 +15,8 @@ from notchtube.geometry.colours import (
     VIRIDIS,
     legend,
     notch_field,
+    piece_colours,
     scalar_colours,
-    section_colours,
     strain_scale,
     utilisation_scale,
 )
@@ -104,7 +104,7 @@ def test_rigid_pieces_stay_rigid_and_straight_is_identity() -> None:
     straight = bend_tube(mesh, ReferenceChain(d, np.zeros(12), np.zeros(12)))
     assert np.allclose(straight.vertices, mesh.vertices, atol=1e-12)
     bent = bend_tube(mesh, ReferenceChain(d, _angles(d), np.zeros(12)))
-    ring = mesh.section_index == 4
+    ring = mesh.piece_index == 4
     a, b = mesh.vertices[ring], bent.vertices[ring]
     da = np.linalg.norm(a[:, None] - a[None, :50], axis=-1)
     db = np.linalg.norm(b[:, None] - b[None, :50], axis=-1)
@@ -148,14 +148,14 @@ def test_bend_stretches_axial_edges_by_the_fibre_strain() -> None:
     bent = bend_tube(mesh, ReferenceChain(d, angles, neutral))
     # Closed form: in notch j (width h_j, angle theta_j, neutral axis x_n) a fibre at x has
     # strain -(theta_j / h_j)(x - x_n); rings are rigid.
-    k = mesh.section_index
-    curvature = np.zeros(len(mesh.section_starts))
-    curvature[1::2] = angles / mesh.section_lengths[1::2]
+    k = mesh.piece_index
+    curvature = np.zeros(len(mesh.piece_starts))
+    curvature[1::2] = angles / mesh.piece_lengths[1::2]
     strain = -curvature[k] * (mesh.vertices[:, 0] - np.where(k % 2 == 1, -0.3, 0.0))
     edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]])
     a, b = mesh.vertices[edges[:, 0]], mesh.vertices[edges[:, 1]]
-    same_notch = (mesh.section_index[edges[:, 0]] == mesh.section_index[edges[:, 1]]) & (
-        mesh.section_index[edges[:, 0]] % 2 == 1
+    same_notch = (mesh.piece_index[edges[:, 0]] == mesh.piece_index[edges[:, 1]]) & (
+        mesh.piece_index[edges[:, 0]] % 2 == 1
     )
     axial = same_notch & np.all(np.abs(a[:, :2] - b[:, :2]) < 1e-12, axis=1)
     assert axial.sum() > 100
@@ -165,8 +165,8 @@ def test_bend_stretches_axial_edges_by_the_fibre_strain() -> None:
     )
     # Chord of an arc vs its length: (1 + strain)(1 - dphi^2 / 24), dphi <= 0.02 rad here.
     assert np.allclose(stretch - 1.0, strain[e[:, 0]], atol=1e-4)
-    assert (strain[mesh.section_index % 2 == 0] == 0).all()
-    notch = mesh.section_index % 2 == 1
+    assert (strain[mesh.piece_index % 2 == 0] == 0).all()
+    notch = mesh.piece_index % 2 == 1
     # Fibres on the cable (+x) side of the neutral axis shorten; the spine here lies beyond it.
     assert np.array_equal(np.sign(strain[notch]), -np.sign(mesh.vertices[notch, 0] + 0.3))
 
@@ -205,8 +205,8 @@ def test_elastic_band_gets_lighter_monotonically() -> None:
     assert (np.diff(luminance) >= -1e-3).all() and luminance[-1] > 4 * luminance[0]
 
 
-def test_section_colours_alternate() -> None:
-    c = section_colours(np.arange(7))
+def test_piece_colours_alternate() -> None:
+    c = piece_colours(np.arange(7))
     assert (c[1, :3] == NOTCH_COLOURS[0]).all() and (c[3, :3] == NOTCH_COLOURS[1]).all()
     assert not (c[1] == c[3]).all() and not (c[0] == c[2]).all()
     assert not (c[0] == c[1]).all()
@@ -215,8 +215,8 @@ def test_section_colours_alternate() -> None:
 def test_notch_field_maps_notch_values_to_vertices() -> None:
     mesh = tube_mesh(D1)
     values = notch_field(mesh, np.arange(1, 13, dtype=float), ring_value=-1.0)
-    notch = mesh.section_index % 2 == 1
-    assert np.array_equal(values[notch], (mesh.section_index[notch] + 1) / 2)
+    notch = mesh.piece_index % 2 == 1
+    assert np.array_equal(values[notch], (mesh.piece_index[notch] + 1) / 2)
     assert (values[~notch] == -1.0).all()
     with pytest.raises(GeometryError):
         notch_field(mesh, np.ones(3))

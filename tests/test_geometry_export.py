@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import trimesh
 from notchtube.geometry import export
-from notchtube.geometry.colours import section_colours
+from notchtube.geometry.colours import piece_colours
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.export import (
     deformed_assembly,
@@ -85,7 +85,7 @@ def test_glb_has_vertex_colours() -> None:
     assert tube.visual.kind == "vertex"
     assert len(tube.vertices) == len(mesh.vertices)
     colours = np.asarray(tube.visual.vertex_colors)
-    assert np.array_equal(colours, section_colours(mesh.section_index))
+    assert np.array_equal(colours, piece_colours(mesh.piece_index))
 
 
 def test_deformed_assembly_mounts_the_gripper_on_the_tip() -> None:

@@ -20,12 +20,12 @@ def test_vertex_utilisation_peaks_match_the_check_per_notch() -> None:
     current = check(design, 1.2).current_utilisation
     roots = beam_roots(mesh)
     for j in range(design.notches.count):
-        beam = (mesh.section_index == 2 * j + 1) | (roots == 2 * j + 1)
+        beam = (mesh.piece_index == 2 * j + 1) | (roots == 2 * j + 1)
         # the beam roots carry the check's corners (the guided-beam moment peaks there)
         assert util[beam].max() == pytest.approx(current[j], rel=0.01)
-        inner = util[mesh.section_index == 2 * j + 1].max()
+        inner = util[mesh.piece_index == 2 * j + 1].max()
         assert inner < util[beam].max()
-    assert np.all(util[(mesh.section_index % 2 == 0) & (roots < 0)] == 0.0)
+    assert np.all(util[(mesh.piece_index % 2 == 0) & (roots < 0)] == 0.0)
 
 
 @pytest.mark.parametrize(
@@ -41,9 +41,9 @@ def test_vertex_strain_is_the_solvers_notch_strain(values: dict[str, object]) ->
     strain = vertex_strain(mesh, state)
     assert state.strains.min() > 1e-3  # D1 at 1 N: about 1-3 % in every notch
     for j in range(design.notches.count):
-        notch = mesh.section_index == 2 * j + 1
+        notch = mesh.piece_index == 2 * j + 1
         assert np.all(strain[notch] == state.strains[j])
-    assert np.all(strain[mesh.section_index % 2 == 0] == 0.0)
+    assert np.all(strain[mesh.piece_index % 2 == 0] == 0.0)
     straight = vertex_strain(mesh, solve(design, 0.0))
     assert straight.max() == pytest.approx(solve(design, 0.0).strains.max(), abs=0)
 

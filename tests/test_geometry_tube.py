@@ -168,15 +168,15 @@ def test_sections_cover_every_notch_and_ring() -> None:
     d = design("per-notch-lists")
     mesh = tube_mesh(d)
     n = d.notches
-    counts = np.bincount(mesh.section_index, minlength=2 * n.count + 1)
+    counts = np.bincount(mesh.piece_index, minlength=2 * n.count + 1)
     assert len(counts) == 2 * n.count + 1 and (counts > 0).all()
     z = mesh.vertices[:, 2]
-    starts = mesh.section_starts[mesh.section_index]
+    starts = mesh.piece_starts[mesh.piece_index]
     assert np.allclose(z, starts + mesh.local_z, atol=1e-12)
     assert (mesh.local_z >= 0).all()
-    assert (mesh.local_z <= mesh.section_lengths[mesh.section_index] + 1e-12).all()
+    assert (mesh.local_z <= mesh.piece_lengths[mesh.piece_index] + 1e-12).all()
     for j, (s, h) in enumerate(zip(n.notch_starts, n.widths, strict=True)):
-        notch = mesh.section_index == 2 * j + 1
+        notch = mesh.piece_index == 2 * j + 1
         # Inside the notch: the subdivision slices only, strictly between the ends.
         assert set(np.round(mesh.local_z[notch], 9)) == {
             round(h * i / mesh.subdivisions, 9) for i in range(1, mesh.subdivisions)
@@ -184,8 +184,8 @@ def test_sections_cover_every_notch_and_ring() -> None:
         # Vertices on the notch ends belong to the rings on either side.
         on_start, on_end = np.abs(z - s) < 1e-12, np.abs(z - (s + h)) < 1e-12
         assert on_start.sum() >= 2 * mesh.segments and on_end.sum() >= 2 * mesh.segments
-        assert (mesh.section_index[on_start] == 2 * j).all()
-        assert (mesh.section_index[on_end] == 2 * j + 2).all()
+        assert (mesh.piece_index[on_start] == 2 * j).all()
+        assert (mesh.piece_index[on_end] == 2 * j + 2).all()
         assert np.allclose(mesh.local_z[on_end], 0.0)
     assert (z[mesh.distal_vertices] == n.segment_length).all()
     assert len(mesh.distal_vertices) == 2 * mesh.segments

@@ -334,14 +334,14 @@ def test_stress_coefficients_scale_as_a_stress(pattern: str, walls: str, depth: 
     """Dimensional check: scaling every length by s scales the stress per unit torque or
     moment by s^-3 and per unit force by s^-2 (the unilateral warping shear once lacked
     a factor r_m and scaled as s^-4)."""
-    from notchtube.solvers.stress import _check_points, _coefficients, torsion_model
+    from notchtube.solvers.stress import check_points, stress_coefficients, torsion_model
 
     out = []
     for s in (1.0, 2.0):
         section = notch_section(1.5 * s, 1.25 * s, depth * s, pattern, walls)
         torsion = torsion_model(section, 0.25 * s, 50e3, 18.8e3)
-        points = _check_points(section)[0]
-        out.append(_coefficients(section, 0.25 * s, torsion, points, np.ones(len(points))))
+        points = check_points(section)[0]
+        out.append(stress_coefficients(section, 0.25 * s, torsion, points, np.ones(len(points))))
     for name, power in (("warp", 3), ("bend", 3), ("shear_t", 3), ("shear_v", 2)):
         a, b = np.asarray(getattr(out[0], name)), np.asarray(getattr(out[1], name))
         assert np.allclose(a, b * 2.0**power, rtol=1e-9, atol=0.0), name

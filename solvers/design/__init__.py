@@ -1,0 +1,117 @@
+"""Design files: the frozen, validated description of a notched segment and its gripper.
+
+Loads/saves TOML and JSON, applies dotted-key overrides, and rejects bad input with a
+`DesignError` naming the key, the value and the limit. No mechanics, no mesh, no UI here.
+
+- `_schema.py`: the dataclasses of the design-file tables, `Design`, `DesignError`;
+- `_limits.py`: the key table (`Limit` in each field's metadata), `limits_for`;
+- `_parse.py`: merge over the default preset, coerce, build;
+- `_validate.py`: the checks, in order;
+- `_files.py`: bounded reads, TOML/JSON/CSV parsing with limits, atomic writes.
+"""
+
+from notchtube.solvers.design._files import (
+    MAX_CSV_FIELD_CHARS,
+    MAX_DESIGN_BYTES,
+    MAX_INT_DIGITS,
+    MAX_NESTING,
+    FileWriteError,
+    PathLike,
+    atomic_write_bytes,
+    atomic_write_files,
+    atomic_write_text,
+    check_data,
+    check_output_paths,
+    csv_rows,
+    excerpt,
+    parse_design_text,
+    read_bounded,
+    read_design_dict,
+    to_toml,
+)
+from notchtube.solvers.design._limits import (
+    Limit,
+    SliderRange,
+    key_rows,
+    keys_markdown,
+    limit,
+    limits_for,
+)
+from notchtube.solvers.design._schema import (
+    DEFAULT_PRESET,
+    INT_KEYS,
+    LIST_KEYS,
+    MAX_NOTCH_CLOSURE_DEG,
+    MAX_TENSION_N,
+    MAX_TOTAL_CLOSURE_DEG,
+    PER_NOTCH,
+    PRESET_DIR,
+    SECTIONS,
+    STATIC_DIR,
+    STRING_KEYS,
+    TABLES,
+    Cables,
+    Design,
+    DesignError,
+    Gripper,
+    Load,
+    Manufacturing,
+    Material,
+    Model,
+    Notches,
+    Optimisation,
+    Tube,
+    preset_names,
+)
+from notchtube.solvers.design._validate import check_value
+
+__all__ = [
+    "DEFAULT_PRESET",
+    "INT_KEYS",
+    "LIST_KEYS",
+    "MAX_CSV_FIELD_CHARS",
+    "MAX_DESIGN_BYTES",
+    "MAX_INT_DIGITS",
+    "MAX_NESTING",
+    "MAX_NOTCH_CLOSURE_DEG",
+    "MAX_TENSION_N",
+    "MAX_TOTAL_CLOSURE_DEG",
+    "PER_NOTCH",
+    "PRESET_DIR",
+    "SECTIONS",
+    "STATIC_DIR",
+    "STRING_KEYS",
+    "TABLES",
+    "Cables",
+    "Design",
+    "DesignError",
+    "FileWriteError",
+    "Gripper",
+    "Limit",
+    "Load",
+    "Manufacturing",
+    "Material",
+    "Model",
+    "Notches",
+    "Optimisation",
+    "PathLike",
+    "SliderRange",
+    "Tube",
+    "atomic_write_bytes",
+    "atomic_write_files",
+    "atomic_write_text",
+    "check_data",
+    "check_output_paths",
+    "check_value",
+    "csv_rows",
+    "excerpt",
+    "key_rows",
+    "keys_markdown",
+    "limit",
+    "limits_for",
+    "parse_design_text",
+    "preset_names",
+    "read_bounded",
+    "read_design_dict",
+    "to_toml",
+]

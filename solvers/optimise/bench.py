@@ -1,0 +1,27 @@
+"""`notchtube bench` entries of the optimiser (app/bench.py `OPTIONAL_BENCHMARKS`)."""
+
+from __future__ import annotations
+
+from notchtube.solvers.design import Design
+from notchtube.solvers.optimise._results import optimise, optimise_tube
+
+
+def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
+    """`notchtube bench` entries: one stock-tube optimisation (both methods, rounding and
+    re-check; target 3 s) and, unless `quick`, the whole shipped catalogue (target 30 s).
+    Section tables cached by earlier runs make repeats faster than a first run."""
+    from notchtube.solvers.timing import timeit
+
+    design = Design.default()
+    out = {
+        "optimise_one_tube": {
+            **timeit(lambda: optimise_tube(design), 1 if quick else 3, warmup=0),
+            "target_ms": 3000.0,
+        }
+    }
+    if not quick:
+        out["optimise_catalogue"] = {
+            **timeit(lambda: optimise(design, "default"), 1, warmup=0),
+            "target_ms": 30000.0,
+        }
+    return out

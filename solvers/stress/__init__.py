@@ -1,0 +1,68 @@
+"""Transverse-load stress check over the reachable poses, and tip deflection (model.md §7).
+
+Pure numpy on solvers/bending.py's segment model and solvers/chain.py's batched chain;
+never imports geometry/, app/ or a UI.
+
+- `_torsion.py`: torsion model per notch, stress coefficients at the check points;
+- `_segment.py`: the cached tension-independent `Segment` (keyed on `mechanics_key`);
+- `_poses.py`: exact branch poses; `_field.py`: levers, loads, stresses, deflection;
+- `_sweep.py`: sweep of both branches, `evaluate`; `_check.py`: `check` and its result;
+- `_messages.py`: the check's messages; `bench.py`: the `notchtube bench` entry.
+"""
+
+from notchtube.solvers.stress._check import (
+    BranchCurve,
+    CheckResult,
+    Criterion,
+    Governing,
+    check,
+)
+from notchtube.solvers.stress._field import LoadResponse, PointStress, load_response, section_stress
+from notchtube.solvers.stress._messages import LIMIT_TOLERANCE
+from notchtube.solvers.stress._poses import (
+    BRANCHES,
+    FIRST_PASS_POSES,
+    POSES_PER_BRANCH,
+    branch_angles,
+)
+from notchtube.solvers.stress._segment import FACE_SIGN, FACES
+from notchtube.solvers.stress._sweep import Evaluation, evaluate
+from notchtube.solvers.stress._torsion import (
+    CORNERS,
+    TORSION_MODELS,
+    StressCoefficients,
+    TorsionModel,
+    check_points,
+    stress_coefficients,
+    torsion_model,
+)
+from notchtube.solvers.stress.bench import benchmarks
+
+__all__ = [
+    "BRANCHES",
+    "CORNERS",
+    "FACES",
+    "FACE_SIGN",
+    "FIRST_PASS_POSES",
+    "LIMIT_TOLERANCE",
+    "POSES_PER_BRANCH",
+    "TORSION_MODELS",
+    "BranchCurve",
+    "CheckResult",
+    "Criterion",
+    "Evaluation",
+    "Governing",
+    "LoadResponse",
+    "PointStress",
+    "StressCoefficients",
+    "TorsionModel",
+    "benchmarks",
+    "branch_angles",
+    "check",
+    "check_points",
+    "evaluate",
+    "load_response",
+    "section_stress",
+    "stress_coefficients",
+    "torsion_model",
+]

@@ -1,0 +1,169 @@
+"""The segment as the stress sweep needs it: tension-independent per-notch arrays (torsion
+models, stress coefficients at the check points, tension -> angle nodes), built once per
+`Design.mechanics_key()` and cached.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from notchtube.solvers.bending import segment_model
+from notchtube.solvers.cache import BuildCache
+from notchtube.solvers.chain import ChainLayout
+from notchtube.solvers.design import MAX_TENSION_N, Design
+from notchtube.solvers.material import TwoDomainLaw, moment_curvature
+from notchtube.solvers.sections import NotchSection
+from notchtube.solvers.stress._torsion import (
+    TorsionModel,
+    check_points,
+    stress_coefficients,
+    torsion_model,
+)
+
+FACES = ("proximal", "distal")
+"""The two faces of a notch, where the guided-beam (warping) moment peaks with opposite signs."""
+FACE_SIGN = np.array([-1.0, 1.0])
+"""`along` of each face: -1 proximal, +1 distal."""
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """Tension-independent arrays of a design for the sweep: (N,) per notch, (N, 2, Q) per
+    notch face and check point."""
+
+    design: Design
+    layout: ChainLayout
+    """The angle-independent chain (solvers/chain.py): poses are `layout.batch(angles)`."""
+    widths: np.ndarray
+    spacings: np.ndarray
+    neutral_x: np.ndarray
+    closure: np.ndarray
+    rest: np.ndarray
+    extreme_fibre: np.ndarray
+    i_transverse: np.ndarray
+    lever_offset: np.ndarray
+    """(N,) mm, -x_sc: add to r_x (from the tube axis) for the lever about the shear centre."""
+    torsion_stiffness: np.ndarray
+    coefficients: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+    """warp (N, 2, Q) with the face signs, bend, shear_t, shear_v (N, 1, Q), collinear (N, 1, 1)."""
+    primary: np.ndarray
+    """Indices of the check points that are not exact mirror images of others (the -y beam
+    of a bilateral notch mirrors the +y beam: A' = -A at each face)."""
+    labels: tuple[str, ...]
+    beams: tuple[str, ...]
+    tension_nodes: np.ndarray
+    """(N, 2K + 1) N: tension entering each notch that holds `angle_nodes`: loading nodes
+    (closed up to offset / 2), then unloading nodes shifted by `unloading_offset`, so one
+    interpolation serves both branches."""
+    angle_nodes: np.ndarray
+    """(N, 2K + 1) rad."""
+    unloading_offset: float
+    """N, shift of the unloading nodes; queries stay below offset / 2."""
+    closing_tension: dict[str, float]
+    """Branch -> N: bending tension that closes every notch (inf when the cable has no arm)."""
+    torsion: tuple[TorsionModel, ...]
+    sections: tuple[NotchSection, ...]
+
+    @property
+    def count(self) -> int:
+        """Number of notches."""
+        return len(self.widths)
+
+
+_SEGMENTS: BuildCache[Segment] = BuildCache(256)
+
+
+def segment(design: Design) -> Segment:
+    """The cached `Segment` of a design, shared by designs that differ only in their
+    cable tensions (the segment never reads them): keyed on `Design.mechanics_key`."""
+    return _SEGMENTS.get(design.mechanics_key(), lambda: _build_segment(design))
+
+
+def _tension_nodes(
+    table: Any, width: float, rest: float, closure: float, arm: float, friction: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Angle nodes (K,) and the tension entering the notch that holds them, loading and
+    unloading (K,) each: the inverse of theta = clip(rest + h kappa(T_mean arm)) with the
+    Capstan mean tension T_mean = T_in (1 + exp(-+mu |theta|)) / 2 (model.md §5)."""
+    k_close = max((closure - rest) / width, 0.0)
+    # The table's nodes (where M(kappa) bends) plus an even grid: between nodes the inverse
+    # is linear in theta while the Capstan factor is not (error ~ (mu dtheta)^2 / 8).
+    kappa = np.union1d(table.kappa[table.kappa < k_close], np.linspace(0.0, k_close, 65))
+    moment = np.asarray(table.moment_at(kappa), dtype=float)
+    angle = np.clip(rest + width * kappa, -closure, closure)
+    wrap = friction * np.abs(angle)
+    with np.errstate(divide="ignore", over="ignore"):  # a vanishing arm: inf = cannot
+        scale = 2.0 * moment / arm if arm > 0.0 else np.where(moment > 0.0, np.inf, 0.0)
+    load = np.maximum.accumulate(scale / (1.0 + np.exp(-wrap)))
+    unload = np.maximum.accumulate(scale / (1.0 + np.exp(wrap)))
+    return angle, load, unload
+
+
+def _build_segment(design: Design) -> Segment:
+    model = segment_model(design)
+    material = design.material
+    law = TwoDomainLaw.from_material(material)
+    mu = design.cables.friction
+    keys = zip(model.sections, model.widths.tolist(), model.rest.tolist(), strict=True)
+    unique: dict[tuple[NotchSection, float, float], int] = {}
+    group = np.array([unique.setdefault(k, len(unique)) for k in keys])
+    _, labels, beams = check_points(model.sections[0])
+    tors, coefs, nodes = [], [], []
+    for section, width, rest in unique:
+        tors.append(torsion_model(section, width, material.youngs_modulus, material.shear_modulus))
+        coefs.append(stress_coefficients(section, width, tors[-1], check_points(section)[0], 1.0))
+        closure = section.closure_angle(width, design.notches.stop_gap)
+        arm = design.cables.bending_cable_offset - section.neutral_x
+        table = moment_curvature(section, law)
+        nodes.append(_tension_nodes(table, width, rest, closure, arm, mu))
+    size = max(len(g[0]) for g in nodes)
+
+    def stacked(which: int) -> np.ndarray:
+        rows = [np.pad(g[which], (0, size - len(g[which])), mode="edge") for g in nodes]
+        return np.array(rows)[group]
+
+    angle, load, unload = stacked(0), stacked(1), stacked(2)
+    wrap = np.concatenate([[0.0], np.cumsum(np.abs(model.closure))[:-1]])
+    closing = {
+        "loading": float(np.max(load[:, -1] * np.exp(mu * wrap))),
+        "unloading": float(np.max(unload[:, -1] * np.exp(-mu * wrap))),
+    }
+    finite = load[np.isfinite(load)]
+    offset = max(4.0 * MAX_TENSION_N, 4.0 * float(finite.max(initial=0.0)))
+    # Loading nodes hold the closure angle up to offset / 2, where unloading queries begin.
+    load = np.concatenate([load, np.full((len(load), 1), 0.5 * offset)], axis=1)
+    coef = [np.array([c[k] for c in coefs])[group] for k in range(4)]
+    collinear = np.array([c.collinear for c in coefs])[group]
+    torsion = tuple(tors[g] for g in group)
+    bilateral = design.notches.pattern == "bilateral"
+    return Segment(
+        design=design,
+        layout=model.layout,
+        widths=model.widths,
+        spacings=np.array(design.notches.spacings, dtype=float),
+        neutral_x=model.neutral_x,
+        closure=model.closure,
+        rest=model.rest,
+        extreme_fibre=model.extreme_fibre,
+        i_transverse=np.array([s.i_transverse for s in model.sections]),
+        lever_offset=-np.array([t.shear_centre_x for t in torsion]),
+        torsion_stiffness=np.array([t.stiffness for t in torsion]),
+        coefficients=(
+            FACE_SIGN[None, :, None] * coef[0][:, None, :],
+            coef[1][:, None, :],
+            coef[2][:, None, :],
+            coef[3][:, None, :],
+            collinear[:, None, None].astype(float),
+        ),
+        primary=np.array([0, 1, 2, 3, 8, 9]) if bilateral else np.arange(len(labels)),
+        labels=labels,
+        beams=beams,
+        tension_nodes=np.concatenate([load, unload + offset], axis=1),
+        angle_nodes=np.concatenate([angle, angle[:, -1:], angle], axis=1),
+        unloading_offset=offset,
+        closing_tension=closing,
+        torsion=torsion,
+        sections=model.sections,
+    )
