@@ -40,6 +40,7 @@ BENCHMARK_MODULES = (
     "notchtube.geometry.bench",
     "notchtube.app.bench_server",
     "notchtube.solvers.fea",
+    "notchtube.app.sweep.bench",
 )
 
 

@@ -8,18 +8,32 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import json
 import math
 import os
 import re
+import socket
 import sys
 import tomllib
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, NoReturn
 
-from notchtube.solvers.design import Design, DesignError, atomic_write_text
+from notchtube.solvers.design import (
+    Design,
+    DesignError,
+    FileWriteError,
+    atomic_write_text,
+    check_data,
+    check_output_paths,
+    excerpt,
+    read_bounded,
+)
 
 EXIT_USAGE = 2
+MAX_SET_CHARS = 100_000
+"""Characters of the longest --set value (a per-notch list of 200 numbers is ~4000)."""
 
 
 class UsageError(Exception):
@@ -34,13 +48,24 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"arguments: {message}")
 
 
-def parse_value(text: str) -> Any:
+def parse_value(text: str, key: str = "--set") -> Any:
     """A --set value: TOML syntax (numbers, lists, true/false, quoted strings) or a bare
-    word taken as a string."""
+    word taken as a string; held to the design-file limits (nesting, integer size)."""
+    if len(text) > MAX_SET_CHARS:
+        raise DesignError(key, f"value of {len(text)} characters; the limit is {MAX_SET_CHARS}")
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        value = tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise DesignError(key, f"{excerpt(text)} is nested too deeply") from None
+    except ValueError:  # an integer longer than Python converts
+        limit = sys.get_int_max_str_digits()
+        raise DesignError(
+            key, f"{excerpt(text)} holds an integer of more than {limit} digits"
+        ) from None
+    check_data({key: value}, "--set", key)
+    return value
 
 
 def parse_sets(items: Sequence[str] | None) -> dict[str, Any]:
@@ -49,9 +74,17 @@ def parse_sets(items: Sequence[str] | None) -> dict[str, Any]:
     for item in items or ():
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
-            raise DesignError("--set", f"{item!r} must look like section.key=value")
-        out[key.strip()] = parse_value(value.strip())
+            raise DesignError("--set", f"{item!r} must look like table.key=value")
+        out[key.strip()] = parse_value(value.strip(), key.strip())
     return out
+
+
+def _design_file(args: argparse.Namespace) -> str | None:
+    """The design file a command reads, or None for the default or a preset name."""
+    source = getattr(args, "design", None)
+    if source is not None and (os.path.exists(source) or source.endswith((".toml", ".json"))):
+        return str(source)
+    return None
 
 
 def load_design(args: argparse.Namespace) -> Design:
@@ -59,7 +92,7 @@ def load_design(args: argparse.Namespace) -> Design:
     source = getattr(args, "design", None)
     if source is None:
         design = Design.default()
-    elif os.path.exists(source) or source.endswith((".toml", ".json")):
+    elif _design_file(args) is not None:
         design = Design.load(source)
     else:
         design = Design.preset(source)
@@ -67,12 +100,50 @@ def load_design(args: argparse.Namespace) -> Design:
     return design.with_values(values) if values else design
 
 
+def check_outputs(
+    args: argparse.Namespace,
+    outputs: Sequence[tuple[str, str | None]],
+    *more_inputs: tuple[str, str | None],
+) -> None:
+    """Refuse (exit 2) an output option naming the design file, another input or another
+    output, before any work is done."""
+    check_output_paths(outputs, [("design", _design_file(args)), *more_inputs])
+
+
+@contextlib.contextmanager
+def writing(flag: str) -> Iterator[None]:
+    """Report a failed write of the file of option `flag` as `flag: cannot write ...`."""
+    try:
+        yield
+    except FileWriteError as exc:
+        raise DesignError(flag, exc.message) from None
+
+
+def to_json(data: Any, indent: int | None = None) -> str:
+    """Strict JSON text of command output. Non-finite numbers (NaN, +-Infinity) have no
+    JSON form: they are written as null, so the output always parses."""
+    return json.dumps(_finite(data), indent=indent, allow_nan=False, default=_jsonable)
+
+
 def emit(args: argparse.Namespace, data: dict[str, Any], text: Callable[[], str]) -> None:
-    """Print JSON (one object, nothing else) or the human summary."""
+    """Print JSON (one object, nothing else; non-finite numbers as null) or the human
+    summary."""
     if getattr(args, "json", False):
-        sys.stdout.write(json.dumps(data, allow_nan=False, default=_jsonable) + "\n")
+        sys.stdout.write(to_json(data) + "\n")
     else:
         sys.stdout.write(text().rstrip() + "\n")
+
+
+def _finite(value: Any) -> Any:
+    if hasattr(value, "tolist") and not isinstance(value, (int, float)):
+        value = value.tolist()
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    return value
 
 
 def _jsonable(value: Any) -> Any:
@@ -149,6 +220,7 @@ def cmd_compensate(args: argparse.Namespace) -> int:
     import numpy as np
     from notchtube.solvers.compensation import compensate, compensation_table, reachable_angle
 
+    check_outputs(args, [("--table", args.table)])
     design = load_design(args)
     result = compensate(design, args.target_angle, args.gripper_tension, unloading=args.unloading)
     data = result.to_dict()
@@ -157,7 +229,8 @@ def cmd_compensate(args: argparse.Namespace) -> int:
         angles = np.arange(5.0, top, 5.0) if top > 5.0 else np.array([0.5 * top])
         grips = np.linspace(0.0, max(2.0 * args.gripper_tension, 1.0), 6)
         table = compensation_table(design, angles, grips, unloading=args.unloading)
-        table.save(args.table)
+        with writing("--table"):
+            table.save(args.table)
         data["table"] = {"path": args.table, "rows": int(table.bending_tensions_n.size)}
 
     def text() -> str:
@@ -177,23 +250,15 @@ def cmd_compensate(args: argparse.Namespace) -> int:
 def cmd_calibrate(args: argparse.Namespace) -> int:
     from notchtube.solvers.calibrate import MAX_CSV_BYTES, calibrate, parse_measurements
 
+    check_outputs(args, [("--out", args.out)], ("data", args.data))
     design = load_design(args)
-    try:
-        size = os.path.getsize(args.data)
-        if size > MAX_CSV_BYTES:
-            raise DesignError(
-                "csv", f"{args.data} is {size} bytes; the limit is {MAX_CSV_BYTES} bytes"
-            )
-        with open(args.data, "rb") as handle:
-            raw = handle.read()
-    except OSError as exc:
-        raise DesignError("csv", f"cannot read {args.data!r}: {exc.strerror}") from None
-    data = parse_measurements(raw, design.notches.count)
+    data = parse_measurements(read_bounded(args.data, MAX_CSV_BYTES, "csv"), design.notches.count)
     names = [n.strip() for n in args.fit.split(",") if n.strip()]
     result = calibrate(design, data, names)
     out = result.to_dict()
     if args.out:
-        result.design.save(args.out)
+        with writing("--out"):
+            result.design.save(args.out)
         out["out"] = args.out
 
     def text() -> str:
@@ -302,11 +367,14 @@ def _progress_bar() -> Callable[[float, str], None] | None:
 def cmd_optimise(args: argparse.Namespace) -> int:
     from notchtube.solvers.optimise import optimise
 
+    stock = None if args.stock in (None, "default") else args.stock
+    check_outputs(args, [("--out", args.out)], ("--stock", stock))
     design = load_design(args)
     result = optimise(design, args.stock, progress=_progress_bar())
     data = result.to_dict()
     if args.out:
-        result.design.save(args.out)
+        with writing("--out"):
+            result.design.save(args.out)
         data["out"] = args.out
 
     def text() -> str:
@@ -328,7 +396,10 @@ def cmd_optimise(args: argparse.Namespace) -> int:
 def cmd_fea(args: argparse.Namespace) -> int:
     from notchtube.solvers.fea import verify
 
+    check_outputs(args, [("--out", args.out)])
     design = load_design(args)
+    if getattr(args, "cell", False):
+        return _fea_cell(args, design)
     if not 1 <= args.notches <= design.notches.count:
         raise DesignError(
             "--notches",
@@ -347,9 +418,84 @@ def cmd_fea(args: argparse.Namespace) -> int:
     )
     data = result.to_dict()
     if args.out:
-        atomic_write_text(
-            args.out, json.dumps(data, indent=2, allow_nan=False, default=_jsonable) + "\n"
+        with writing("--out"):
+            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
+        data["out"] = args.out
+    emit(args, data, result.table)
+    return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """`notchtube sweep SPEC.toml --out FILE`: a task over design points on dask (the spec
+    is validated, and --out checked, before any cluster starts)."""
+    from notchtube.app.sweep import ProgressBar, SweepAborted, load_spec, run_sweep
+    from notchtube.app.sweep.store import output_format
+
+    output_format(args.out)
+    if args.workers is not None:
+        if args.scheduler:
+            raise DesignError("--workers", "sizes the local cluster; not with --scheduler")
+        if not 1 <= args.workers <= 256:
+            raise DesignError("--workers", f"{args.workers} is out of range: must be in [1, 256]")
+    if args.scheduler is not None and not re.fullmatch(r"(tcp|tls)://[^\s/]+:\d+", args.scheduler):
+        raise DesignError(
+            "--scheduler", f"{excerpt(args.scheduler)} must look like tcp://HOST:PORT"
         )
+    spec = load_spec(args.spec)
+    check_output_paths([("--out", args.out)], spec.input_files)
+    try:
+        with writing("--out"):
+            summary = run_sweep(
+                spec,
+                args.out,
+                scheduler=args.scheduler,
+                workers=args.workers,
+                progress=ProgressBar(sys.stderr),
+                retry_errors=args.retry_errors,
+            )
+    except SweepAborted as exc:
+        sys.stderr.write(f"error: {exc}\n")
+        return 1
+    data = summary.to_dict()
+
+    def text() -> str:
+        lines = [
+            f"{summary.total} points: {summary.evaluated} evaluated ({summary.failed} failed), "
+            f"{summary.skipped} already done; {summary.rows} rows in {summary.out}",
+        ]
+        if summary.evaluated:
+            lines.append(
+                f"{summary.points_per_s:.1f} points/s on {summary.workers} workers "
+                f"({summary.elapsed_s:.1f} s in all)"
+            )
+        lines += [f"- {n} x {message}" for message, n in summary.errors.items()]
+        return "\n".join(lines)
+
+    emit(args, data, text)
+    return 0
+
+
+def _fea_cell(args: argparse.Namespace, design: Design) -> int:
+    """`notchtube fea --cell`: compliance and stress influence of one notch cell."""
+    from notchtube.solvers.fea.cell import characterise_cell
+
+    notch = 1 if args.notch is None else args.notch
+    if not 1 <= notch <= design.notches.count:
+        raise DesignError(
+            "--notch",
+            f"{notch} is out of range: must be in [1, notches.count = {design.notches.count}]",
+        )
+    if not 1 <= args.refinement <= 3:
+        raise DesignError(
+            "--refinement", f"{args.refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
+        )
+    if args.cell_ends == "base" and notch != 1:
+        raise DesignError("--notch", f"{notch}: a base cell is notch 1 (the one on the base)")
+    result = characterise_cell(design, notch - 1, args.refinement, args.cell_ends)
+    data = result.to_dict()
+    if args.out:
+        with writing("--out"):
+            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
         data["out"] = args.out
     emit(args, data, result.table)
     return 0
@@ -380,7 +526,12 @@ def cmd_export(args: argparse.Namespace) -> int:
             chain = state.chain if args.deformed else None
             colours = vertex_colours(tube_mesh(design), state, mode)
         result = export_files(
-            design, deformed=args.deformed, chain=chain, colours=colours, **targets
+            design,
+            deformed=args.deformed,
+            chain=chain,
+            colours=colours,
+            inputs=[("design", _design_file(args))],
+            **targets,
         )
     except GeometryError as exc:
         raise DesignError("export", str(exc).removeprefix("export: ")) from None
@@ -394,6 +545,7 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_serve(args: argparse.Namespace) -> int:
+    from notchtube.app.guard import normalise_origins
     from notchtube.app.server import serve
 
     if not 1 <= args.port <= 65535:
@@ -401,8 +553,37 @@ def cmd_serve(args: argparse.Namespace) -> int:
     if not args.host.strip():
         raise DesignError("--host", "must name an interface, e.g. 127.0.0.1")
     design = load_design(args)
-    serve(design, host=args.host, port=args.port)
+    normalise_origins(args.allow_origin)  # a malformed --allow-origin fails before binding
+    check_bindable(args.host, args.port)
+    serve(design, host=args.host, port=args.port, allowed_origins=args.allow_origin)
     return 0
+
+
+def check_bindable(host: str, port: int) -> None:
+    """Refuse (exit 2) a --host that is no address of this machine (viser would wait
+    forever): bind a socket to it once. A port already in use is left to the server."""
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except (socket.gaierror, UnicodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise DesignError("--host", f"{excerpt(host)} is not a known address: {reason}") from None
+    failure: OSError | None = None
+    for family, kind, proto, _, address in infos:
+        try:
+            with socket.socket(family, kind, proto) as sock:
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                sock.bind(address)
+            return
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                return
+            failure = exc
+    if failure is not None and failure.errno == errno.EACCES:
+        raise DesignError("--port", f"{port} needs privileges to listen on: {failure.strerror}")
+    reason = failure.strerror if failure is not None else "no address found"
+    raise DesignError(
+        "--host", f"cannot listen on {excerpt(host)}: {reason} (not an address of this machine)"
+    )
 
 
 def _version() -> str:
@@ -415,9 +596,22 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+def _keys_help() -> str:
+    """The design keys for --set, with unit and range, from the design-key table."""
+    from notchtube.solvers.design import key_rows
+
+    rows = [f"  {key:<36} {unit:<4} {rng}" for key, unit, rng, _ in key_rows()]
+    return "design keys (--set KEY=VALUE; README.md explains each):\n" + "\n".join(rows)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    parser = _Parser(prog="notchtube", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="notchtube",
+        description=__doc__.splitlines()[0],
+        epilog=_keys_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--version", action="version", version=f"notchtube {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -426,6 +620,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
     p.add_argument("--host", default="127.0.0.1", help="interface to listen on (default 127.0.0.1)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.add_argument(
+        "--allow-origin",
+        action="append",
+        default=[],
+        metavar="ORIGIN",
+        help="also accept browser pages of ORIGIN, e.g. http://mybox.lan:8080 (repeatable; "
+        "by default only the dashboard's own address)",
+    )
     p.set_defaults(func=cmd_serve)
 
     p = sub.add_parser("solve", help="quasi-static shape for cable tensions")
@@ -487,6 +689,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="FILE", help="write the best design")
     p.set_defaults(func=cmd_optimise)
 
+    from notchtube.solvers.fea.cell import ENDS as CELL_ENDS
     from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT
 
     p = sub.add_parser("fea", help="finite-element verification of the proximal notches")
@@ -506,6 +709,22 @@ def build_parser() -> argparse.ArgumentParser:
         type=_number("--bending-tension"),
         metavar="N",
         help="case (a) tension (default: the design's, or the first-yield reference when 0)",
+    )
+    p.add_argument(
+        "--cell",
+        action="store_true",
+        help="characterise one notch cell (6x6 compliance, stress per unit load) instead",
+    )
+    p.add_argument(
+        "--notch", type=int, metavar="J", help="with --cell: the notch, 1 = proximal (default 1)"
+    )
+    p.add_argument(
+        "--cell-ends",
+        choices=CELL_ENDS,
+        default="periodic",
+        help="with --cell: end conditions (default periodic: a cell inside a chain; base: "
+        "notch 1 on the clamped base; tip: the last notch under the rigid tip; rigid: both "
+        "faces rigid)",
     )
     p.add_argument("--out", metavar="FILE", help="also write the JSON report to FILE")
     p.set_defaults(func=cmd_fea)
@@ -540,6 +759,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_export)
 
+    p = sub.add_parser("sweep", help="a task over a grid or Latin hypercube of designs (dask)")
+    p.add_argument("spec", help="sweep spec (TOML; see README.md, examples/sweep-*.toml)")
+    p.add_argument("--out", required=True, metavar="FILE", help="results, .parquet or .csv")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="use this dask cluster")
+    p.add_argument(
+        "--workers", type=int, metavar="N", help="local cluster processes (default: the cores)"
+    )
+    p.add_argument("--retry-errors", action="store_true", help="evaluate failed points again")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=cmd_sweep)
+
     p = sub.add_parser("bench", help="performance benchmark")
     p.add_argument("--json", action="store_true")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
@@ -551,7 +781,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `notchtube` console script."""
     try:
         args = build_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            if not os.environ.get("NOTCHTUBE_DEBUG"):
+                # Python warnings come with a source line; users get results or a one-line
+                # error, never those (NOTCHTUBE_DEBUG=1 shows them).
+                warnings.simplefilter("ignore")
+            return int(args.func(args) or 0)
     except (DesignError, UsageError) as exc:
         sys.stderr.write(f"error: {exc}\n")
         return EXIT_USAGE

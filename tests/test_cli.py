@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import errno
 import json
+import math
+import os
 import subprocess
 import sys
+import time
+import warnings
 
+import numpy as np
 import pytest
 from interface_keys import CHECK_KEYS, SOLVE_KEYS
-from notchtube.app.cli import main, parse_value
+from notchtube.app.cli import main, parse_value, to_json
 from notchtube.solvers import Design
 
 
@@ -254,3 +260,199 @@ def test_fea_rejects_too_many_notches(capsys) -> None:
 def test_serve_rejects_bad_arguments_before_starting(capsys, argv, prefix: str) -> None:
     code, _, err = run(capsys, *argv)
     assert code == 2 and err.startswith(prefix) and err.count("\n") == 1
+
+
+# -- files: collisions, write failures, limits --------------------------------------------
+
+CSV4 = "tension_n,total_deg\n0.2,2.5\n0.5,6.4\n0.8,10.3\n1.0,13.0\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "key"),
+    [
+        (["export", "{d}/part.json", "--dxf", "{d}/part.dxf"], "--dxf sidecar"),
+        (["export", "{d}/part.json", "--svg", "{d}/part.svg"], "--svg sidecar"),
+        (["export", "--dxf", "{d}/pattern", "--svg", "{d}/pattern.json"], "--dxf sidecar"),
+        (["export", "--stl", "{d}/same", "--3mf", "{d}/same"], "--3mf"),
+        (["export", "{d}/part.json", "--stl", "{d}/../{b}/part.json"], "--stl"),
+        (["optimise", "{d}/part.json", "--out", "{d}/part.json"], "--out"),
+        (["calibrate", "{d}/part.json", "{d}/m.csv", "--out", "{d}/part.json"], "--out"),
+        (["calibrate", "default", "{d}/m.csv", "--out", "{d}/m.csv"], "--out"),
+        (["optimise", "--stock", "{d}/part.json", "--out", "{d}/part.json"], "--out"),
+        (["fea", "{d}/part.json", "--out", "{d}/part.json"], "--out"),
+        (
+            [
+                *("compensate", "{d}/part.json", "--target-angle", "5"),
+                *("--gripper-tension", "0", "--table", "{d}/part.json"),
+            ],
+            "--table",
+        ),
+    ],
+)
+def test_an_output_may_not_overwrite_an_input_or_another_output(
+    tmp_path, capsys, argv: list[str], key: str
+) -> None:
+    design = tmp_path / "part.json"
+    Design.default().save(design)
+    (tmp_path / "m.csv").write_text(CSV4)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    code, out, err = run(capsys, *(a.format(d=tmp_path, b=tmp_path.name) for a in argv))
+    assert code == 2 and out == ""
+    assert err.startswith(f"error: {key}: ") and "is the same file as" in err, err
+    assert err.count("\n") == 1
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before
+
+
+def _calibrate_out(capsys, tmp_path, out: str) -> tuple[int, str, str]:
+    (tmp_path / "m.csv").write_text(CSV4)
+    return run(
+        capsys, "calibrate", "default", str(tmp_path / "m.csv"), "--fit", "friction", "--out", out
+    )
+
+
+@pytest.mark.parametrize(
+    ("target", "fragment"),
+    [("missing/cal.toml", "the folder"), ("folder", "it is a directory")],
+)
+def test_out_write_errors_are_one_line(tmp_path, capsys, target: str, fragment: str) -> None:
+    (tmp_path / "folder").mkdir()
+    path = tmp_path / target
+    code, _, err = _calibrate_out(capsys, tmp_path, str(path))
+    assert code == 2 and err.startswith(f"error: --out: cannot write {str(path)!r}: ")
+    assert fragment in err and ".tmp" not in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("number", "reason"),
+    [(errno.ENOSPC, "No space left on device"), (errno.EROFS, "Read-only file system")],
+)
+def test_out_on_a_full_or_read_only_disk(
+    tmp_path, capsys, monkeypatch, number: int, reason: str
+) -> None:
+    real_open = os.open
+
+    def refuse(path, flags, mode=0o777, **kw):  # type: ignore[no-untyped-def]
+        if str(path).endswith(".tmp"):
+            raise OSError(number, reason, str(path))
+        return real_open(path, flags, mode, **kw)
+
+    monkeypatch.setattr(os, "open", refuse)
+    path = tmp_path / "cal.toml"
+    code, _, err = _calibrate_out(capsys, tmp_path, str(path))
+    assert code == 2 and err == f"error: --out: cannot write {str(path)!r}: {reason}\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.csv"]
+
+
+def test_json_output_has_no_infinity_or_nan(tmp_path, capsys, monkeypatch) -> None:
+    import dataclasses
+
+    from notchtube.solvers import calibrate as calibrate_module
+
+    real = calibrate_module.calibrate
+
+    def infinite(*args, **kwargs):  # type: ignore[no-untyped-def]
+        return dataclasses.replace(real(*args, **kwargs), rmse_deg=math.inf, model_error=math.nan)
+
+    monkeypatch.setattr(calibrate_module, "calibrate", infinite)
+    (tmp_path / "m.csv").write_text(CSV4)
+    code, out, err = run(
+        capsys, "calibrate", "default", str(tmp_path / "m.csv"), "--fit", "friction", "--json"
+    )
+    assert code == 0 and err == ""
+    data = json.loads(out, parse_constant=lambda token: pytest.fail(f"{token} in JSON"))
+    assert data["rmse_deg"] is None and data["model_error"] is None
+    assert (
+        to_json({"a": [np.inf, -np.inf, np.float64("nan"), 1.5]})
+        == '{"a": [null, null, null, 1.5]}'
+    )
+
+
+def test_python_warnings_never_reach_the_user(capsys, monkeypatch) -> None:
+    from notchtube.app import cli
+
+    real = cli.cmd_gripper
+
+    def noisy(args):  # type: ignore[no-untyped-def]
+        warnings.warn("overflow encountered in dot", RuntimeWarning, stacklevel=1)
+        return real(args)
+
+    monkeypatch.setattr(cli, "cmd_gripper", noisy)
+    code, out, err = run(capsys, "gripper", "--json")
+    assert code == 0 and err == "" and json.loads(out)["jaw_force_n"] > 0
+
+
+@pytest.mark.parametrize(
+    ("content", "fragment"),
+    [
+        ("[" * 1000 + "]" * 1000, "nesting is deeper than the limit"),
+        ('{"notches": {"count": ' + "9" * 5000 + "}}", "more than 309 digits"),
+        ('{"notches": {"count": ' + "9" * 400 + "}}", "more than 309 digits"),
+        ('{"notches": {"width": ' + "9" * 300 + "}}", "notches.width: 1e+300 is out of range"),
+        ("\ufeff" + '{"notches": {"count": 1000}}', "notches.count: 1000 is out of range"),
+    ],
+)
+def test_bad_design_files_are_one_line_errors(
+    tmp_path, capsys, content: str, fragment: str
+) -> None:
+    path = tmp_path / "d.json"
+    path.write_text(content)
+    code, _, err = run(capsys, "solve", str(path))
+    assert code == 2 and fragment in err and err.count("\n") == 1 and len(err) < 300, err
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "/dev/zero"],
+        ["calibrate", "default", "/dev/zero"],
+        ["optimise", "--stock", "/dev/zero"],
+    ],
+)
+def test_endless_files_hit_the_size_limit(capsys, argv: list[str]) -> None:
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and "'/dev/zero' is larger than the limit of" in err and err.count("\n") == 1
+
+
+def test_calibrate_csv_with_cr_line_endings(tmp_path, capsys) -> None:
+    (tmp_path / "m.csv").write_text(CSV4.replace("\n", "\r"))
+    code, out, _ = run(
+        capsys, "calibrate", "default", str(tmp_path / "m.csv"), "--fit", "friction", "--json"
+    )
+    assert code == 0 and json.loads(out)["points"] == 4
+
+
+def test_calibrate_csv_with_a_huge_cell(tmp_path, capsys) -> None:
+    (tmp_path / "m.csv").write_text("tension_n,total_deg\n0.2," + "1" * 200_000 + "\n")
+    code, _, err = run(capsys, "calibrate", "default", str(tmp_path / "m.csv"))
+    assert code == 2 and err.startswith("error: csv: line 2: ") and len(err) < 300
+
+
+@pytest.mark.parametrize(
+    ("host", "fragment"),
+    [
+        ("192.0.2.1", "not an address of this machine"),
+        ("no-such-host.invalid", "not a known address"),
+    ],
+)
+def test_serve_fails_fast_on_a_foreign_host(capsys, host: str, fragment: str) -> None:
+    start = time.perf_counter()
+    code, _, err = run(capsys, "serve", "--host", host, "--port", "8099")
+    assert code == 2 and err.startswith("error: --host: ") and fragment in err, err
+    assert err.count("\n") == 1 and time.perf_counter() - start < 15.0
+
+
+@pytest.mark.parametrize(
+    ("value", "fragment"),
+    [
+        ("9" * 400, "notches.count: an integer of 400 digits is beyond the float range"),
+        ("9" * 5000, "holds an integer of more than 4300 digits"),
+        ("[" * 500 + "]" * 500, "is nested too deeply"),
+        ("[" * 10 + "1" + "]" * 10, "nesting is deeper than the limit of 8"),
+        ("1" * 200_000, "the limit is 100000"),
+    ],
+)
+def test_set_values_have_limits(capsys, value: str, fragment: str) -> None:
+    code, _, err = run(capsys, "solve", "--set", f"notches.count={value}")
+    assert code == 2 and err.startswith("error: notches.count: ") and fragment in err, err
+    assert err.count("\n") == 1 and len(err) < 300

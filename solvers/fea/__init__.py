@@ -3,6 +3,7 @@ Structured 27-node hexahedral mesh, solve, comparison; never imports geometry/, 
 """
 
 from notchtube.solvers.fea.bench import benchmarks
+from notchtube.solvers.fea.cell import CellResult, ChainCheck, chain_check, characterise_cell
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
 from notchtube.solvers.fea.verify import (
     CornerStress,
@@ -16,6 +17,8 @@ from notchtube.solvers.fea.verify import (
 
 __all__ = [
     "DEFAULT_REFINEMENT",
+    "CellResult",
+    "ChainCheck",
     "CornerStress",
     "Divisions",
     "FeaResult",
@@ -25,6 +28,8 @@ __all__ = [
     "TubeMesh",
     "benchmarks",
     "build_mesh",
+    "chain_check",
+    "characterise_cell",
     "plain_tube_check",
     "verify",
 ]
