@@ -21,11 +21,6 @@ from skfem.models.elasticity import lame_parameters, linear_elasticity
 
 
 @pytest.fixture(scope="module")
-def d1() -> Design:
-    return Design.default()
-
-
-@pytest.fixture(scope="module")
 def d1_default(d1: Design):
     """Three notches at the default refinement: the run `notchtube fea` makes."""
     calls: list[tuple[float, str]] = []

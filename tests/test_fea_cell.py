@@ -25,11 +25,6 @@ from notchtube.solvers.fea.mesh import build_mesh
 
 
 @pytest.fixture(scope="module")
-def d1() -> Design:
-    return Design.default()
-
-
-@pytest.fixture(scope="module")
 def cells(d1: Design):
     """D1's first three cells, periodic ends, and the first with rigid ends."""
     periodic = [characterise_cell(d1, j, 1) for j in range(3)]
@@ -123,7 +118,7 @@ def test_plain_tube_rigid_cell_torsion_exact_bending_restrained(plain) -> None:
 def test_notch_cell_against_the_analytic_notch(cells) -> None:
     cell = cells[0][0]
     ratio = cell.to_dict()["ratio_to_analytic"]
-    # model.md §12: notch rotation 1.57x Euler-Bernoulli on D1 (ring roots), twist 13-19x
+    # docs/model.md §12: notch rotation 1.57x Euler-Bernoulli on D1 (ring roots), twist 13-19x
     assert 1.4 < ratio["theta_y_per_m_y"] < 1.7
     assert 12.0 < ratio["theta_z_per_m_z"] < 25.0
 
@@ -140,7 +135,7 @@ def test_stress_influence_against_beam_and_guided_beam(d1: Design, cells) -> Non
     expected = -x_a / section.i_bend
     assert cell.corner_normal[a, 4] == pytest.approx(expected, rel=0.10)
     assert cell.corner_normal[b, 4] == pytest.approx(-cell.corner_normal[a, 4], rel=1e-6)
-    # unit torque: guided beams, ±P = T / (2 ȳ_b), mid-plane shear 1.5 P / A_b (model.md §7)
+    # unit torque: guided beams, ±P = T / (2 ȳ_b), mid-plane shear 1.5 P / A_b (docs/model.md §7)
     p = 1.0 / (2.0 * section.beam_centroid)
     tau = np.abs(cell.midplane_stress[:, 5, 4])  # xz component under M_z
     assert tau == pytest.approx(np.full(2, 1.5 * p / section.beam_area), rel=0.10)

@@ -2,7 +2,6 @@
 Structured 27-node hexahedral mesh, solve, comparison; never imports geometry/, app/ or a mesher.
 """
 
-from notchtube.solvers.fea.bench import benchmarks
 from notchtube.solvers.fea.cell import CellResult, ChainCheck, chain_check, characterise_cell
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
 from notchtube.solvers.fea.verify import (
@@ -26,7 +25,6 @@ __all__ = [
     "NotchComparison",
     "PlainTubeCheck",
     "TubeMesh",
-    "benchmarks",
     "build_mesh",
     "chain_check",
     "characterise_cell",

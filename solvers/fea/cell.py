@@ -519,7 +519,7 @@ def chain(pieces: list[tuple[np.ndarray, float]], tip: float) -> np.ndarray:
 
 def analytic_notch(design: Design, notch: int) -> dict[str, float]:
     """The analytic model's compliances of notch `notch` alone (Euler-Bernoulli beams between
-    rigid rings, model.md §2/§5/§7): rad/(N·mm) and mm/N."""
+    rigid rings, docs/model.md §2/§5/§7): rad/(N·mm) and mm/N."""
     from notchtube.solvers.bending import segment_model
 
     section = segment_model(design).sections[notch]

@@ -8,12 +8,16 @@ ElementVector numbers them); displacements in mm, forces in N, stresses in MPa.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.fea.mesh import TubeMesh
-from skfem import CellBasis, ElementHex2
+from skfem import CellBasis, ElementHex2, ElementTetP2
+
+if TYPE_CHECKING:
+    from notchtube.solvers.fea.cutmesh import CutMesh
 from skfem.models.elasticity import lame_parameters
 
 INTORDER = 4
@@ -22,6 +26,10 @@ CHUNK = 256
 """Cells per block of the vectorised element-matrix kernel (bounds its memory)."""
 ELEMENT = ElementHex2
 """Displacement element (27-node triquadratic, the mesh's own geometry element)."""
+TET_ELEMENT = ElementTetP2
+"""Displacement element of the as-cut mesh (10-node tetrahedron, the mesh's geometry)."""
+TET_INTORDER = 3
+"""Quadrature order on the tetrahedra (exact for straight cells, ample for curved ones)."""
 _EYE = np.eye(3)
 _VERTICES = ElementHex2.doflocs[:8].T.copy()
 """(3, 8) reference vertices of a cell, in the order of `mesh.t`."""
@@ -31,7 +39,8 @@ _VERTICES = ElementHex2.doflocs[:8].T.copy()
 class ElasticModel:
     """Assembled linear-elastic model of a mesh (isotropic, E and ν)."""
 
-    tube: TubeMesh
+    tube: TubeMesh | CutMesh
+    """The structured hexahedral mesh or the as-cut tetrahedral one."""
     basis: CellBasis
     """Scalar basis of ELEMENT with INTORDER quadrature (gradients reused for loads, fits)."""
     stiffness: sp.csr_matrix
@@ -72,28 +81,63 @@ def assemble(
     (a test checks it) but contracts the scalar gradients in blocks with einsum: scikit-fem
     loops over all 81 x 81 local basis pairs, ~40x slower here.
     """
-    lam, mu = lame_parameters(youngs, poisson)
     basis = CellBasis(tube.mesh, ELEMENT(), intorder=INTORDER)
-    grads = np.stack([b[0].grad for b in basis.basis]).transpose(2, 3, 0, 1)  # E, Q, n, 3
-    count, points, nodal = grads.shape[:3]
+    matrix = stiffness_matrix(basis, youngs, poisson, cell_scale)
+    return ElasticModel(tube, basis, matrix, float(youngs), float(poisson))
+
+
+def assemble_cut(
+    tube: CutMesh, youngs: float, poisson: float, cell_scale: np.ndarray | None = None
+) -> ElasticModel:
+    """Stiffness (E, ν in MPa, -) on the as-cut tetrahedral mesh (`cutmesh.build_cut_mesh`):
+    10-node tetrahedra with quadratic (curved) geometry and displacement."""
+    basis = CellBasis(tube.mesh, TET_ELEMENT(), intorder=TET_INTORDER)
+    matrix = stiffness_matrix(basis, youngs, poisson, cell_scale)
+    return ElasticModel(tube, basis, matrix, float(youngs), float(poisson))
+
+
+def stiffness_matrix(
+    basis: CellBasis, youngs: float, poisson: float, cell_scale: np.ndarray | None = None
+) -> sp.csr_matrix:
+    """(3N, 3N) N/mm isotropic stiffness on any scalar scikit-fem basis (E, ν in MPa, -),
+    assembled in blocks of CHUNK cells (each block summed into the CSR matrix: the
+    memory of the element matrices stays bounded)."""
+    lam, mu = lame_parameters(youngs, poisson)
+    count, nodal = basis.nelems, int(basis.Nbfun)
     size = 3 * nodal
-    data = np.empty((count, size, size))
-    for s in range(0, count, CHUNK):
-        g = grads[s : s + CHUNK].reshape(-1, points, size)
-        outer = np.einsum("eqa,eqb->eab", g * basis.dx[s : s + CHUNK, :, None], g, optimize=True)
+    dofs = element_dofs(basis).astype(np.int32)
+    total = 3 * basis.N
+    scale = None if cell_scale is None else np.asarray(cell_scale, dtype=float)
+    blocks = []
+    chunk = max(1, (CHUNK * 6561) // (size * size))
+    for s in range(0, count, chunk):
+        cells = slice(s, min(s + chunk, count))
+        grads = np.stack([b[0].grad[:, cells] for b in basis.basis]).transpose(2, 3, 0, 1)
+        points = grads.shape[1]
+        g = grads.reshape(-1, points, size)
+        outer = np.einsum("eqa,eqb->eab", g * basis.dx[cells, :, None], g, optimize=True)
         t = outer.reshape(-1, nodal, 3, nodal, 3)
         trace = np.einsum("eakbk->eab", t)
         k = lam * t + mu * t.transpose(0, 1, 4, 3, 2)
         k += mu * trace[:, :, None, :, None] * _EYE[None, None, :, None, :]
-        data[s : s + CHUNK] = k.reshape(-1, size, size)
-    if cell_scale is not None:
-        data *= np.asarray(cell_scale, dtype=float)[:, None, None]
-    dofs = element_dofs(basis)
-    rows = np.broadcast_to(dofs.T[:, :, None], data.shape)
-    cols = np.broadcast_to(dofs.T[:, None, :], data.shape)
-    total = 3 * basis.N
-    matrix = sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(total, total))
-    return ElasticModel(tube, basis, matrix, float(youngs), float(poisson))
+        data = k.reshape(-1, size, size)
+        if scale is not None:
+            data *= scale[cells, None, None]
+        local = dofs[:, cells].T
+        rows = np.broadcast_to(local[:, :, None], data.shape)
+        cols = np.broadcast_to(local[:, None, :], data.shape)
+        blocks.append(
+            sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(total, total))
+        )
+        while len(blocks) > 1 and blocks[-1].nnz >= 0.5 * blocks[-2].nnz:
+            last = blocks.pop()
+            blocks[-1] = blocks[-1] + last
+    while len(blocks) > 1:
+        last = blocks.pop()
+        blocks[-1] = blocks[-1] + last
+    matrix = blocks[0].tocsr()
+    matrix.sum_duplicates()
+    return matrix
 
 
 def clamped_dofs(model: ElasticModel, z: float = 0.0) -> np.ndarray:
@@ -150,7 +194,26 @@ class Solution:
     displacement: np.ndarray
     """(3N, L) mm, one column per load case."""
     factor_nnz: int
-    """Non-zeros of the sparse LU factors (memory indicator)."""
+    """Non-zeros of the sparse LU factors (memory indicator; 0 for the iterative solve)."""
+    method: str = "direct"
+    """"direct" (SuperLU) or "iterative" (CG preconditioned by smoothed-aggregation AMG)."""
+    iterations: int = 0
+    """CG iterations of the slowest load case (0 for the direct solve)."""
+
+
+DIRECT_MAX_UNKNOWNS = 150_000
+"""`solve_elastic(method="auto")` factorises up to this many free unknowns and iterates
+above (the LU fill of quadratic 3-D elements grows ~ n^1.5: ~1.9 GB and ~15 s at 100k
+unknowns, the default hex mesh; ~7.4 GB at 265k, refinement 3, which CG + AMG solves in
+far less memory but, with ~200 iterations per load case, several times slower)."""
+CG_RTOL = 1e-10
+"""Relative residual at which the preconditioned conjugate gradients stop."""
+CG_ACCEPT = 1e-7
+"""Largest true relative residual accepted after the iteration (rounding keeps it above
+CG_RTOL: the stiffness of a notched tube has a condition number of ~1e8)."""
+CG_MAXITER = 2000
+"""Iteration limit of the conjugate gradients (raises `RuntimeError` when reached)."""
+METHODS = ("auto", "direct", "iterative")
 
 
 def solve_clamped(model: ElasticModel, fixed: np.ndarray, loads: np.ndarray) -> Solution:
@@ -167,6 +230,83 @@ def solve_clamped(model: ElasticModel, fixed: np.ndarray, loads: np.ndarray) -> 
     out = np.zeros((model.dofs, loads.shape[1]))
     out[free] = lu.solve(np.ascontiguousarray(loads[free]))
     return Solution(model, out, int(lu.L.nnz + lu.U.nnz))
+
+
+def rigid_modes(points: np.ndarray) -> np.ndarray:
+    """(3 N, 6) the rigid-body motions sampled at points (3, N) mm, interleaved like the
+    dofs: three translations, then rotations about x, y and z (about the centroid)."""
+    x = points - points.mean(axis=1, keepdims=True)
+    count = x.shape[1]
+    modes = np.zeros((count, 3, 6))
+    modes[:, 0, 0] = modes[:, 1, 1] = modes[:, 2, 2] = 1.0
+    modes[:, 1, 3], modes[:, 2, 3] = -x[2], x[1]  # e_x × r
+    modes[:, 0, 4], modes[:, 2, 4] = x[2], -x[0]  # e_y × r
+    modes[:, 0, 5], modes[:, 1, 5] = -x[1], x[0]  # e_z × r
+    return modes.reshape(3 * count, 6)
+
+
+def solve_iterative(
+    model: ElasticModel, fixed: np.ndarray, loads: np.ndarray, rtol: float = CG_RTOL
+) -> Solution:
+    """Displacements for loads (3N, L) with `fixed` dofs at zero: conjugate gradients
+    (scipy) preconditioned by one smoothed-aggregation AMG V-cycle (pyamg, 3 x 3 node blocks,
+    the 6 rigid-body modes of the free nodes as near-null space), each load case to the
+    relative residual `rtol`. Memory ~ the matrix and a hierarchy of about its size: no
+    fill-in. `fixed` must hold whole nodes (all three components), as `clamped_dofs`."""
+    import pyamg
+
+    fixed_nodes = np.unique(np.asarray(fixed) // 3)
+    if len(fixed_nodes) * 3 != len(np.unique(fixed)):
+        raise ValueError("fixed: the iterative solve needs whole nodes clamped (3 dofs each)")
+    nodes = np.setdiff1d(np.arange(model.dofs // 3), fixed_nodes)
+    free = (3 * nodes[:, None] + np.arange(3)).ravel()
+    reduced = model.stiffness[free][:, free].tocsr()
+    modes = rigid_modes(model.basis.doflocs[:, nodes])
+    hierarchy = pyamg.smoothed_aggregation_solver(
+        reduced.tobsr(blocksize=(3, 3)),
+        B=modes,
+        symmetry="symmetric",
+        presmoother=("block_gauss_seidel", {"sweep": "forward"}),
+        postsmoother=("block_gauss_seidel", {"sweep": "backward"}),
+        max_coarse=300,
+    )
+    preconditioner = hierarchy.aspreconditioner(cycle="V")
+    out = np.zeros((model.dofs, loads.shape[1]))
+    worst = 0
+    for case in range(loads.shape[1]):
+        rhs = np.ascontiguousarray(loads[free, case])
+        scale = float(np.linalg.norm(rhs))
+        if scale == 0.0:
+            continue
+        count = [0]
+
+        def step(_: np.ndarray, count: list[int] = count) -> None:
+            count[0] += 1
+
+        x, _ = spl.cg(reduced, rhs, rtol=rtol, maxiter=CG_MAXITER, M=preconditioner, callback=step)
+        relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
+        if not relative <= CG_ACCEPT:
+            raise RuntimeError(
+                f"CG + AMG did not converge: relative residual {relative:.2e} after "
+                f"{count[0]} iterations (target {rtol:g})"
+            )
+        out[free, case] = x
+        worst = max(worst, count[0])
+    return Solution(model, out, 0, "iterative", worst)
+
+
+def solve_elastic(
+    model: ElasticModel, fixed: np.ndarray, loads: np.ndarray, method: str = "auto"
+) -> Solution:
+    """`solve_clamped` (direct) or `solve_iterative` (CG + AMG): "auto" factorises up to
+    DIRECT_MAX_UNKNOWNS free unknowns and iterates above; "direct" / "iterative" force one."""
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} must be one of {METHODS}")
+    if method == "auto":
+        method = "direct" if model.dofs - len(fixed) <= DIRECT_MAX_UNKNOWNS else "iterative"
+    if method == "direct":
+        return solve_clamped(model, fixed, loads)
+    return solve_iterative(model, fixed, loads)
 
 
 def gradients(model: ElasticModel, u: np.ndarray, cells: np.ndarray, ref: np.ndarray) -> np.ndarray:

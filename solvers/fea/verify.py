@@ -5,7 +5,7 @@ Two load cases on one factorisation, the model clamped at the segment base:
 (a) the bending-cable moment of every notch (current tension), compared with the notch
 rotation of Euler-Bernoulli beams between rigid rings, M h / (E₁ I); (b) the transverse
 tip load's force, torsion and transverse moment at the stress check's governing pose,
-compared with the corner stresses of model.md §7. Each ring (the piece after a notch)
+compared with the corner stresses of docs/model.md §7. Each ring (the piece after a notch)
 carries the difference of the wrenches of the notches either side of it as a rigid-body-
 like body force, so every modelled notch carries the analytic model's wrench.
 """
@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from notchtube.solvers.bending import State, segment_model, solve
@@ -30,7 +30,7 @@ from notchtube.solvers.fea.elastic import (
     clamped_dofs,
     face_fit,
     gradients,
-    solve_clamped,
+    solve_elastic,
     stress,
 )
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
@@ -44,6 +44,9 @@ from notchtube.solvers.stress import (
     section_stress,
 )
 from notchtube.solvers.stress import torsion_model as analytic_torsion
+
+if TYPE_CHECKING:
+    from notchtube.solvers.fea.ascut import RefinementStudy
 
 Progress = Callable[[float, str], None]
 """progress(fraction in [0, 1], message): called between stages; raise from it to cancel."""
@@ -117,7 +120,7 @@ class CornerStress:
     face: str
     """"proximal" or "distal"."""
     analytic: float
-    """Von Mises at the corner on the face (model.md §7, what the stress check uses)."""
+    """Von Mises at the corner on the face (docs/model.md §7, what the stress check uses)."""
     analytic_normal: float
     """σ_z at the corner on the face (signed)."""
     analytic_inset: float
@@ -254,6 +257,11 @@ class FeaResult:
     model: ElasticModel = field(repr=False)
     displacement: np.ndarray = field(repr=False)
     """(3N, 2) mm: case (a), case (b)."""
+    study: RefinementStudy | None = None
+    """The as-cut (filleted tetrahedra) refinement study of the governing corner stress,
+    when `verify` was asked for one (`study_levels`)."""
+    solver: str = "direct"
+    """Linear solver of the hexahedral model: "direct" or "iterative" (CG + AMG)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The keys of `notchtube fea --json`."""
@@ -278,7 +286,17 @@ class FeaResult:
             "solve_s": self.solve_s,
             "timings_s": dict(self.timings),
             "factor_nnz": self.factor_nnz,
+            "solver": self.solver,
+            "converged": self.converged,
+            "refinement_study": self.study.to_rows() if self.study is not None else [],
+            "fillet_radius_mm": self.study.fillet_radius if self.study is not None else None,
         }
+
+    @property
+    def converged(self) -> bool:
+        """The as-cut study's last two governing corner stresses agree within 5 % with
+        filleted corners (False without a study, with one level, or sharp corners)."""
+        return self.study is not None and self.study.converged
 
     def table(self) -> str:
         """Plain-text report (the text output of `notchtube fea`)."""
@@ -308,6 +326,24 @@ class FeaResult:
                 f"  {c.notch:5d}  {k.corner} {k.beam:>5s} {k.face:8s} {k.analytic:8.0f}  "
                 f"{k.fea:8.0f}  {k.fea / k.analytic:5.2f}   {k.analytic_inset:13.0f}  "
                 f"{k.fea_inset:4.0f}   {c.stress_fea_peak:8.0f}"
+            )
+        if self.study is not None:
+            lines.append(
+                "as-cut model (10-node tetrahedra, fillet "
+                f"{self.study.fillet_radius:g} mm): governing corner von Mises per refinement"
+            )
+            lines.append("  level  unknowns  stress MPa  solver       s")
+            for lv in self.study.levels:
+                flag = "  (singular)" if self.study.singular else ""
+                lines.append(
+                    f"  {lv.refinement:5d}  {lv.unknowns:8d}  {lv.governing_stress:10.0f}  "
+                    f"{lv.method:9s} {lv.seconds:5.1f}{flag}"
+                )
+            lines.append("  converged" if self.converged else "  NOT converged")
+        else:
+            lines.append(
+                "as-cut refinement study not run (notchtube fea --as-cut): the hex model's "
+                "corners are sharp, so its corner stresses are mesh-dependent, not converged"
             )
         lines += [f"- {m}" for m in self.messages]
         return "\n".join(lines)
@@ -424,8 +460,9 @@ class _Probes:
     """(16,) position along the notch in [-1, 1] (solvers.stress convention)."""
 
 
-def _probes(tube: TubeMesh, notch: int, inset: float) -> _Probes:
-    """Points on each corner edge of the beams, `inset` (mm) inside from either face."""
+def _probes(tube: TubeMesh, notch: int, inset: float, side: str = "right") -> _Probes:
+    """Points on each corner edge of the beams, `inset` (mm) inside from either face. A
+    point on a cell face is read in the cell above it (side "right") or below ("left")."""
     part = tube.parts[tube.notch_part(notch)]
     section = tube.sections[notch]
     width = part.z1 - part.z0
@@ -436,7 +473,7 @@ def _probes(tube: TubeMesh, notch: int, inset: float) -> _Probes:
     cells, refs, xys, alongs = [], [], [], []
     for z, along in ((part.z0 + inset, -1.0 + 2.0 * inset / width),
                      (part.z1 - inset, 1.0 - 2.0 * inset / width)):  # fmt: skip
-        k = int(np.clip(np.searchsorted(tube.z, z, side="right") - 1, part.k0, part.k1 - 1))
+        k = int(np.clip(np.searchsorted(tube.z, z, side=side) - 1, part.k0, part.k1 - 1))
         zeta = (z - tube.z[k]) / (tube.z[k + 1] - tube.z[k])
         for x, y in section.corners[: len(_corner_beams(section.pattern))]:
             radius, angle = math.hypot(x, y), math.atan2(y, x) % turn
@@ -463,6 +500,17 @@ def _edge_stress(model: ElasticModel, u: np.ndarray, probes: _Probes) -> np.ndar
     return stress(model, gradients(model, u, probes.cells, probes.ref))[:, 2, 2]
 
 
+def _edge_stress_sides(model: ElasticModel, u: np.ndarray, notch: int, inset: float) -> np.ndarray:
+    """(P,) MPa, σ_zz on the corner edges `inset` (mm) inside the faces, the mean of the
+    cells either side where the point lies on a cell face (the stress of a displacement FE
+    jumps there; reading one side biases the hot-spot extrapolation by a few %)."""
+    tube = model.tube
+    assert isinstance(tube, TubeMesh)
+    above = _edge_stress(model, u, _probes(tube, notch, inset, "right"))
+    below = _edge_stress(model, u, _probes(tube, notch, inset, "left"))
+    return 0.5 * (above + below)
+
+
 def _corner_beams(pattern: str) -> tuple[str, ...]:
     """Beam of each distinct section corner (solvers.stress check-point order): A-D of the
     +y and the -y beam (bilateral), A-D of the spine (unilateral)."""
@@ -477,11 +525,15 @@ def _corner_beams(pattern: str) -> tuple[str, ...]:
 
 
 def plain_tube_check(
-    design: Design, refinement: int | Divisions = DEFAULT_REFINEMENT, notches: int = 3
+    design: Design,
+    refinement: int | Divisions = DEFAULT_REFINEMENT,
+    notches: int = 3,
+    method: str = "auto",
 ) -> PlainTubeCheck:
     """An uncut tube on the polar grid and wall layers of the notched model, clamped at
     z = 0: relative rotation of two cross-sections under a pure moment and a pure torque
-    against beam theory, M L / (E I) and T L / (G J)."""
+    against beam theory, M L / (E I) and T L / (G J). `method`: linear solver
+    (`elastic.solve_elastic`)."""
     r_o, r_i = design.tube.outer_radius, design.tube.inner_radius
     length = PLAIN_TUBE_LENGTH * r_o
     count = min(notches, design.notches.count)
@@ -493,7 +545,7 @@ def plain_tube_check(
     loads = np.column_stack(
         [body_load(model, cells, Wrench(origin, axis, origin)) for axis in np.eye(3)[1:]]
     )
-    solution = solve_clamped(model, clamped_dofs(model), loads)
+    solution = solve_elastic(model, clamped_dofs(model), loads, method)
     k1 = int(np.argmin(np.abs(tube.z - 0.25 * length)))
     k2 = int(np.argmin(np.abs(tube.z - 0.5 * length)))
     span = float(tube.z[k2] - tube.z[k1])
@@ -584,8 +636,9 @@ def _corner_stresses(
     tube = model.tube
     width = design.notches.widths[j]
     inset = _probes(tube, j, CORNER_INSET * width)
-    near, far = (_probes(tube, j, f * width) for f in HOT_SPOT)
-    edge_inset, edge_near, edge_far = (_edge_stress(model, u, p) for p in (inset, near, far))
+    edge_inset, edge_near, edge_far = (
+        _edge_stress_sides(model, u, j, f * width) for f in (CORNER_INSET, *HOT_SPOT)
+    )
     lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
     hot_spot = np.abs(edge_near + lever * (edge_near - edge_far))
     inset_vm = section_stress(design, analytic.pose, j, inset.xy, inset.along).von_mises
@@ -617,6 +670,8 @@ def verify(
     bending_tension: float | None = None,
     ring_scale: float = 1.0,
     progress: Progress | None = None,
+    study_levels: Sequence[int] | None = None,
+    method: str = "auto",
 ) -> FeaResult:
     """Linear-elastic FEA (E₁, ν) of the `notches` most proximal notches, compared with the
     analytic model.
@@ -627,6 +682,12 @@ def verify(
     diagnostic: 1e3 makes them practically rigid, the analytic model's assumption).
     `progress(fraction, message)` is called between stages (raise from it to cancel). Pure
     function of its arguments: safe to run in a background thread.
+
+    `study_levels` (ascending refinement levels, e.g. (1, 2, 3)) adds the as-cut refinement
+    study (`ascut.refinement_study`: gmsh tetrahedra with the design's corner fillets, the
+    same loads): the governing corner stress per level and `FeaResult.converged`. `method`
+    picks the linear solver ("auto": direct up to `elastic.DIRECT_MAX_UNKNOWNS` unknowns,
+    CG + AMG above; or "direct" / "iterative").
     """
     if not (math.isfinite(ring_scale) and ring_scale > 0.0):
         raise ValueError(f"ring_scale: {ring_scale!r} must be a positive number")
@@ -642,7 +703,7 @@ def verify(
     tube = build_mesh(design, notches, refinement)  # validates notches and refinement first
     analytic = _analytic(design, notches, bending_tension)
     stage("analytic", 0.05, "plain tube: beam-theory check")
-    plain = plain_tube_check(design, refinement, notches)
+    plain = plain_tube_check(design, refinement, notches, method)
     material = design.material
     stage("plain_tube", 0.15, f"assembling the stiffness ({tube.elements} cells)")
     kinds = np.array([part.kind for part in tube.parts])[tube.cell_part]
@@ -651,9 +712,10 @@ def verify(
     loads = np.column_stack(
         [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
     )
-    stage("assemble", 0.3, f"factorising and solving ({model.dofs} unknowns)")
-    solution = solve_clamped(model, clamped_dofs(model), loads)
-    stage("solve", 0.9, "post-processing: rotations and corner stresses")
+    stage("assemble", 0.3, f"solving ({model.dofs} unknowns)")
+    solution = solve_elastic(model, clamped_dofs(model), loads, method)
+    done = 0.9 if study_levels is None else 0.5
+    stage("solve", done, "post-processing: rotations and corner stresses")
     u_a, u_b = solution.displacement.T
     rotations, twists = _notch_rotations(model, u_a)[:, 1], _notch_rotations(model, u_b)[:, 2]
     rest = segment_model(design).rest
@@ -681,7 +743,17 @@ def verify(
                 stress_fea_peak=float(cell_corner_von_mises(model, u_b, cells).max()),
             )
         )
-    stage("post", 1.0, "done")
+    study = None
+    if study_levels is not None:
+        from notchtube.solvers.fea.ascut import refinement_study
+
+        stage("post", 0.55, f"as-cut model with fillets: levels {list(study_levels)}")
+        study = refinement_study(
+            design, notches, tuple(study_levels), analytic=analytic, method=method
+        )
+        stage("study", 1.0, "done")
+    else:
+        stage("post", 1.0, "done")
     comparisons = tuple(rows)
     return FeaResult(
         design=design,
@@ -696,12 +768,16 @@ def verify(
         corner_inset=CORNER_INSET * min(design.notches.widths[:notches]),
         plain_tube=plain,
         comparisons=comparisons,
-        messages=tuple(_messages(plain, comparisons)),
+        messages=tuple(
+            _messages(plain, comparisons) + ([study.message()] if study is not None else [])
+        ),
         solve_s=time.perf_counter() - start,
         timings=timings,
         factor_nnz=solution.factor_nnz,
         model=model,
         displacement=solution.displacement,
+        study=study,
+        solver=solution.method,
     )
 
 

@@ -1,0 +1,389 @@
+"""The as-cut FE set-up (gmsh tetrahedra with the laser's fillets): corner stress that converges,
+the refinement study of `notchtube fea`, and the cross-check against the hexahedral set-up; no UI.
+
+Same loads as `verify.verify` (the analytic wrenches of every notch, applied as body forces
+on the rings, the model clamped at z = 0), but on `cutmesh.build_cut_mesh`: the windows
+have their corner fillets, so the stress at the governing corner is finite and converges
+under refinement (a sharp corner, fillet radius 0, is singular: its peak grows without
+bound). The governing corner stress is the largest nodal-averaged von Mises stress on the
+surface within `corner_radius` of the governing corner point (the fillet root lies there).
+Rotations are area-weighted rigid fits of the displacement over cross-sections just
+outside each notch face, like `elastic.face_fit` on the hexahedra.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from notchtube.solvers.design import Design
+from notchtube.solvers.fea.cutmesh import CutMesh, build_cut_mesh
+from notchtube.solvers.fea.elastic import (
+    ElasticModel,
+    RigidMotion,
+    Wrench,
+    assemble_cut,
+    body_load,
+    clamped_dofs,
+    gradients,
+    solve_elastic,
+    stress,
+    von_mises,
+)
+from notchtube.solvers.fea.verify import (
+    PLAIN_TUBE_LENGTH,
+    PlainTubeCheck,
+    _Analytic,
+    _analytic,
+    _corner_beams,
+    _ring_loads,
+)
+from notchtube.solvers.sections import section_for
+from skfem import MeshTet1
+
+CONVERGED = 0.05
+"""The study is converged when its last two governing stresses differ by less than this."""
+FACE_OFFSET = 1e-3
+"""Cross-sections of the rotation fits sit this fraction of h outside the notch faces."""
+FIT_POINTS = (4, 128)
+"""Gauss points through the wall and equally spaced angles of a cross-section fit."""
+NEWTON_STEPS = 4
+"""Newton steps from the straight-sided guess to a point's reference coordinates."""
+_EYE = np.eye(3)
+
+
+@dataclass(frozen=True)
+class CutLevel:
+    """One level of the as-cut model: size, solve and the per-notch read-outs."""
+
+    refinement: int
+    unknowns: int
+    """Displacement unknowns (clamp included)."""
+    elements: int
+    """10-node tetrahedra."""
+    governing_stress: float
+    """MPa, peak von Mises at the governing corner (case (b))."""
+    governing_notch: int
+    """1-based notch of the governing corner."""
+    rotations: tuple[float, ...]
+    """rad per notch, case (a): relative rotation of the faces about y."""
+    twists: tuple[float, ...]
+    """rad per notch, case (b): relative rotation of the faces about z."""
+    corner_stresses: tuple[float, ...]
+    """MPa per notch: peak von Mises at the notch's own governing corner (case (b))."""
+    method: str
+    """Linear solver: "direct" or "iterative"."""
+    iterations: int
+    seconds: float
+    """s, wall time of this level (mesh, assembly, solve, read-out)."""
+
+    def to_dict(self, singular: bool) -> dict[str, Any]:
+        """One row of the JSON `refinement_study`."""
+        return {
+            "refinement": self.refinement,
+            "unknowns": self.unknowns,
+            "governing_stress_mpa": self.governing_stress,
+            "singular": singular,
+            "elements": self.elements,
+            "solver": self.method,
+            "seconds": self.seconds,
+        }
+
+
+@dataclass(frozen=True)
+class RefinementStudy:
+    """Governing corner stress of the as-cut model at successive refinement levels."""
+
+    levels: tuple[CutLevel, ...]
+    fillet_radius: float
+    """mm, the modelled corner radius (0: sharp windows, singular)."""
+    kerf: float
+    """mm, the design's kerf (a real cut corner is at least this round: radius kerf / 2)."""
+
+    @property
+    def singular(self) -> bool:
+        """Sharp windows: the corner stress has no finite limit."""
+        return self.fillet_radius <= 0.0
+
+    @property
+    def change(self) -> float | None:
+        """Relative change of the governing stress between the last two levels."""
+        if len(self.levels) < 2:
+            return None
+        a, b = self.levels[-2].governing_stress, self.levels[-1].governing_stress
+        return abs(b - a) / abs(b) if b else None
+
+    @property
+    def converged(self) -> bool:
+        """Last two levels within CONVERGED, and the corner filleted."""
+        change = self.change
+        return not self.singular and change is not None and change < CONVERGED
+
+    def to_rows(self) -> list[dict[str, Any]]:
+        """The JSON `refinement_study`."""
+        return [level.to_dict(self.singular) for level in self.levels]
+
+    def message(self) -> str:
+        """Plain-language verdict."""
+        values = ", ".join(
+            f"{lv.governing_stress:.0f} (level {lv.refinement})" for lv in self.levels
+        )
+        if self.singular:
+            return (
+                f"corner stress NOT meaningful: manufacturing.fillet_radius = 0 models sharp "
+                f"window corners, which are singular (the peak grows with refinement: {values} "
+                f"MPa); set the laser's corner radius (at least kerf / 2 = "
+                f"{0.5 * self.kerf:g} mm)"
+            )
+        change = self.change
+        if change is None:
+            return f"corner stress {values} MPa with fillets: one level, convergence not assessed"
+        verdict = "converged" if self.converged else "NOT converged"
+        return (
+            f"corner stress with {self.fillet_radius:g} mm fillets: {values} MPa, last change "
+            f"{100 * change:.1f} % ({verdict}, limit {100 * CONVERGED:g} %)"
+        )
+
+
+def corner_radius(tube: CutMesh, width: float) -> float:
+    """mm, radius of the ball about a corner point searched for its peak: the fillet and a
+    margin (sharp corners: 0.1 h)."""
+    return max(2.0 * tube.fillet_radius, 0.1 * width) + tube.corner_size
+
+
+def corner_peaks(
+    model: ElasticModel, u: np.ndarray, centres: np.ndarray, radius: float
+) -> np.ndarray:
+    """(C,) MPa, the largest nodal-averaged von Mises stress on the surface within `radius`
+    (mm) of each centre (3, C)."""
+    basis = model.basis
+    mesh = basis.mesh
+    surface = np.unique(basis.get_dofs(mesh.boundary_facets()).all())
+    x = basis.doflocs[:, surface]
+    near = np.linalg.norm(x[:, :, None] - centres[:, None, :], axis=0) < radius  # (S, C)
+    wanted = surface[near.any(axis=1)]
+    if len(wanted) == 0:
+        return np.zeros(centres.shape[1])
+    mask = np.zeros(basis.N, dtype=bool)
+    mask[wanted] = True
+    cells = np.flatnonzero(mask[basis.element_dofs].any(axis=0))
+    ref = basis.elem.doflocs.T  # (3, nodal) reference node positions
+    nodal = ref.shape[1]
+    grad = gradients(model, u, np.tile(cells, nodal), np.repeat(ref, len(cells), axis=1))
+    sigma = stress(model, grad).reshape(nodal, len(cells), 3, 3)
+    total = np.zeros((basis.N, 3, 3))
+    count = np.zeros(basis.N)
+    dofs = basis.element_dofs[:, cells]
+    np.add.at(total, dofs, sigma)
+    np.add.at(count, dofs, 1.0)
+    vm = von_mises(total[wanted] / count[wanted, None, None])
+    out = np.zeros(centres.shape[1])
+    inside = near[near.any(axis=1)]
+    for c in range(centres.shape[1]):
+        if inside[:, c].any():
+            out[c] = float(vm[inside[:, c]].max())
+    return out
+
+
+def interpolate(model: ElasticModel, u: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """(3, P) mm, displacement at points x (3, P) mm inside the mesh: the cell from the
+    straight-sided mesh of the vertices, the reference point by the curved mapping's inverse."""
+    basis = model.basis
+    mesh = basis.mesh
+    linear = MeshTet1(mesh.p, mesh.t)
+    cells = linear.element_finder()(*x)
+    ref = linear._mapping().invF(x[:, :, None], tind=cells)  # (3, P, 1) affine guess
+    for _ in range(NEWTON_STEPS):  # Newton on the curved (quadratic) mapping
+        miss = basis.mapping.F(ref, tind=cells)[:, :, 0] - x  # (3, P)
+        jac = basis.mapping.DF(ref, tind=cells)[:, :, :, 0]  # (3, 3, P)
+        ref = (
+            ref - np.linalg.solve(jac.transpose(2, 0, 1), miss.T[:, :, None])[:, :, 0].T[:, :, None]
+        )
+    values = np.array(
+        [basis.elem.gbasis(basis.mapping, ref, k, tind=cells)[0].value[:, 0]
+         for k in range(basis.Nbfun)]
+    )  # fmt: skip  # (nodal, P)
+    nodal = model.cell_displacements(u, cells)  # (nodal, P, 3)
+    return np.einsum("ap,apd->dp", values, nodal)
+
+
+def section_fit(model: ElasticModel, u: np.ndarray, z: float) -> RigidMotion:
+    """Area-weighted rigid fit of the displacement over the full annular cross-section at
+    z (mm; it must lie in an uncut piece): Gauss points through the wall, equal angles."""
+    tube = model.tube
+    r_i, r_o = tube.sections[0].inner_radius, tube.sections[0].outer_radius
+    g, w = np.polynomial.legendre.leggauss(FIT_POINTS[0])
+    radii = 0.5 * (r_o - r_i) * g + 0.5 * (r_o + r_i)
+    angles = np.linspace(0.0, 2.0 * math.pi, FIT_POINTS[1], endpoint=False)
+    rr, aa = np.meshgrid(radii, angles, indexing="ij")
+    area = (np.outer(0.5 * (r_o - r_i) * w, np.full(len(angles), 2.0 * math.pi / len(angles)))
+            * rr).ravel()  # fmt: skip
+    x = np.vstack([(rr * np.cos(aa)).ravel(), (rr * np.sin(aa)).ravel(), np.full(rr.size, z)])
+    disp = interpolate(model, u, x)
+    centre = (x * area).sum(axis=1) / area.sum()
+    r = x - centre[:, None]
+    sw = np.sqrt(area)
+    rows = np.zeros((r.shape[1], 3, 6))
+    rows[:, :, :3] = _EYE
+    rows[:, 0, 4], rows[:, 0, 5] = r[2], -r[1]
+    rows[:, 1, 3], rows[:, 1, 5] = -r[2], r[0]
+    rows[:, 2, 3], rows[:, 2, 4] = r[1], -r[0]
+    matrix = (rows * sw[:, None, None]).reshape(-1, 6)
+    rhs = (disp.T * sw[:, None]).ravel()
+    params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
+    return RigidMotion(params[:3], params[3:], centre)
+
+
+def notch_rotations(model: ElasticModel, u: np.ndarray) -> np.ndarray:
+    """(K, 3) rad: rotation of the section just distal of each notch minus the one just
+    proximal of it."""
+    tube = model.tube
+    out = []
+    for j in range(len(tube.sections)):
+        part = tube.parts[tube.notch_part(j)]
+        gap = FACE_OFFSET * (part.z1 - part.z0)
+        below = section_fit(model, u, part.z0 - gap)
+        above = section_fit(model, u, part.z1 + gap)
+        out.append(above.rotation - below.rotation)
+    return np.array(out)
+
+
+def _corner_points(design: Design, notches: int, analytic: _Analytic) -> tuple[np.ndarray, int]:
+    """(3, K) mm: each notch's governing corner point (largest analytic von Mises of case
+    (b) over its corners and faces), and the 0-based notch of the overall governing one."""
+    points, values = [], []
+    n = design.notches
+    for j in range(notches):
+        section = section_for(design, n.depths[j])
+        count = len(_corner_beams(section.pattern))
+        vm = analytic.response.von_mises[j, :, :count]  # (faces, corners)
+        face, corner = np.unravel_index(int(np.argmax(vm)), vm.shape)
+        x, y = section.corners[corner]
+        points.append((x, y, n.notch_starts[j] + face * n.widths[j]))
+        values.append(float(vm[face, corner]))
+    return np.array(points).T, int(np.argmax(values))
+
+
+def solve_level(
+    design: Design,
+    notches: int,
+    level: int,
+    analytic: _Analytic,
+    *,
+    fillet_radius: float | None = None,
+    method: str = "auto",
+) -> CutLevel:
+    """Mesh, assemble, solve both load cases of `verify` and read out one level."""
+    start = time.perf_counter()
+    points, governing = _corner_points(design, notches, analytic)
+    tube = build_cut_mesh(
+        design, notches, level, fillet_radius=fillet_radius, focus=tuple(points[:, governing])
+    )
+    material = design.material
+    model = assemble_cut(tube, material.youngs_modulus, material.poisson_ratio)
+    loads = np.column_stack(
+        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
+    )
+    solution = solve_elastic(model, clamped_dofs(model), loads, method)
+    u_a, u_b = solution.displacement.T
+    rotations = notch_rotations(model, u_a)[:, 1]
+    twists = notch_rotations(model, u_b)[:, 2]
+    radius = corner_radius(tube, min(design.notches.widths[:notches]))
+    peaks = corner_peaks(model, u_b, points, radius)
+    return CutLevel(
+        refinement=level,
+        unknowns=model.dofs,
+        elements=tube.elements,
+        governing_stress=float(peaks[governing]),
+        governing_notch=governing + 1,
+        rotations=tuple(float(v) for v in rotations),
+        twists=tuple(float(v) for v in twists),
+        corner_stresses=tuple(float(v) for v in peaks),
+        method=solution.method,
+        iterations=solution.iterations,
+        seconds=time.perf_counter() - start,
+    )
+
+
+def refinement_study(
+    design: Design,
+    notches: int = 3,
+    levels: Sequence[int] = (1, 2),
+    *,
+    bending_tension: float | None = None,
+    fillet_radius: float | None = None,
+    method: str = "auto",
+    analytic: _Analytic | None = None,
+) -> RefinementStudy:
+    """The as-cut model at each of `levels` (ascending): the governing corner stress per
+    level and whether it converged (see `RefinementStudy`). Loads as `verify`."""
+    if not levels or list(levels) != sorted(set(levels)):
+        raise ValueError(f"levels: {levels!r} must be distinct and ascending")
+    data = analytic if analytic is not None else _analytic(design, notches, bending_tension)
+    rows = tuple(
+        solve_level(design, notches, lv, data, fillet_radius=fillet_radius, method=method)
+        for lv in levels
+    )
+    radius = build_radius(design, notches, fillet_radius)
+    return RefinementStudy(rows, radius, design.manufacturing.kerf)
+
+
+def build_radius(design: Design, notches: int, fillet_radius: float | None) -> float:
+    """mm, the corner radius the as-cut model uses (`cutmesh.modelled_fillet` or the override)."""
+    from notchtube.solvers.fea.cutmesh import modelled_fillet
+
+    return modelled_fillet(design, notches) if fillet_radius is None else float(fillet_radius)
+
+
+def cut_plain_tube_check(design: Design, level: int = 1) -> PlainTubeCheck:
+    """The uncut tube on the as-cut mesher (tetrahedra), clamped at z = 0: relative rotation of
+    two cross-sections under a pure moment and a pure torque against M L / (E I), T L / (G J)
+    (the set-up of `verify.plain_tube_check`)."""
+    r_o, r_i = design.tube.outer_radius, design.tube.inner_radius
+    length = PLAIN_TUBE_LENGTH * r_o
+    tube = build_cut_mesh(design, 1, level, plain_length=length)
+    material = design.material
+    model = assemble_cut(tube, material.youngs_modulus, material.poisson_ratio)
+    centre = model.basis.mapping.F(model.basis.X)[2].mean(axis=1)  # (E,) z of the cells
+    cells = np.flatnonzero(centre >= 0.75 * length)
+    origin = np.zeros(3)
+    loads = np.column_stack(
+        [body_load(model, cells, Wrench(origin, axis, origin)) for axis in _EYE[1:]]
+    )
+    solution = solve_elastic(model, clamped_dofs(model), loads)
+    z1, z2 = 0.25 * length, 0.5 * length
+    inertia = 0.25 * math.pi * (r_o**4 - r_i**4)
+    turns = []
+    for case, axis in ((0, 1), (1, 2)):
+        u = solution.displacement[:, case]
+        turns.append(
+            float((section_fit(model, u, z2).rotation - section_fit(model, u, z1).rotation)[axis])
+        )
+    span = z2 - z1
+    bending = span / (material.youngs_modulus * inertia)
+    torsion = span / (material.shear_modulus * 2.0 * inertia)
+    return PlainTubeCheck(
+        bending_error=turns[0] / bending - 1.0,
+        torsion_error=turns[1] / torsion - 1.0,
+        bending_rotation=turns[0],
+        torsion_rotation=turns[1],
+        measured_length=span,
+        elements=tube.elements,
+    )
+
+
+__all__ = [
+    "CONVERGED",
+    "CutLevel",
+    "RefinementStudy",
+    "corner_peaks",
+    "cut_plain_tube_check",
+    "notch_rotations",
+    "refinement_study",
+    "section_fit",
+    "solve_level",
+]

@@ -1,0 +1,130 @@
+"""The as-cut FE set-up (gmsh tetrahedra with corner fillets) against beam theory and against the
+hexahedral set-up; convergence of a filleted corner, divergence of a sharp one; CG + AMG = LU."""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+
+import numpy as np
+import pytest
+from notchtube.solvers.design import Design
+from notchtube.solvers.fea import verify
+from notchtube.solvers.fea.ascut import CONVERGED, cut_plain_tube_check, refinement_study
+from notchtube.solvers.fea.cutmesh import build_cut_mesh
+from notchtube.solvers.fea.elastic import (
+    assemble,
+    assemble_cut,
+    clamped_dofs,
+    solve_clamped,
+    solve_elastic,
+    solve_iterative,
+)
+from notchtube.solvers.fea.mesh import build_mesh
+from notchtube.solvers.fea.verify import _analytic, _ring_loads
+
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
+
+SLOW = pytest.mark.skipif(
+    os.environ.get("NOTCHTUBE_SLOW_FEA") != "1",
+    reason="as-cut studies take minutes on a shared 2-core machine: NOTCHTUBE_SLOW_FEA=1",
+)
+TEST_FILLET = 0.1
+"""mm: a large corner radius keeps the convergence test's meshes small."""
+
+
+@pytest.fixture(scope="module")
+def d1() -> Design:
+    return Design.default()
+
+
+def test_gmsh_meshes_in_a_worker_thread_with_the_exact_volume(d1: Design) -> None:
+    out: dict[str, object] = {}
+
+    def work() -> None:
+        try:
+            out["tube"] = build_cut_mesh(d1, 1, 1, plain_length=1.0)
+        except BaseException as error:  # reported below
+            out["error"] = error
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    worker.join(60.0)
+    assert "error" not in out, out.get("error")
+    tube = out["tube"]
+    model = assemble_cut(tube, 50000.0, 0.33)  # type: ignore[arg-type]
+    r_o, r_i = d1.tube.outer_radius, d1.tube.inner_radius
+    assert model.basis.dx.sum() == pytest.approx(math.pi * (r_o**2 - r_i**2), rel=1e-5)
+
+
+def test_filleted_windows_add_exactly_the_fillet_material(d1: Design) -> None:
+    tube = build_cut_mesh(d1, 1, 1, fillet_radius=TEST_FILLET)
+    volume = assemble_cut(tube, 50000.0, 0.33).basis.dx.sum()
+    r_o, r_i, h = d1.tube.outer_radius, d1.tube.inner_radius, d1.notches.widths[0]
+    section = tube.sections[0]
+    cut = math.pi * (r_o**2 - r_i**2) * (tube.length - h) + 2 * section.beam_area * h
+    fillets = 8 * (1.0 - math.pi / 4.0) * TEST_FILLET**2 * (r_o - r_i)  # 8 radial corners
+    assert volume - cut == pytest.approx(fillets, rel=0.02)
+
+
+def test_both_set_ups_reproduce_beam_theory_on_the_plain_tube(d1: Design) -> None:
+    tets = cut_plain_tube_check(d1, 1)
+    assert abs(tets.bending_error) < 1e-3 and abs(tets.torsion_error) < 1e-3
+    from notchtube.solvers.fea import plain_tube_check
+
+    hexes = plain_tube_check(d1, 1)
+    assert tets.bending_rotation == pytest.approx(hexes.bending_rotation, rel=2e-3)
+    assert tets.torsion_rotation == pytest.approx(hexes.torsion_rotation, rel=2e-3)
+
+
+@pytest.fixture(scope="module")
+def filleted_study(d1: Design):
+    return refinement_study(d1, 1, (1, 2), fillet_radius=TEST_FILLET)
+
+
+@SLOW
+def test_filleted_corner_converges_and_the_set_ups_agree_on_rotation(
+    d1: Design, filleted_study
+) -> None:
+    study = filleted_study
+    first, second = (lv.governing_stress for lv in study.levels)
+    assert abs(second - first) / second < CONVERGED
+    assert study.converged and not study.singular
+    row = verify(d1, 1, 1).comparisons[0]
+    # the fillets barely change the notch's stiffness: two independent set-ups, a few %
+    assert study.levels[-1].rotations[0] == pytest.approx(row.rotation_fea, rel=0.05)
+    assert study.levels[-1].twists[0] == pytest.approx(row.twist_fea, rel=0.10)
+    # a finite fillet concentrates stress above the beam model's corner value
+    assert second > row.governing.analytic
+
+
+@SLOW
+def test_sharp_corner_does_not_converge_and_is_flagged(d1: Design, filleted_study) -> None:
+    study = refinement_study(d1, 1, (1, 2), fillet_radius=0.0)
+    first, second = (lv.governing_stress for lv in study.levels)
+    assert second > (1.0 + CONVERGED) * first  # the singular peak keeps growing
+    assert study.singular and not study.converged
+    assert all(row["singular"] for row in study.to_rows())
+    assert "NOT meaningful" in study.message()
+    assert second > filleted_study.levels[-1].governing_stress
+
+
+def test_cg_amg_equals_the_direct_solve(d1: Design) -> None:
+    tube = build_mesh(d1, 1, 1)
+    model = assemble(tube, d1.material.youngs_modulus, d1.material.poisson_ratio)
+    analytic = _analytic(d1, 1, None)
+    loads = np.column_stack(
+        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
+    )
+    fixed = clamped_dofs(model)
+    direct = solve_clamped(model, fixed, loads)
+    iterative = solve_iterative(model, fixed, loads)
+    assert iterative.method == "iterative" and iterative.iterations > 0
+    for case in range(2):
+        scale = np.abs(direct.displacement[:, case]).max()
+        gap = np.abs(iterative.displacement[:, case] - direct.displacement[:, case]).max()
+        assert gap < 1e-6 * scale
+    assert solve_elastic(model, fixed, loads).method == "direct"  # small: auto factorises
+    with pytest.raises(ValueError, match="method"):
+        solve_elastic(model, fixed, loads, "guess")
