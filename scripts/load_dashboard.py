@@ -4,7 +4,7 @@ sliders continuously; reports exceptions, per-client update latency and memory g
 
     python scripts/load_dashboard.py [--clients 8] [--seconds 60] [--json]
 
-Each client is an `app.probe.ProbeClient` speaking viser's websocket protocol like a
+Each client is a `tests.support.probe.ProbeClient` speaking viser's websocket protocol like a
 browser tab; the clients run in a child process (as browsers would), the server here. Latency is server-side, per client: its GUI event received -> its update
 flushed (the session's own timings). Memory is the server process's resident set.
 """
@@ -24,9 +24,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from notchtube.app.probe import ProbeClient
-from notchtube.app.server import start
+from notchtube.app.dashboard import start
 from notchtube.solvers.design import Design
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # the checkout: tests.support
+from tests.support.probe import ProbeClient
 
 SLIDERS = {
     "Bending tension (N)": (0.2, 4.0, 0.05),

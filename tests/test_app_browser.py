@@ -14,8 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from notchtube.app.server import Dashboard, start
-from notchtube.solvers.design import Design
+from notchtube.app.dashboard import Dashboard
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -34,13 +33,6 @@ VIEWPORT = {"width": 1280, "height": 800}
 pytestmark = [
     pytest.mark.filterwarnings("ignore::DeprecationWarning"),
 ]
-
-
-@pytest.fixture(scope="module")
-def dashboard() -> Iterator[Dashboard]:
-    board = start(Design.default(), host="127.0.0.1", port=0)
-    yield board
-    board.stop()
 
 
 @pytest.fixture(scope="module")

@@ -1,16 +1,15 @@
 """Server tests of the "Verify with FEA" tool: a real viser server on port 0 and a probe tab
-(the fixtures of test_app_server)."""
+(fixtures in conftest.py)."""
 
 from __future__ import annotations
 
 import time
 
 import pytest
-from notchtube.app.scene import FEA_SKIN_NODE
-from notchtube.app.tools import FEA_LOCK
-from test_app_server import Tab, dashboard, tab
+from notchtube.app.dashboard import FEA_LOCK
+from notchtube.app.dashboard._scene import FEA_SKIN_NODE
 
-__all__ = ["dashboard", "tab"]  # pytest fixtures, imported for use here
+from tests.support.tabs import Tab
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 

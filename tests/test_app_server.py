@@ -5,53 +5,14 @@ from __future__ import annotations
 
 import html
 import math
-from collections.abc import Iterator
 
 import pytest
-from notchtube.app.probe import ProbeClient
-from notchtube.app.server import Dashboard, start
-from notchtube.app.session import DEFAULT_BENDING_TENSION_N, Session
+from notchtube.app.dashboard import DEFAULT_BENDING_TENSION_N, Dashboard
 from notchtube.solvers.design import Design
 
+from tests.support.tabs import Tab
+
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
-
-
-@pytest.fixture(scope="module")
-def dashboard() -> Iterator[Dashboard]:
-    board = start(Design.default(), host="127.0.0.1", port=0)
-    yield board
-    board.stop()
-
-
-class Tab:
-    """A probe client and its server-side session."""
-
-    def __init__(self, board: Dashboard) -> None:
-        before = set(board.sessions)
-        self.probe = ProbeClient(board.url)
-        self.session: Session = board.wait_for_session(before)
-        assert self.session.wait_idle(30)
-
-    def set(self, key: str, value: object) -> None:
-        """Move a control from Python (runs its callback) and wait for the update."""
-        self.session.panels.controls[key].handle.value = value
-        assert self.session.wait_idle(30)
-
-    @property
-    def status(self) -> str:
-        """The status line as the browser shows it (markdown entities decoded)."""
-        return html.unescape(self.session.panels.status.content)
-
-    @property
-    def results(self) -> str:
-        return self.session.panels.results.content
-
-
-@pytest.fixture
-def tab(dashboard: Dashboard) -> Iterator[Tab]:
-    t = Tab(dashboard)
-    yield t
-    t.probe.close()
 
 
 def test_opens_bent_under_the_default_tension(tab: Tab) -> None:
@@ -80,7 +41,7 @@ def test_tension_change_changes_angle_and_results(tab: Tab) -> None:
 
 def test_readouts_leave_in_a_frame_before_the_scene(tab: Tab) -> None:
     """The results text travels in a GUI-only frame ahead of the scene's frame, so the
-    browser can show it without waiting for a WebGL frame (app.transport)."""
+    browser can show it without waiting for a WebGL frame (app.dashboard._transport)."""
     results = tab.session.panels.results._impl.uuid
     for tension in (1.1, 1.2, 1.3):
         tab.probe.frames.clear()
@@ -161,7 +122,7 @@ def test_tabs_hold_their_own_designs(dashboard: Dashboard) -> None:
 def test_exception_in_an_update_is_shown_and_the_next_change_works(
     tab: Tab, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import notchtube.app.session as session_mod
+    import notchtube.app.dashboard._session as session_mod
 
     real = session_mod.solve
     calls = {"n": 0}
@@ -273,7 +234,7 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
     import threading
     import time
 
-    from notchtube.app.worker import FairLock, LatestWinsWorker, Wake
+    from notchtube.app.dashboard._worker import FairLock, LatestWinsWorker, Wake
 
     seen: list[Wake] = []
     gate = threading.Event()
@@ -316,7 +277,7 @@ def test_latest_wins_worker_coalesces_and_survives_errors() -> None:
 def test_locked_worker_serves_wakeups_that_arrive_while_it_waits_for_the_lock() -> None:
     import threading
 
-    from notchtube.app.worker import FairLock, LatestWinsWorker
+    from notchtube.app.dashboard._worker import FairLock, LatestWinsWorker
 
     lock, seen = FairLock(), []
     worker = LatestWinsWorker(seen.append, name="locked", lock=lock)
@@ -336,7 +297,7 @@ def test_activity_gate_counts_active_workers_and_wakes_waiters() -> None:
     import threading
     import time
 
-    from notchtube.app.worker import ActivityGate, LatestWinsWorker
+    from notchtube.app.dashboard._worker import ActivityGate, LatestWinsWorker
 
     gate, release = ActivityGate(), threading.Event()
     worker = LatestWinsWorker(lambda wake: release.wait(5), name="gated", gate=gate)
@@ -395,10 +356,10 @@ def test_review_glb_is_the_bent_coloured_assembly(tab: Tab, tmp_path) -> None:
 
 
 def test_scene_gripper_quaternion_matches_the_tip_frame() -> None:
-    """The closed-form y-rotation quaternion of app.scene equals SO3.from_matrix."""
+    """The closed-form y-rotation quaternion of app.dashboard._scene equals SO3.from_matrix."""
     import numpy as np
     import viser
-    from notchtube.app.scene import _wxyz
+    from notchtube.app.dashboard._scene import _wxyz
     from notchtube.solvers.bending import solve
 
     for tension in (0.0, 0.7, 3.0):

@@ -22,11 +22,27 @@ def test_no_bare_top_level_imports() -> None:
 
 
 def test_every_benchmark_module_exists() -> None:
-    """`notchtube bench` imports each benchmark module; none may be missing (the old
-    optional list skipped an absent FEA package in silence)."""
+    """`notchtube bench` imports each module of benchmarks/ (the checkout's folder, found
+    beside the package); none may be missing (the old optional list skipped an absent FEA
+    package in silence), and every benchmarks/*.py is listed."""
     import importlib
 
-    from notchtube.app.bench import BENCHMARK_MODULES
+    from notchtube.app.cli._batch import benchmarks_folder, benchmarks_package
 
-    for name in BENCHMARK_MODULES:
+    assert benchmarks_folder() == ROOT / "benchmarks"
+    modules = benchmarks_package().MODULES
+    for name in modules:
         assert callable(importlib.import_module(name).benchmarks), name
+    on_disk = {f"benchmarks.{p.stem}" for p in (ROOT / "benchmarks").glob("[!_]*.py")}
+    assert set(modules) == on_disk
+
+
+def test_test_tooling_is_not_shipped() -> None:
+    """The probe client and the benchmark hooks live in tests/support/ and benchmarks/,
+    outside the installed folders."""
+    shipped = [
+        p.relative_to(ROOT)
+        for top in ("app", "geometry", "solvers")
+        for p in (ROOT / top).rglob("*.py")
+    ]
+    assert not [p for p in shipped if p.name in ("probe.py", "bench.py", "bench_server.py")]

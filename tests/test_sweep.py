@@ -378,16 +378,9 @@ def test_resume_after_interruption_skips_written_rows(client, tmp_path) -> None:
 
 
 def test_fea_cell_task_flattens_the_compliance() -> None:
-    """Run in this process (a second or so): 36 compliance columns, the rest scalars/JSON;
-    without its module the task fails with a clear error instead."""
-    import importlib.util
-
+    """Run in this process (a second or so): 36 compliance columns, the rest scalars/JSON."""
     task = TASKS["fea-cell"]
     settings = {"notch": 0, "refinement": 1, "ends": "periodic"}
-    if importlib.util.find_spec("notchtube.solvers.fea.cell") is None:
-        with pytest.raises(RuntimeError, match=r"fea-cell: notchtube\.solvers\.fea\.cell does"):
-            task.evaluate(Design.default(), settings)
-        return
     from notchtube.solvers.fea.cell import characterise_cell
 
     row = task.evaluate(Design.default(), settings)

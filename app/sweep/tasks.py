@@ -10,7 +10,6 @@ clear error instead of breaking the sweep.
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -137,10 +136,6 @@ def _flatten_cell(data: dict[str, Any]) -> dict[str, Scalar]:
     return out
 
 
-class TaskUnavailable(RuntimeError):
-    """The module a task needs is not installed (yet)."""
-
-
 def _run_solve(design: Design, settings: Mapping[str, Any]) -> Any:
     from notchtube.solvers.bending import solve
 
@@ -184,23 +179,9 @@ def _run_fea(design: Design, settings: Mapping[str, Any]) -> Any:
     )
 
 
-CELL_MODULE = "notchtube.solvers.fea.cell"
-"""Module of the notch-cell characterisation (`characterise_cell`)."""
-
-
 def _run_cell(design: Design, settings: Mapping[str, Any]) -> Any:
-    try:
-        module = importlib.import_module(CELL_MODULE)
-    except ModuleNotFoundError as exc:
-        if exc.name not in (CELL_MODULE, CELL_MODULE.rpartition(".")[0]):
-            raise
-        raise TaskUnavailable(
-            f"fea-cell: {CELL_MODULE} does not exist yet (the notch-cell "
-            "characterisation is not installed)"
-        ) from None
-    characterise = getattr(module, "characterise_cell", None)
-    if characterise is None:
-        raise TaskUnavailable(f"fea-cell: {CELL_MODULE} has no characterise_cell()")
+    from notchtube.solvers.fea.cell import characterise_cell
+
     notch = int(settings.get("notch", 0))
     if notch >= design.notches.count:
         raise DesignError(
@@ -208,7 +189,7 @@ def _run_cell(design: Design, settings: Mapping[str, Any]) -> Any:
             f"{notch} is out of range: must be in [0, notches.count - 1 = "
             f"{design.notches.count - 1}] (0 = the most proximal notch)",
         )
-    return characterise(
+    return characterise_cell(
         design,
         notch=notch,
         refinement=settings.get("refinement"),  # None: the module's CELL_REFINEMENT

@@ -1,9 +1,9 @@
-"""`notchtube bench` entry of the stress check (app/bench.py `OPTIONAL_BENCHMARKS`)."""
+"""`notchtube bench` entry of the stress check."""
 
 from __future__ import annotations
 
 from notchtube.solvers.design import Design
-from notchtube.solvers.stress._check import check
+from notchtube.solvers.stress import check
 
 
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:

@@ -13,7 +13,12 @@ from typing import Any
 
 import numpy as np
 import viser
-from notchtube.app.sections import BentSections, SectionMeshes, bend_sections, cached_split
+from notchtube.app.dashboard._sections import (
+    BentSections,
+    SectionMeshes,
+    bend_sections,
+    cached_split,
+)
 from notchtube.geometry import (
     GripperMesh,
     Legend,
@@ -154,9 +159,7 @@ def _legend(scale: Any) -> Legend:
     return _LEGENDS.get(("legend", scale), lambda: legend(scale))
 
 
-def colouring(
-    state: State, mode: str, utilisation: np.ndarray | None, utilisation_note: str
-) -> Colouring:
+def colouring(state: State, mode: str, utilisation: np.ndarray) -> Colouring:
     """Section colours for a colour mode: per-notch utilisation (stress check), per-notch
     max strain, or the sections palette. Rings are rigid and carry no strain."""
     design = state.design
@@ -165,7 +168,7 @@ def colouring(
         sections = _legend(None)
         return Colouring(piece_colours(np.arange(count))[:, :3], sections, sections.text)
     per_piece = np.zeros(count)
-    if mode == "utilisation" and utilisation is not None:
+    if mode == "utilisation":
         scale = utilisation_scale(design)
         per_piece[1::2] = utilisation
         what = "Each notch is drawn in the colour of its largest utilisation at this pose."
@@ -173,8 +176,6 @@ def colouring(
         scale = strain_scale(design)
         per_piece[1::2] = state.strains
         what = "Each notch is drawn in the colour of its largest bending strain at this pose."
-        if mode == "utilisation":
-            what = f"Utilisation {utilisation_note}; showing strain instead. {what}"
     rgb = scalar_colours(per_piece, scale)[:, :3]
     rgb[0::2] = RING_RGB
     bands = scale.describe().replace(" Rings are rigid and show 0.", "")

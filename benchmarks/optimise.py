@@ -1,9 +1,9 @@
-"""`notchtube bench` entries of the optimiser (app/bench.py `OPTIONAL_BENCHMARKS`)."""
+"""`notchtube bench` entries of the optimiser."""
 
 from __future__ import annotations
 
 from notchtube.solvers.design import Design
-from notchtube.solvers.optimise._results import optimise, optimise_tube
+from notchtube.solvers.optimise import optimise, optimise_tube
 
 
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:

@@ -12,8 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import viser
-from notchtube.app.text import clip
-from notchtube.solvers.design import Design, DesignError, SliderRange, limit, limits_for
+from notchtube.solvers.design import Design, DesignError, SliderRange, excerpt, limit, limits_for
 
 NUMBERS_TEXT_CHARS = 1000
 """Longest text of a list-valued input (e.g. needle diameters), characters."""
@@ -153,7 +152,7 @@ def offered(key: str, value: Any, options: Sequence[str]) -> str:
     handle's own option list, so the handle is no reference)."""
     if isinstance(value, str) and value in options:
         return value
-    raise DesignError(key, f"{clip(value)} is not one of the choices ({', '.join(options)})")
+    raise DesignError(key, f"{excerpt(value)} is not one of the choices ({', '.join(options)})")
 
 
 def bounded(key: str, value: Any, lo: float, hi: float) -> float:
@@ -164,7 +163,7 @@ def bounded(key: str, value: Any, lo: float, hi: float) -> float:
     except (TypeError, ValueError):
         number = math.nan
     if isinstance(value, bool) or not lo <= number <= hi:
-        raise DesignError(key, f"{clip(value)} is outside the offered range {lo:g} to {hi:g}")
+        raise DesignError(key, f"{excerpt(value)} is outside the offered range {lo:g} to {hi:g}")
     return number
 
 

@@ -1,5 +1,6 @@
 """One design session per browser tab: the last good design, its panels and scene, and the
-latest-wins worker that validates, solves, bends and pushes inside one atomic update.
+latest-wins worker that validates, solves and bends, then pushes in two frames: first the
+readouts, then the scene (docs/architecture.md §4.1).
 
 GUI callbacks only record and wake the worker; nothing here runs heavy work on viser's
 callback threads, and a failed update never replaces the last good design.
@@ -18,25 +19,27 @@ from typing import Any
 
 import numpy as np
 import viser
-from notchtube.app.analysis import UNAVAILABLE, PoseStress, pose_stress, stress_check
-from notchtube.app.controls import offered
-from notchtube.app.downloads import design_file, export_file, review_file
-from notchtube.app.panels import Panels, ViewOptions
-from notchtube.app.plots import Plots, cached_theta_curves
-from notchtube.app.results import (
+from notchtube.app.dashboard._analysis import pose_stress, stress_check
+from notchtube.app.dashboard._controls import offered
+from notchtube.app.dashboard._downloads import design_file, export_file, review_file
+from notchtube.app.dashboard._panels import Panels, ViewOptions
+from notchtube.app.dashboard._plots import Plots, cached_theta_curves
+from notchtube.app.dashboard._scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
+from notchtube.app.dashboard._tasks import Task, TaskStopped
+from notchtube.app.dashboard._tools import ToolsPanel
+from notchtube.app.dashboard._transport import wait_until_sent
+from notchtube.app.dashboard._worker import ActivityGate, FairLock, LatestWinsWorker, Wake
+from notchtube.app.dashboard.text import error_text, quoted
+from notchtube.app.present import (
     check_markdown,
     gripper_markdown,
     notch_table_markdown,
     summary_markdown,
 )
-from notchtube.app.scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
-from notchtube.app.tasks import Task, TaskStopped
-from notchtube.app.text import error_text, quoted
-from notchtube.app.tools import ToolsPanel
-from notchtube.app.transport import wait_until_sent
-from notchtube.app.worker import ActivityGate, FairLock, LatestWinsWorker, Wake
 from notchtube.solvers.bending import State, solve
 from notchtube.solvers.design import MAX_DESIGN_BYTES, Design, DesignError, parse_design_text
+from notchtube.solvers.gripper import gripper_report
+from notchtube.solvers.stress import LoadResponse
 
 log = logging.getLogger(__name__)
 
@@ -72,6 +75,11 @@ def opening_design(design: Design) -> Design:
     return design.with_values({"cables.bending_tension": DEFAULT_BENDING_TENSION_N})
 
 
+def gripper_readout(design: Design) -> str:
+    """The Gripper panel: jaw force at the design's input force and jaw angle, needles."""
+    return gripper_markdown(gripper_report(design.gripper))
+
+
 def _attempt(part: str, compute: Callable[[], Any]) -> tuple[Any, str | None]:
     """(compute(), None), or (None, the escaped one-line reason) when it raised."""
     try:
@@ -95,7 +103,7 @@ class _View:
     """What one live update computed, ready to push."""
 
     state: State
-    pose: PoseStress | None
+    pose: LoadResponse
     frame: SceneFrame
     summary: str
     table: str
@@ -135,8 +143,8 @@ class Session:
         """Last good design: what the scene and results show."""
         self.state: State | None = None
         """Last solved state of `design`."""
-        self.pose: PoseStress | None = None
-        """Transverse-load stress at the state's pose (None without solvers.stress)."""
+        self.pose: LoadResponse | None = None
+        """Transverse-load stress at the state's pose (None before the first update)."""
         self.timings: deque[Timing] = deque(maxlen=2000)
         """Recent update latencies (newest last)."""
         self.errors = 0
@@ -355,7 +363,7 @@ class Session:
 
     def _push(self, wake: Wake, design: Design, options: ViewOptions) -> None:
         """Compute and push one live update (under LIVE_LOCK): the readouts first, in a
-        GUI-only frame the browser shows at once, then the scene (app.transport)."""
+        GUI-only frame the browser shows at once, then the scene (dashboard._transport)."""
         start = time.perf_counter()
         previous = self.state
         view = self._compute(design, options, previous)  # all of it before anything is sent
@@ -407,14 +415,13 @@ class Session:
             initial = previous.angles
         state = solve(design, unloading=options.unloading, initial=initial)
         pose = pose_stress(state)
-        utilisation = None if pose is None else pose.utilisation
-        colour = colouring(state, options.colour_mode, utilisation, UNAVAILABLE)
+        colour = colouring(state, options.colour_mode, pose.utilisation)
         legend = None if colour.legend is self._legend else png_pixels(colour.legend.png)
         return _View(
             state=state,
             pose=pose,
             frame=prepare(state, colour),
-            summary=summary_markdown(state, pose, UNAVAILABLE),
+            summary=summary_markdown(state, pose),
             table=notch_table_markdown(state),
             legend_pixels=legend,
             legend_text=f"{colour.text}\n\n{SCENE_NOTE}",
@@ -449,12 +456,12 @@ class Session:
         self._yield_to_live()
         check, check_error = _attempt("stress check", lambda: stress_check(state.design))
         latest, pose = self.state, self.pose
-        if latest is None or latest.design != state.design:
+        if latest is None or pose is None or latest.design != state.design:
             self.analysis.wake()  # the design moved on while this was computed
             return
-        report, report_error = _attempt("gripper report", lambda: gripper_markdown(latest.design))
-        if check_error is None:
-            text = check_markdown(check, UNAVAILABLE)
+        report, report_error = _attempt("gripper report", lambda: gripper_readout(latest.design))
+        if check is not None:
+            text = check_markdown(check)
         else:
             text = f"**Stress check: not available for this design** — {check_error}"
         if report_error is not None:
@@ -465,9 +472,9 @@ class Session:
             self.panels.check_text.content = text
             self.panels.gripper_report.content = report
             self.plots.update_theta(curves, latest)
-            self.plots.update_notches(latest, pose, check)
-            note = UNAVAILABLE if check_error is None else "not available for this design"
-            self.plots.update_deflection(check, pose, latest, note)
+            data = None if check is None else check.to_dict()
+            self.plots.update_notches(latest, pose, data)
+            self.plots.update_deflection(data, pose, latest, "not available for this design")
             if report_error is None:
                 self.plots.update_jaw(latest.design)
         self.client.flush()

@@ -18,11 +18,17 @@ from typing import Any, Protocol
 
 import numpy as np
 import viser
-from notchtube.app.controls import bounded, offered
-from notchtube.app.plots import add_xy_plot
-from notchtube.app.scene import SceneView, fea_skin
-from notchtube.app.tasks import Task, TaskRunner, TaskStopped
-from notchtube.app.text import error_text, quoted, safe
+from notchtube.app.dashboard._controls import bounded, offered
+from notchtube.app.dashboard._plots import add_xy_plot
+from notchtube.app.dashboard._scene import SceneView, fea_skin
+from notchtube.app.dashboard._tasks import Task, TaskRunner, TaskStopped
+from notchtube.app.dashboard.text import error_text, quoted, safe
+from notchtube.app.present import (
+    calibrate_markdown,
+    compensate_markdown,
+    fea_markdown,
+    optimise_markdown,
+)
 from notchtube.solvers.calibrate import MAX_CSV_BYTES
 from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError
 
@@ -33,17 +39,6 @@ CSV_UPLOAD_LIMIT = MAX_CSV_BYTES
 
 FIT_CHOICES = ("youngs_modulus", "friction", "first_yield_stress", "plateau_modulus")
 """Design keys calibration can fit (interfaces.md)."""
-
-COMPARED_KEYS = (
-    "tube.outer_diameter",
-    "tube.inner_diameter",
-    "notches.count",
-    "notches.depth",
-    "notches.width",
-    "notches.spacing",
-    "cables.bending_cable_offset",
-)
-"""Keys shown side by side for the optimum and the current design."""
 
 FEA_LOCK = threading.Lock()
 """One FEA at a time in this process, across all tabs (a refinement-2 run holds ~2 GB)."""
@@ -81,17 +76,6 @@ class ToolHost(Protocol):
         """The tab's 3D scene (the FE skin goes there)."""
 
 
-def _value(design: Design, key: str) -> Any:
-    section, _, name = key.partition(".")
-    return getattr(getattr(design, section), name)
-
-
-def _show(value: Any) -> str:
-    if isinstance(value, tuple):
-        return f"list of {len(value)} (mean {sum(value) / len(value):.4g})"
-    return f"{value:.4g}" if isinstance(value, float) else str(value)
-
-
 def changes(before: Design, after: Design) -> dict[str, Any]:
     """Dotted keys whose values differ from `before` to `after` (name excluded)."""
     out: dict[str, Any] = {}
@@ -103,53 +87,6 @@ def changes(before: Design, after: Design) -> dict[str, Any]:
             if old[section][key] != value:
                 out[f"{section}.{key}"] = value
     return out
-
-
-def comparison_markdown(
-    current: Design, best: Design, angle_deg: float, current_deg: float | None
-) -> str:
-    """Optimum beside the current design: key | current | optimised, and Θ_max."""
-    rows = ["| key | current | optimised |", "|---|---:|---:|"]
-    for key in COMPARED_KEYS:
-        rows.append(f"| {key} | {_show(_value(current, key))} | {_show(_value(best, key))} |")
-    now = "—" if current_deg is None else f"{current_deg:.1f}"
-    rows.append(f"| Θ_max (deg) | {now} | {angle_deg:.1f} |")
-    return "\n".join(rows)
-
-
-def _fmt(value: float | None, spec: str) -> str:
-    return "—" if value is None else format(value, spec)
-
-
-def fea_markdown(report: dict[str, Any]) -> str:
-    """Per-notch analytic vs FEA table, plain-tube errors and findings of
-    `FeaResult.to_dict()` (rotations in degrees, stresses in MPa)."""
-    rows = [
-        "| notch | Δθ analytic (°) | Δθ FEA (°) | ratio | σ analytic (MPa) | σ FEA (MPa) | ratio "
-        "| σ FEA peak (MPa) |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for n in report["notches"]:
-        rows.append(
-            f"| {n['notch']} | {n['rotation_analytic_deg']:.4g} | {n['rotation_fea_deg']:.4g} "
-            f"| {_fmt(n.get('rotation_ratio'), '.3f')} | {n['stress_analytic_mpa']:.0f} "
-            f"| {n['stress_fea_mpa']:.0f} | {_fmt(n.get('stress_ratio'), '.2f')} "
-            f"| {n['stress_fea_peak_mpa']:.0f} |"
-        )
-    plain = report["plain_tube"]
-    head = (
-        f"**FEA of {report['notches_modelled']} proximal notch(es)**, refinement "
-        f"{report['refinement']}: {report['elements']} hexahedra, {report['solve_s']:.1f} s. "
-        f"Rotation under the bending cable (F_b {report['bending_tension_n']:.3g} N, "
-        f"{report['bending_tension_source']}); stress at the governing corner under the "
-        "transverse tip load."
-    )
-    tube = (
-        f"Plain tube vs beam theory: bending error {100 * plain['bending_error']:+.3f} %, "
-        f"torsion error {100 * plain['torsion_error']:+.3f} %."
-    )
-    findings = "\n".join(f"- {m}" for m in report["messages"])
-    return "\n\n".join(part for part in (head, "\n".join(rows), tube, findings) if part)
 
 
 class ToolsPanel:
@@ -258,22 +195,16 @@ class ToolsPanel:
 
             self.compensate_text.content = "Computing…"
             try:
-                result = compensate(design, target, grip).to_dict()
+                result = compensate(design, target, grip)
             except DesignError as exc:
                 self.compensate_text.content = f"**Error:** {error_text(exc)}"
                 return
             task.check()
             self._results["compensated"] = {
-                "cables.bending_tension": result["bending_tension_n"],
+                "cables.bending_tension": result.bending_tension,
                 "cables.gripper_tension": grip,
             }
-            self.compensate_text.content = (
-                f"**Bending tension {result['bending_tension_n']:.3f} N** holds "
-                f"{result['compensated_angle_deg']:.2f}° with {grip:g} N on the gripper cable.\n\n"
-                f"Without compensation ({result['uncompensated_bending_tension_n']:.3f} N) the "
-                f"segment goes to {result['uncompensated_angle_deg']:.2f}° "
-                f"(change {result['tension_change_n']:+.3f} N)."
-            )
+            self.compensate_text.content = compensate_markdown(result)
             self.apply_compensation.disabled = False
 
         self._start(self.tasks, "compensate", job, self.compensate_text)
@@ -306,17 +237,8 @@ class ToolsPanel:
                 return
             task.check()
             self._results["calibrated"] = changes(design, result.design)
-            report = result.to_dict()
-            fitted = ", ".join(
-                f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
-                for k, v in report["fitted"].items()
-            )
-            self.calibrate_text.content = (
-                f"**Fitted** {fitted}\n\nRMSE {report['rmse_deg']:.3f}° over {report['points']} "
-                f"points; model error {100 * report['model_error']:.1f} % "
-                f"({'converged' if report['success'] else 'not converged: ' + safe(report['message'])})"
-            )
-            self._draw_fit(report)
+            self.calibrate_text.content = calibrate_markdown(result)
+            self._draw_fit(result.to_dict())
             self.apply_calibration.disabled = False
 
         self._start(self.tasks, "calibrate", job, self.calibrate_text)
@@ -381,13 +303,7 @@ class ToolsPanel:
             task.check()
             self._results["optimum"] = changes(design, result.design)
             self.progress.value = 100.0
-            self.optimise_text.content = (
-                comparison_markdown(
-                    design, result.design, math.degrees(result.bending_angle_max), current
-                )
-                + "\n\n"
-                + "\n\n".join(f"- {safe(m)}" for m in result.messages)
-            )
+            self.optimise_text.content = optimise_markdown(design, result, current)
             self.apply_optimum.disabled = False
 
         self._start(self.optimiser, "optimise", job, self.optimise_text)
@@ -436,7 +352,7 @@ class ToolsPanel:
                         self.fea_text.content = f"**Error:** {error_text(exc)}"
                         return
                     task.check()
-                    report = result.to_dict()
+                    text = fea_markdown(result)
                     surface = result.surface("transverse")
                     skin = fea_skin(design, surface.vertices, surface.triangles, surface.von_mises)
                     del result, surface  # the factorisation is the bulk of the memory
@@ -444,7 +360,6 @@ class ToolsPanel:
                 FEA_LOCK.release()
             task.check()
             self.fea_progress.value = 100.0
-            text = fea_markdown(report)
             current = self.host.design
             if current.geometry_key() != design.geometry_key():
                 self.fea_text.content = (

@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 import viser
-from notchtube.app.analysis import PoseStress
 from notchtube.geometry.cache import BuildCache
 from notchtube.solvers.bending import State, closing_tension, tension_sweep
 from notchtube.solvers.design import Design
 from notchtube.solvers.gripper import jaw_force_curve
+from notchtube.solvers.stress import LoadResponse
 
 CURVE_POINTS = 25
 """Bending tensions per branch in the Θ–tension curve."""
@@ -156,13 +156,13 @@ class Plots:
         )
 
     def update_notches(
-        self, state: State, pose: PoseStress | None, check: dict[str, Any] | None
+        self, state: State, pose: LoadResponse, check: dict[str, Any] | None
     ) -> None:
-        """Per-notch utilisation (at this pose and the max over all poses), or, without
-        the stress module, the max strain against first yield."""
+        """Per-notch utilisation (at this pose and the max over all poses), or, when the
+        check failed for this design, the max strain against first yield."""
         n = len(state.angles)
         x = np.arange(1, n + 1, dtype=float)
-        if pose is not None and check is not None:
+        if check is not None:
             mode = "utilisation"
             data = (
                 x,
@@ -201,11 +201,11 @@ class Plots:
         self._notch_mode = mode
 
     def update_deflection(
-        self, check: dict[str, Any] | None, pose: PoseStress | None, state: State, note: str
+        self, check: dict[str, Any] | None, pose: LoadResponse, state: State, note: str
     ) -> None:
         """Tip deflection vs Θ under the transverse load on both branches (from the check's
         sweep), with the current pose marked."""
-        if check is None or pose is None:
+        if check is None:
             if self._deflection_note is None:
                 with self.folder:
                     self._deflection_note = self.gui.add_markdown("")
@@ -232,7 +232,7 @@ class Plots:
                 )
             else:
                 columns.append(np.full(len(x_axis), np.nan))
-        current = np.where(x_axis == theta, pose.tip_deflection_mm, np.nan)
+        current = np.where(x_axis == theta, pose.tip_deflection, np.nan)
         series = (
             {"label": "Θ (deg)"},
             _series("loading (mm)", LOADING_RGB),
@@ -249,7 +249,7 @@ class Plots:
             False,
             (x_axis, *columns, current),
             series,
-            f"Tip deflection vs Θ under {pose.force_n:g} N",
+            f"Tip deflection vs Θ under {state.design.load.transverse_tip_force:g} N",
             ("Θ (deg)", "tip deflection (mm)"),
         )
 

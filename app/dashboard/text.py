@@ -2,8 +2,10 @@
 made safe for viser markdown, which renders raw HTML and GitHub-flavoured markdown.
 
 Every string that did not come from this package's own source goes through `safe` (or
-`error_text` for an exception) before it is put into markdown; nothing else here builds
-markdown.
+`error_text` for an exception, `quoted` for a short value) before it is put into markdown;
+nothing else here builds markdown. A short echoed value inside a message is
+`notchtube.solvers.design.excerpt` (the one helper for it); this module only adds the
+one-line clean-up and the escaping markdown needs.
 """
 
 from __future__ import annotations
@@ -11,7 +13,8 @@ from __future__ import annotations
 import re
 
 EXCERPT_CHARS = 60
-"""Longest run of echoed characters without a space (a value, a name), characters."""
+"""Longest run of echoed characters without a space (a value, a name), and longest
+`quoted` value, characters."""
 MESSAGE_CHARS = 300
 """Longest escaped message before its middle is cut out, characters (before escaping)."""
 ELLIPSIS = "…"
@@ -27,8 +30,8 @@ _AT_START = frozenset("-+=.:")
 _SYNTAX = re.compile("[" + re.escape("".join(_ALWAYS | _AT_START)) + "]")
 
 
-def excerpt(text: str, limit: int = MESSAGE_CHARS) -> str:
-    """`text` as one line of sendable characters: lone surrogates and control characters
+def one_line(text: str, limit: int = MESSAGE_CHARS) -> str:
+    """`text` (a message) as one line of sendable characters: lone surrogates and control characters
     replaced, each run of more than EXCERPT_CHARS non-space characters cut to that many
     plus an ellipsis, and at most `limit` characters (the middle cut out, so a message
     keeps its key at the start and its limit at the end). Not escaped."""
@@ -54,23 +57,16 @@ def escape(text: str) -> str:
 
 
 def safe(value: object, limit: int = MESSAGE_CHARS) -> str:
-    """Untrusted `value` (str() of it) ready to put into markdown: `excerpt`, then
+    """Untrusted `value` (str() of it) ready to put into markdown: `one_line`, then
     `escape`."""
-    return escape(excerpt(str(value), limit))
-
-
-def clip(value: object) -> str:
-    """A short untrusted value as one line of at most EXCERPT_CHARS characters plus an
-    ellipsis (strings in quotes, as repr shows them). Not escaped: for messages that are
-    escaped as a whole later (e.g. a DesignError shown through `error_text`)."""
-    line = excerpt(repr(value) if isinstance(value, str) else str(value))
-    return line if len(line) <= EXCERPT_CHARS else line[:EXCERPT_CHARS] + ELLIPSIS
+    return escape(one_line(str(value), limit))
 
 
 def quoted(value: object) -> str:
     """A short untrusted value (a name, a file name, a cell) in quotes, ready for
-    markdown: at most EXCERPT_CHARS characters, escaped."""
-    line = excerpt(str(value))
+    markdown: at most EXCERPT_CHARS characters, escaped (the markdown form of
+    `excerpt`, in typographic quotes)."""
+    line = one_line(str(value))
     if len(line) > EXCERPT_CHARS:
         line = line[:EXCERPT_CHARS] + ELLIPSIS
     return "“" + escape(line) + "”"

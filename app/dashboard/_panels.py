@@ -12,7 +12,7 @@ from typing import Any, Protocol
 
 import numpy as np
 import viser
-from notchtube.app.controls import (
+from notchtube.app.dashboard._controls import (
     ACTUATION_CONTROLS,
     DESIGN_CONTROLS,
     GRIPPER_CONTROLS,

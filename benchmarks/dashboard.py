@@ -17,10 +17,10 @@ from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
-from notchtube.app.probe import ProbeClient
-from notchtube.app.server import Dashboard, start
-from notchtube.app.session import Session, Timing
+from notchtube.app.dashboard import Dashboard, Session, Timing, start
 from notchtube.solvers.design import Design
+
+from tests.support.probe import ProbeClient
 
 TARGETS_MS = {
     "dashboard_tension_change_event_to_flush": 30.0,

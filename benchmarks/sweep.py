@@ -1,5 +1,5 @@
 """Sweep throughput for `notchtube bench`: points per second of `check` on a LocalCluster
-of 1 and of 2 worker processes, and of `fea-cell` on 2 (when its module exists).
+of 1 and of 2 worker processes, and of `fea-cell` on 2.
 
 Each cluster is started once and warmed up (imports, section tables) before the timed
 sweeps; points are fresh Latin-hypercube designs (no cache hits). Rows: ``median_ms`` and
@@ -8,15 +8,13 @@ sweeps; points are fresh Latin-hypercube designs (no cache hits). Rows: ``median
 
 from __future__ import annotations
 
-import importlib.util
 import logging
 import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from notchtube.app.sweep.engine import run_sweep
-from notchtube.app.sweep.spec import SweepSpec, parse_spec
+from notchtube.app.sweep import SweepSpec, parse_spec, run_sweep
 
 
 def _spec(task: str, samples: int, seed: int, settings: dict[str, Any] | None = None) -> SweepSpec:
@@ -65,7 +63,6 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     from distributed import Client, LocalCluster
 
     points, repeat = (40, 1) if quick else (200, 3)
-    cell = importlib.util.find_spec("notchtube.solvers.fea.cell") is not None
     out: dict[str, dict[str, float]] = {}
     with tempfile.TemporaryDirectory(prefix="notchtube-sweep-bench-") as tmp:
         folder = Path(tmp)
@@ -82,7 +79,7 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
                     out[f"sweep_check_{workers}_workers_per_point"] = _throughput(
                         client, folder, "check", points, repeat
                     )
-                    if cell and workers == 2:
+                    if workers == 2:
                         settings = {"refinement": 1} if quick else {}
                         out["sweep_fea_cell_2_workers_per_point"] = _throughput(
                             client, folder, "fea-cell", 4 if quick else 8, 1, settings

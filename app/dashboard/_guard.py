@@ -30,8 +30,8 @@ from urllib.parse import urlsplit
 
 import viser
 import websockets.asyncio.server
-from notchtube.app.text import excerpt
-from notchtube.solvers.design import DesignError
+from notchtube.app.dashboard.text import one_line
+from notchtube.solvers.design import DesignError, excerpt
 
 log = logging.getLogger(__name__)
 
@@ -80,7 +80,7 @@ def normalise_origins(origins: Iterable[str]) -> frozenset[tuple[str, Authority]
         if parsed is None:
             raise DesignError(
                 "--allow-origin",
-                f"{excerpt(repr(origin), 80)} is not an origin like http://host:8080 "
+                f"{excerpt(origin, 80)} is not an origin like http://host:8080 "
                 "(scheme http or https, a host, an optional port, no path)",
             )
         out.add(parsed)
@@ -135,21 +135,21 @@ class OriginPolicy:
         host = _authority(host_header)
         allowed_hosts = {authority for _scheme, authority in self.allowed}
         if host is None:
-            return f"Host {excerpt(host_header, 80)!r} is malformed"
+            return f"Host {excerpt(host_header, 80)} is malformed"
         if not self._own(host, port) and host not in allowed_hosts:
-            return f"Host {excerpt(host_header, 80)!r} is not this dashboard"
+            return f"Host {excerpt(host_header, 80)} is not this dashboard"
         origin = origins[0] if origins else None
         if origin is None:
             return None  # not a browser page (browsers send Origin on every handshake)
         parsed = parse_origin(origin)
         if parsed is None:
-            return f"Origin {excerpt(origin, 80)!r} is not accepted"
+            return f"Origin {excerpt(origin, 80)} is not accepted"
         if parsed in self.allowed:
             return None
         own = self._own(parsed[1], port)
         if self.bind_host.strip("[]").lower() in WILDCARD_HOSTS:
             own = own and parsed[1] == host
-        return None if own else f"Origin {excerpt(origin, 80)!r} is not this dashboard"
+        return None if own else f"Origin {excerpt(origin, 80)} is not this dashboard"
 
     def wrap(self, inner: Callable[..., Any] | None) -> Callable[..., Any]:
         """A websockets ``process_request`` that refuses with HTTP 403, else runs `inner`."""
@@ -196,7 +196,7 @@ def malformed(raw: object, message_class: Any) -> str | None:
     try:
         message = message_class.deserialize(raw)
     except Exception as exc:  # any decoding failure: the frame is dropped
-        return f"undecodable ({type(exc).__name__}: {excerpt(str(exc), 120)})"
+        return f"undecodable ({type(exc).__name__}: {one_line(str(exc), 120)})"
     updates = getattr(message, "updates", None)
     if type(message).__name__ == "GuiUpdateMessage" and (
         not isinstance(updates, dict) or set(updates) - {"value"}
@@ -223,7 +223,7 @@ def _filter_frames(connection: Any, client_id: int, message_class: Any) -> None:
 def _log_loop_error(loop: asyncio.AbstractEventLoop, context: dict[str, Any]) -> None:
     """viser's event loop: a failed message handler is one log line, not a traceback."""
     exc = context.get("exception")
-    detail = "" if exc is None else f": {type(exc).__name__}: {excerpt(str(exc), 160)}"
+    detail = "" if exc is None else f": {type(exc).__name__}: {one_line(str(exc), 160)}"
     log.warning("viser event loop: %s%s", context.get("message", "error"), detail)
 
 

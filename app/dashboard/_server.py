@@ -15,8 +15,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import viser
-from notchtube.app.guard import viser_server
-from notchtube.app.session import Session, opening_design
+from notchtube.app.dashboard._guard import viser_server
+from notchtube.app.dashboard._session import Session, opening_design
 from notchtube.solvers.design import Design
 
 log = logging.getLogger(__name__)

@@ -1,0 +1,71 @@
+"""Handler of `notchtube fea`: finite-element verification of the proximal notches, or
+(`--cell`) the characterisation of one notch cell."""
+
+from __future__ import annotations
+
+import argparse
+
+from notchtube.app.cli._inputs import check_outputs, load_design, writing
+from notchtube.app.cli._output import emit, progress_bar, to_json
+from notchtube.app.present import fea_text
+from notchtube.solvers.design import Design, DesignError, atomic_write_text
+
+
+def cmd_fea(args: argparse.Namespace) -> int:
+    from notchtube.solvers.fea import verify
+
+    check_outputs(args, [("--out", args.out)])
+    design = load_design(args)
+    if getattr(args, "cell", False):
+        return _fea_cell(args, design)
+    if not 1 <= args.notches <= design.notches.count:
+        raise DesignError(
+            "--notches",
+            f"{args.notches} is out of range: must be in [1, notches.count = {design.notches.count}]",
+        )
+    if not 1 <= args.refinement <= 3:
+        raise DesignError(
+            "--refinement", f"{args.refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
+        )
+    result = verify(
+        design,
+        args.notches,
+        args.refinement,
+        bending_tension=args.bending_tension,
+        progress=progress_bar(),
+        study_levels=tuple(range(1, args.refinement + 1)) if args.as_cut else None,
+        method=getattr(args, "solver", "auto"),
+    )
+    data = result.to_dict()
+    if args.out:
+        with writing("--out"):
+            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
+        data["out"] = args.out
+    emit(args, data, lambda: fea_text(result))
+    return 0
+
+
+def _fea_cell(args: argparse.Namespace, design: Design) -> int:
+    """`notchtube fea --cell`: compliance and stress influence of one notch cell."""
+    from notchtube.solvers.fea.cell import characterise_cell
+
+    notch = 1 if args.notch is None else args.notch
+    if not 1 <= notch <= design.notches.count:
+        raise DesignError(
+            "--notch",
+            f"{notch} is out of range: must be in [1, notches.count = {design.notches.count}]",
+        )
+    if not 1 <= args.refinement <= 3:
+        raise DesignError(
+            "--refinement", f"{args.refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
+        )
+    if args.cell_ends == "base" and notch != 1:
+        raise DesignError("--notch", f"{notch}: a base cell is notch 1 (the one on the base)")
+    result = characterise_cell(design, notch - 1, args.refinement, args.cell_ends)
+    data = result.to_dict()
+    if args.out:
+        with writing("--out"):
+            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
+        data["out"] = args.out
+    emit(args, data, lambda: fea_text(result))
+    return 0

@@ -1,0 +1,75 @@
+"""Results to text: one presentation of the typed results (State, CheckResult,
+Compensation, Calibration, GripperReport, OptimisationResult, FeaResult, CellResult) for
+both front ends.
+
+- `_rows.py`: the rows both renderings show (per notch, needle, criterion, fitted value,
+  FE notch), pure data;
+- `_text.py`: plain text for the command line (`solve_text`, `check_text`, ...);
+- `_markdown.py`: markdown for the dashboard (`summary_markdown`, `check_markdown`, ...),
+  untrusted strings escaped with `notchtube.app.dashboard.text.safe`.
+
+The FEA text is still `FeaResult.table()` / `CellResult.table()` of solvers/fea/ (called
+from `fea_text`).
+"""
+
+from notchtube.app.present._markdown import (
+    COMPARED_KEYS,
+    calibrate_markdown,
+    check_markdown,
+    comparison_markdown,
+    compensate_markdown,
+    fea_markdown,
+    gripper_markdown,
+    notch_table_markdown,
+    optimise_markdown,
+    summary_markdown,
+)
+from notchtube.app.present._rows import (
+    CriterionRow,
+    FittedRow,
+    NeedleRow,
+    NotchRow,
+    criterion_rows,
+    fea_notch_rows,
+    fitted_rows,
+    needle_rows,
+    notch_rows,
+)
+from notchtube.app.present._text import (
+    calibrate_text,
+    check_text,
+    compensate_text,
+    fea_text,
+    gripper_text,
+    optimise_text,
+    solve_text,
+)
+
+__all__ = [
+    "COMPARED_KEYS",
+    "CriterionRow",
+    "FittedRow",
+    "NeedleRow",
+    "NotchRow",
+    "calibrate_markdown",
+    "calibrate_text",
+    "check_markdown",
+    "check_text",
+    "comparison_markdown",
+    "compensate_markdown",
+    "compensate_text",
+    "criterion_rows",
+    "fea_markdown",
+    "fea_notch_rows",
+    "fea_text",
+    "fitted_rows",
+    "gripper_markdown",
+    "gripper_text",
+    "needle_rows",
+    "notch_rows",
+    "notch_table_markdown",
+    "optimise_markdown",
+    "optimise_text",
+    "solve_text",
+    "summary_markdown",
+]

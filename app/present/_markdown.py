@@ -1,0 +1,213 @@
+"""Markdown renderings of the typed results for the dashboard's readouts and tools.
+
+Pure formatting; computes nothing and never invents a number. Strings that did not come
+from this package's source (a solver's message that echoes a value) go through the
+dashboard's `safe`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from notchtube.app.dashboard.text import safe
+from notchtube.app.present._rows import criterion_rows, fea_notch_rows, needle_rows, notch_rows
+
+if TYPE_CHECKING:
+    from notchtube.solvers.bending import State
+    from notchtube.solvers.calibrate import Calibration
+    from notchtube.solvers.compensation import Compensation
+    from notchtube.solvers.design import Design
+    from notchtube.solvers.fea.verify import FeaResult
+    from notchtube.solvers.gripper import GripperReport
+    from notchtube.solvers.optimise import OptimisationResult
+    from notchtube.solvers.stress import CheckResult, LoadResponse
+
+COMPARED_KEYS = (
+    "tube.outer_diameter",
+    "tube.inner_diameter",
+    "notches.count",
+    "notches.depth",
+    "notches.width",
+    "notches.spacing",
+    "cables.bending_cable_offset",
+)
+"""Keys shown side by side for the optimum and the current design."""
+
+
+def summary_markdown(state: State, pose: LoadResponse) -> str:
+    """The live Results summary: angle, closure, strain, stress at this pose, solver."""
+    data = state.to_dict()
+    design = state.design
+    closed = sum(data["notch_closed"])
+    count = len(data["notch_closed"])
+    yield_pct = 100.0 * design.material.yield_strain
+    force = design.load.transverse_tip_force
+    utilisation = np.asarray(pose.utilisation, dtype=float)
+    worst = int(np.argmax(utilisation))
+    lines = [
+        f"**Bending angle Θ: {data['bending_angle_deg']:.2f}°** ({data['branch']}, "
+        f"F_b {state.bending_tension:.2f} N, F_g {state.gripper_tension:.2f} N)",
+        "",
+        f"- Notches closed: {closed} of {count}",
+        f"- Max strain: {100 * data['max_strain']:.2f} % (first yield {yield_pct:.2f} %, "
+        f"recoverable {100 * design.material.recoverable_strain:.1f} %)",
+        f"- Utilisation at this pose: {utilisation[worst]:.2f} (notch {worst + 1}) "
+        f"under {force:g} N transverse",
+        f"- Tip deflection under {force:g} N: {float(pose.tip_deflection):.3f} mm",
+        f"- Gripper influence: {data['gripper_influence_deg']:+.2f}°",
+        f"- Tip position: x {data['tip_position_mm'][0]:.2f}, z {data['tip_position_mm'][2]:.2f} mm",
+        f"- Solver: {'converged' if data['converged'] else '**NOT converged**'} in "
+        f"{data['iterations']} iterations, {data['solve_ms']:.1f} ms",
+    ]
+    return "\n".join(lines)
+
+
+def check_markdown(result: CheckResult) -> str:
+    """The stress check over the reachable poses: pass/fail, governing notch/corner/pose,
+    tip deflection, criteria and the check's messages."""
+    check = result.to_dict()
+    g = check["governing"]
+    verdict = "PASS" if check["passes"] else "FAIL"
+    lines = [
+        f"**Stress check: {verdict}** — max utilisation {check['utilisation']:.2f} "
+        f"({check['max_von_mises_mpa']:.0f} MPa vs {check['allowable_stress_mpa']:.0f} MPa "
+        "allowed)",
+        f"- Governing: notch {g['notch']}, corner {g['corner']} ({g['beam']} beam, "
+        f"{g['face']} face), Θ {g['bending_angle_deg']:.1f}° on {g['branch']}",
+        f"- Tip deflection under the load: up to {check['tip_deflection_mm']:.3f} mm over "
+        "the bending range",
+        f"- Reachable Θ: {check['bending_angle_max_deg']:.1f}° (all notches closed)",
+    ]
+    for row in criterion_rows(check):
+        shown = "unreachable" if row.value is None else f"{row.value:.4g}"
+        mark = "ok" if row.ok else "**fails**"
+        lines.append(
+            f"- {row.name}: {shown} (limit {row.limit:.4g}"
+            f"{' ' + row.unit if row.unit else ''}) {mark}"
+        )
+    lines += ["", "**Check messages:**"]
+    lines.extend(f"- {message}" for message in check["messages"])
+    return "\n".join(lines)
+
+
+def notch_table_markdown(state: State) -> str:
+    """Per-notch angle, closure and strain as a Markdown table (base first)."""
+    rows = ["| notch | θ (°) | closed | strain (%) |", "|---:|---:|:---:|---:|"]
+    for row in notch_rows(state):
+        rows.append(
+            f"| {row.notch} | {row.angle_deg:.2f} | {'yes' if row.closed else ''} "
+            f"| {100 * row.strain:.2f} |"
+        )
+    return "\n".join(rows)
+
+
+def gripper_markdown(report: GripperReport) -> str:
+    """Jaw force at the report's input force and jaw angle, and needle seating."""
+    data = report.to_dict()
+    lines = [
+        f"**Jaw force: {data['jaw_force_n']:.2f} N** at F_in {data['input_force_n']:g} N, "
+        f"jaw {data['jaw_angle_deg']:g}° (ratio {data['force_ratio']:.3f})",
+        f"- Pull-rod stroke: {data['stroke_mm']:.2f} mm",
+    ]
+    for row in needle_rows(report):
+        seat = (
+            f"seated, contact at jaw {row.contact_jaw_angle_deg:.1f}°, {row.jaw_force_n:.2f} N"
+            if row.seated
+            else "**not seated**"
+        )
+        lines.append(f"- Needle ⌀{row.diameter_mm:g} mm: {seat}")
+    return "\n".join(lines)
+
+
+def compensate_markdown(result: Compensation) -> str:
+    """The compensating bending tension and what happens without it."""
+    data = result.to_dict()
+    return (
+        f"**Bending tension {data['bending_tension_n']:.3f} N** holds "
+        f"{data['compensated_angle_deg']:.2f}° with {data['gripper_tension_n']:g} N on the "
+        "gripper cable.\n\n"
+        f"Without compensation ({data['uncompensated_bending_tension_n']:.3f} N) the "
+        f"segment goes to {data['uncompensated_angle_deg']:.2f}° "
+        f"(change {data['tension_change_n']:+.3f} N)."
+    )
+
+
+def calibrate_markdown(result: Calibration) -> str:
+    """Fitted values, RMSE, model error and convergence of a calibration."""
+    fitted = ", ".join(
+        f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in result.fitted.items()
+    )
+    state = "converged" if result.success else "not converged: " + safe(result.message)
+    return (
+        f"**Fitted** {fitted}\n\nRMSE {result.rmse_deg:.3f}° over {result.points} "
+        f"points; model error {100 * result.model_error:.1f} % ({state})"
+    )
+
+
+def _value(design: Design, key: str) -> Any:
+    section, _, name = key.partition(".")
+    return getattr(getattr(design, section), name)
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, tuple):
+        return f"list of {len(value)} (mean {sum(value) / len(value):.4g})"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def comparison_markdown(
+    current: Design, best: Design, angle_deg: float, current_deg: float | None
+) -> str:
+    """Optimum beside the current design: key | current | optimised, and Θ_max."""
+    rows = ["| key | current | optimised |", "|---|---:|---:|"]
+    for key in COMPARED_KEYS:
+        rows.append(f"| {key} | {_show(_value(current, key))} | {_show(_value(best, key))} |")
+    now = "—" if current_deg is None else f"{current_deg:.1f}"
+    rows.append(f"| Θ_max (deg) | {now} | {angle_deg:.1f} |")
+    return "\n".join(rows)
+
+
+def optimise_markdown(current: Design, result: OptimisationResult, current_deg: float) -> str:
+    """The optimum beside the current design, then the optimiser's messages."""
+    table = comparison_markdown(
+        current, result.design, math.degrees(result.bending_angle_max), current_deg
+    )
+    return table + "\n\n" + "\n\n".join(f"- {safe(m)}" for m in result.messages)
+
+
+def _fmt(value: float | None, spec: str) -> str:
+    return "—" if value is None else format(value, spec)
+
+
+def fea_markdown(result: FeaResult) -> str:
+    """Per-notch analytic vs FEA table, plain-tube errors and findings of an FEA
+    verification (rotations in degrees, stresses in MPa)."""
+    report = result.to_dict()
+    rows = [
+        "| notch | Δθ analytic (°) | Δθ FEA (°) | ratio | σ analytic (MPa) | σ FEA (MPa) | ratio "
+        "| σ FEA peak (MPa) |",
+        "|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for n in fea_notch_rows(report):
+        rows.append(
+            f"| {n['notch']} | {n['rotation_analytic_deg']:.4g} | {n['rotation_fea_deg']:.4g} "
+            f"| {_fmt(n['rotation_ratio'], '.3f')} | {n['stress_analytic_mpa']:.0f} "
+            f"| {n['stress_fea_mpa']:.0f} | {_fmt(n['stress_ratio'], '.2f')} "
+            f"| {n['stress_fea_peak_mpa']:.0f} |"
+        )
+    plain = report["plain_tube"]
+    head = (
+        f"**FEA of {report['notches_modelled']} proximal notch(es)**, refinement "
+        f"{report['refinement']}: {report['elements']} hexahedra, {report['solve_s']:.1f} s. "
+        f"Rotation under the bending cable (F_b {report['bending_tension_n']:.3g} N, "
+        f"{report['bending_tension_source']}); stress at the governing corner under the "
+        "transverse tip load."
+    )
+    tube = (
+        f"Plain tube vs beam theory: bending error {100 * plain['bending_error']:+.3f} %, "
+        f"torsion error {100 * plain['torsion_error']:+.3f} %."
+    )
+    findings = "\n".join(f"- {m}" for m in report["messages"])
+    return "\n\n".join(part for part in (head, "\n".join(rows), tube, findings) if part)
