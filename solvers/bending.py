@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from notchtube.solvers.cache import BuildCache
 from notchtube.solvers.chain import Chain, ChainLayout
+from notchtube.solvers.corrections import notch_correction
 from notchtube.solvers.design import MAX_TENSION_N, Design, check_value
 from notchtube.solvers.gripper_cable import CablePath, gripper_cable_path
 from notchtube.solvers.material import TwoDomainLaw, moment_curvature
@@ -54,11 +55,21 @@ class SegmentModel:
     """mm, straight segment length."""
     groups: tuple[tuple[np.ndarray, Any], ...]
     """(notch indices, MomentCurvature) per distinct depth: vectorised curvature inverse."""
+    root: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    """(N,) rad/(N mm), elastic rotation of each notch's beam roots into the rings per unit
+    moment, k b / (E1 I_y) (solvers/corrections.py, model.md §13; 0 for the paper model)."""
+    correction: Any = None
+    """`NotchCorrection` of the design (model.correction)."""
 
     @property
     def count(self) -> int:
         """Number of notches."""
         return len(self.widths)
+
+    def angle(self, moment: np.ndarray) -> np.ndarray:
+        """(N,) rad, unclipped notch angle for bending moments (N mm): rest + h kappa(M)
+        + root M (model.md §5.5, §13)."""
+        return self.rest + self.widths * self.curvature(moment) + self.root * moment
 
     def curvature(self, moment: np.ndarray) -> np.ndarray:
         """Curvature (1/mm) of every notch for its bending moment (N mm)."""
@@ -101,6 +112,7 @@ def _build_model(design: Design) -> SegmentModel:
         [s.closure_angle(h, n.stop_gap) for s, h in zip(sections, widths, strict=True)]
     )
     neutral = np.array([s.neutral_x for s in sections])
+    correction = notch_correction(design, sections)
     return SegmentModel(
         design=design,
         sections=sections,
@@ -113,6 +125,8 @@ def _build_model(design: Design) -> SegmentModel:
         extreme_fibre=np.array([s.extreme_fibre for s in sections]),
         length=n.segment_length,
         groups=tuple(groups),
+        root=correction.bend_root,
+        correction=correction,
     )
 
 
@@ -143,7 +157,7 @@ def _tension_out(
 
 
 def capstan(tension: float, angles: np.ndarray, friction: float, unloading: bool) -> CableForces:
-    """Capstan tensions along the notches (model.md §5).
+    """Capstan tensions along the notches (docs/model.md §5).
 
     Loading (cable sliding proximally): T_out = T_in exp(-mu |theta|); unloading reverses
     the exponent's sign. `tension` is the actuator force F_b in N.
@@ -249,6 +263,7 @@ class State:
             "recoverable_strain": self.design.material.recoverable_strain,
             "solve_ms": float(self.solve_ms),
         }
+        out["model"] = segment_model(self.design).correction.to_dict()
         out["gripper_cable"] = gp.to_dict() if gp is not None else None
         return out
 
@@ -346,7 +361,7 @@ def _fixed_point(
 ) -> tuple[np.ndarray, float, int, bool]:
     """Fixed point theta = update(theta) by Anderson acceleration (type II, `memory`
     previous steps), clipped to [lo, hi]; `omega` relaxes the plain step. When the residual
-    grows the history is dropped and omega halved (model.md §5's oscillation guard).
+    grows the history is dropped and omega halved (docs/model.md §5's oscillation guard).
     Returns (theta, residual rad, iterations, converged)."""
     xs: list[np.ndarray] = []
     rs: list[np.ndarray] = []
@@ -432,14 +447,14 @@ def _equilibrium(
 
     def update(theta: np.ndarray) -> np.ndarray:
         moment = moments_of(theta)
-        return np.clip(model.rest + model.widths * model.curvature(moment), lo, hi)
+        return np.clip(model.angle(moment), lo, hi)
 
     # Start from the frictionless, straight-geometry solution (or the caller's seed).
     if initial is not None and len(initial) == model.count:
         theta = np.clip(np.asarray(initial, dtype=float), lo, hi)
     else:
         moment0 = f_b * model.arm
-        theta = np.clip(model.rest + model.widths * model.curvature(moment0), lo, hi)
+        theta = np.clip(model.angle(moment0), lo, hi)
 
     tol = settings.tolerance
     budget = settings.max_iterations
@@ -526,7 +541,7 @@ def bending_cable_points(state: State) -> np.ndarray:
 
 
 def backbone_moments(state: State) -> np.ndarray:
-    """Route (b) of model.md §5: the moment at each notch middle (N mm) from cutting the
+    """Route (b) of docs/model.md §5: the moment at each notch middle (N mm) from cutting the
     backbone only and summing, from the tip down, the bending cable's anchor force and
     every distal wall normal and friction force at its bend point (deformed geometry),
     plus the external tip load and the gripper cable's moments.

@@ -1,4 +1,4 @@
-"""Hybrid gripper mechanics (model.md §8): three-bar lever kinematics/statics, V-groove seat.
+"""Hybrid gripper mechanics (docs/model.md §8): three-bar lever kinematics/statics, V-groove seat.
 
 Pure numpy on a validated `Gripper`; must not import geometry/, app/, a mesh or a UI.
 """

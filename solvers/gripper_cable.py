@@ -80,7 +80,7 @@ class CablePath:
 
     def moments(self, mid: np.ndarray) -> np.ndarray:
         """Bending moment (N mm, positive towards +x) the cable adds at each notch middle
-        `mid` (N, 2): the cut cable's pull on the distal body, model.md §6."""
+        `mid` (N, 2): the cut cable's pull on the distal body, docs/model.md §6."""
         if self.proximal is None or self.distal is None:
             return force_moment(self.anchor, self.tension * _unit(self.actuator - self.anchor), mid)
         chain = self.chain
@@ -206,7 +206,7 @@ def _tangent_on_arc(
 
 
 def gripper_cable_path(chain: Chain, design: Any, tension: float) -> CablePath:
-    """Shortest path of the gripper cable for the chain's shape (model.md §6).
+    """Shortest path of the gripper cable for the chain's shape (docs/model.md §6).
 
     Tangent points: a sign-change scan of t(s) x (A - W(s)) (distal) and
     t(s) x (W(s) - B) (proximal) over the notch arcs (on rigid rings the product is

@@ -1,5 +1,5 @@
 """Superelastic Nitinol as two linear domains and the tabulated moment-curvature law of a section.
-Pure numpy on NotchSection quadrature points (model.md §3); no bending chain, design I/O, mesh or UI.
+Pure numpy on NotchSection quadrature points (docs/model.md §3); no bending chain, design I/O, mesh or UI.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ FAR = 1e6
 
 @dataclass(frozen=True)
 class TwoDomainLaw:
-    """Odd-symmetric bilinear stress-strain law (model.md §3), equal in tension and compression."""
+    """Odd-symmetric bilinear stress-strain law (docs/model.md §3), equal in tension and compression."""
 
     youngs_modulus: float
     """E1, MPa: first (austenite) domain."""

@@ -1,4 +1,4 @@
-"""Notch cross-sections (model.md §2, §4): closed-form properties, quadrature points, closure.
+"""Notch cross-sections (docs/model.md §2, §4): closed-form properties, quadrature points, closure.
 Pure numpy geometry of one section; no material law, no bending chain, no mesh or UI imports.
 """
 
@@ -43,7 +43,7 @@ class NotchSection:
     area: float
     """Whole section area, mm^2 (both beams for bilateral)."""
     neutral_x: float
-    """x_n, mm: elastic neutral axis (centroid) rel. the tube axis; model.md ȳ = -x_n."""
+    """x_n, mm: elastic neutral axis (centroid) rel. the tube axis; docs/model.md ȳ = -x_n."""
     i_bend: float
     """I_y,tot, mm^4: second moment about the neutral axis for bending in the x-z plane."""
     i_transverse: float
@@ -100,7 +100,7 @@ class NotchSection:
         self, width: float = 1.0, stop_gap: float = 0.0, rest_angle: float = 0.0
     ) -> float:
         """Extreme-fibre strain when the notch closes: `bending_strain` at the closure
-        angle (model.md §4). A plain notch from straight gives c_max / r_t, whatever its
+        angle (docs/model.md §4). A plain notch from straight gives c_max / r_t, whatever its
         width h (mm); a stop gap s (mm) scales it by s / h; a rest angle (rad) moves it.
         For the uncut tube it is 1 (a tube has no gap that closes).
         """
@@ -109,7 +109,7 @@ class NotchSection:
 
 
 # ----------------------------------------------------------------------------------------
-# Cut geometry (model.md §2, §2.4): wall offsets and angles, beam width at the ID, and the
+# Cut geometry (docs/model.md §2, §2.4): wall offsets and angles, beam width at the ID, and the
 # depth range validation allows. The one copy: design validation, the optimiser's bounds,
 # the closed forms and geometry/notchcut.py all call these.
 # ----------------------------------------------------------------------------------------
@@ -119,7 +119,7 @@ def cut_offset(outer_radius: float, depth: float) -> float:
     """x of the cut wall nearest the section's material (parallel walls), mm.
 
     Bilateral: c = r_o - d (the cuts are |x| >= c); unilateral: -d' = r_o - g (the cut is
-    x >= r_o - g, d' = g - r_o as in model.md §2.2). For radial walls it is where the cut
+    x >= r_o - g, d' = g - r_o as in docs/model.md §2.2). For radial walls it is where the cut
     walls meet the outer surface projected on x.
     """
     return outer_radius - depth
@@ -154,7 +154,7 @@ def beam_width_at_id(
     Bilateral radial 2 r_i sin alpha; bilateral parallel 2 min(c, r_i); unilateral radial
     2 r_i sin(phi/2); unilateral parallel the chord 2 sqrt(r_i^2 - d'^2) of the bore at the
     cut plane, and for both unilateral walls at most the spine's depth 2 r_o - g on -x
-    (model.md §2.4: "g < 2 r_o - minimum spine").
+    (docs/model.md §2.4: "g < 2 r_o - minimum spine").
     """
     r_o, r_i = outer_radius, inner_radius
     if pattern == "bilateral":
@@ -198,7 +198,7 @@ def bending_strain(angle: Any, rest_angle: Any, width: Any, extreme_fibre: Any) 
     """Extreme-fibre bending strain of notches at angle theta (rad): |theta - theta_rest|
     c_max / h. The notch turns by theta - theta_rest about its neutral axis over its width
     h (mm), so its curvature is (theta - theta_rest) / h and the fibre c_max (mm) from the
-    neutral axis strains by that times c_max (model.md §2.2, §4). Arrays broadcast.
+    neutral axis strains by that times c_max (docs/model.md §2.2, §4). Arrays broadcast.
 
     The one formula of the actuation strain (solvers/bending.py `State.strains`, shown on
     the review mesh) and the closure strain (stress check, optimiser).
@@ -214,7 +214,7 @@ def tube_second_moment(outer_radius: float, inner_radius: float) -> float:
 
 def notch_closure_angle(width: float, stop_gap: float, contact_radius: float) -> float:
     """Notch angle at contact, rad: h / r_t for a plain notch (stop_gap 0), s / r_t with a
-    stop gap s (model.md §4); width h, stop_gap s and contact_radius r_t in mm, 0 < s <= h."""
+    stop gap s (docs/model.md §4); width h, stop_gap s and contact_radius r_t in mm, 0 < s <= h."""
     if not width > 0.0:
         raise ValueError(f"width: {width!r} must be > 0 mm")
     if not 0.0 <= stop_gap <= width:
@@ -224,7 +224,7 @@ def notch_closure_angle(width: float, stop_gap: float, contact_radius: float) ->
 
 
 # ----------------------------------------------------------------------------------------
-# Closed forms (model.md §2). Each returns the region's properties about the tube centre.
+# Closed forms (docs/model.md §2). Each returns the region's properties about the tube centre.
 # ----------------------------------------------------------------------------------------
 
 
@@ -290,7 +290,7 @@ def _strip_first_moment(r: float, k: float) -> float:
 
 
 def _segment(r: float, offset: float) -> tuple[float, float, float, float]:
-    """Disc segment {x <= -offset} of radius r (York, model.md §2.2, with d' = offset).
+    """Disc segment {x <= -offset} of radius r (York, docs/model.md §2.2, with d' = offset).
 
     Returns (area, first moment of -x, integral x^2, integral y^2) about the centre; the
     segment angle phi = 2 acos(d'/r) is clipped to [0, 2 pi] (line outside the disc)."""
@@ -574,7 +574,7 @@ def notch_section(
     walls: str = "radial",
     quadrature: int = 24,
 ) -> NotchSection:
-    """Section of one notch (model.md §2); radii and depth in mm.
+    """Section of one notch (docs/model.md §2); radii and depth in mm.
 
     Bilateral: `depth` d per side, 0 <= d < r_o (d = 0 is the uncut limit, two half
     annuli). Radial walls give two annular sectors of half-angle alpha, sin alpha = 1 - d/r_o;

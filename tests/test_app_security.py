@@ -1,6 +1,6 @@
 """Security review of the dashboard: hostile text, foreign origins, forged GUI values,
 runaway background tasks, stale verdicts, unrecoverable loads and malformed frames
-(a real viser server on port 0 and probe tabs; the fixtures of test_app_server)."""
+(a real viser server on port 0 and probe tabs; fixtures in conftest.py)."""
 
 from __future__ import annotations
 
@@ -15,21 +15,26 @@ import msgspec
 import pytest
 import viser
 import websockets.sync.client
-from notchtube.app.guard import OriginPolicy, normalise_origins
-from notchtube.app.probe import ProbeClient
-from notchtube.app.server import start
-from notchtube.app.text import EXCERPT_CHARS, quoted, safe
-from notchtube.app.tools import FEA_LOCK
+from notchtube.app.dashboard import FEA_LOCK, OriginPolicy, normalise_origins, start
+from notchtube.app.dashboard.text import EXCERPT_CHARS, quoted, safe
 from notchtube.solvers.design import Design, DesignError
-from test_app_server import Tab, dashboard, tab
 from websockets.exceptions import InvalidStatus
 
-__all__ = ["dashboard", "tab"]  # pytest fixtures, imported for use here
+from tests.support.probe import ProbeClient
+from tests.support.tabs import Tab
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
 IFRAME = "<iframe srcdoc=\"<script>parent.document.title='X'</script>\"></iframe>"
 HOSTILE = (IFRAME, "<style>body{display:none}</style>", '<meta http-equiv="refresh" content="0">')
+
+
+def _load_paper_optimum(tab: Tab) -> None:
+    """A design whose check passes: the optimised preset on the paper's model (the
+    FEA-corrected model does not validate its 0.1 mm notches on 0.2 mm rings)."""
+    paper = Design.preset("optimised").with_values({"model.correction": "none"})
+    tab.session.upload_design("optimised-paper.json", json.dumps(paper.to_dict()).encode())
+    assert tab.session.wait_idle(60)
 
 
 def _raw(handle: object) -> str:
@@ -279,19 +284,18 @@ def test_calibration_time_limit_discards_a_late_result(tab: Tab, monkeypatch) ->
 def test_failed_analysis_clears_the_previous_verdict(tab: Tab, monkeypatch) -> None:
     """The review's case: the gripper report rejects a jaw geometry validation accepted
     (validation now rejects max_jaw_angle 20 itself, so the report is made to raise)."""
-    import notchtube.app.session as session_mod
+    import notchtube.app.dashboard._session as session_mod
 
-    tab.session.load_preset("optimised")
-    assert tab.session.wait_idle(60)
+    _load_paper_optimum(tab)
     assert "PASS" in _raw(tab.session.panels.check_text)
-    real = session_mod.gripper_markdown
+    real = session_mod.gripper_readout
 
     def report(design: Design) -> str:
         if design.name == "D1 reference segment":
             raise DesignError("gripper.max_jaw_angle", "20 deg is below the 25.9 deg needed")
         return real(design)
 
-    monkeypatch.setattr(session_mod, "gripper_markdown", report)
+    monkeypatch.setattr(session_mod, "gripper_readout", report)
     d1 = Design.preset("default").to_dict()
     tab.session.upload_design("d1.json", json.dumps(d1).encode())
     assert tab.session.wait_idle(60)
@@ -303,10 +307,9 @@ def test_failed_analysis_clears_the_previous_verdict(tab: Tab, monkeypatch) -> N
 
 
 def test_check_that_raises_replaces_the_verdict_with_the_reason(tab: Tab, monkeypatch) -> None:
-    import notchtube.app.session as session_mod
+    import notchtube.app.dashboard._session as session_mod
 
-    tab.session.load_preset("optimised")
-    assert tab.session.wait_idle(60)
+    _load_paper_optimum(tab)
     assert "PASS" in _raw(tab.session.panels.check_text)
     real = session_mod.stress_check
 
@@ -323,7 +326,7 @@ def test_check_that_raises_replaces_the_verdict_with_the_reason(tab: Tab, monkey
 
 # -- 6. a failed first update of a loaded design -----------------------------------------------
 def test_failed_load_keeps_the_last_good_design_and_recovers(tab: Tab, monkeypatch) -> None:
-    import notchtube.app.session as session_mod
+    import notchtube.app.dashboard._session as session_mod
 
     real = session_mod.solve
 
@@ -358,7 +361,7 @@ def test_malformed_frames_are_one_log_line_and_the_tab_carries_on(
             msgspec.msgpack.encode({"type": "ViewerCameraMessage", "wxyz": "x"}),
             msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": uuid, "updates": [1]}),
         ]
-        with caplog.at_level(logging.WARNING, logger="notchtube.app.guard"):
+        with caplog.at_level(logging.WARNING, logger="notchtube.app.dashboard._guard"):
             for frame in frames:
                 tab.probe._ws.send(frame)
             tab.probe._ws.send("text frame")

@@ -1,4 +1,4 @@
-"""Quasi-static bending model: closed forms, golden numbers, invariants (model.md §5)."""
+"""Quasi-static bending model: closed forms, golden numbers, invariants (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -8,16 +8,18 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from interface_keys import SOLVE_KEYS
 from notchtube.solvers import Design, DesignError
 from notchtube.solvers.bending import backbone_moments, capstan, segment_model, solve, tension_sweep
 from notchtube.solvers.sections import section_for
+
+from tests.support.interface_keys import SOLVE_KEYS
 
 LINEAR_60 = {"material.youngs_modulus": 60000.0, "material.plateau_modulus": 60000.0}
 
 
 def d1(**values) -> Design:
-    base = {"cables.bending_cable_offset": 1.15, **LINEAR_60}
+    """The paper's reference D1 (linear 60 GPa, paper model: its golden numbers)."""
+    base = {"cables.bending_cable_offset": 1.15, "model.correction": "none", **LINEAR_60}
     base.update(values)
     return Design.default().with_values(base)
 
@@ -83,15 +85,21 @@ def test_moment_routes_agree_superelastic_with_gripper() -> None:
     np.testing.assert_allclose(backbone_moments(state), state.moments, rtol=0.01)
 
 
-def test_angle_non_decreasing_in_tension_and_proximal_bends_more() -> None:
-    design = Design.default()
+@pytest.mark.parametrize("correction", ["none", "fea"])
+def test_angle_non_decreasing_in_tension_and_proximal_bends_more(correction: str) -> None:
+    """Loading: the moment falls distally, so the proximal notch bends more; with the FEA
+    correction the base notch is the exception (its roots sit in the stiff clamped base,
+    k_base < k_interior) and the rule holds from notch 2 on."""
+    design = Design.default().with_values({"model.correction": correction})
+    first = 0 if correction == "none" else 1
     previous = -1.0
     for f_b in np.linspace(0.0, 12.0, 49):
         state = solve(design, f_b)
         assert state.converged
         assert state.bending_angle >= previous - 1e-12
         previous = state.bending_angle
-        assert np.all(np.diff(state.angles) <= 1e-12), "distal notch bent more than proximal"
+        diff = np.diff(state.angles[first:])
+        assert np.all(diff <= 1e-12), "distal notch bent more than proximal"
 
 
 def test_unloading_lies_above_loading() -> None:

@@ -13,9 +13,10 @@ import warnings
 
 import numpy as np
 import pytest
-from interface_keys import CHECK_KEYS, SOLVE_KEYS
 from notchtube.app.cli import main, parse_value, to_json
 from notchtube.solvers import Design
+
+from tests.support.interface_keys import CHECK_KEYS, SOLVE_KEYS
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -210,7 +211,11 @@ def test_check_json_keys_and_d1_fails(capsys) -> None:
 
 def test_optimise_writes_a_design_that_passes(tmp_path, capsys) -> None:
     out_path = tmp_path / "best.toml"
-    code, out, _ = run(capsys, "optimise", "--json", "--out", str(out_path))
+    paper = tmp_path / "d1-paper.json"  # the paper model's problem (docs/model.md §10, §13.7)
+    paper.write_text(
+        json.dumps(Design.default().with_values({"model.correction": "none"}).to_dict())
+    )
+    code, out, _ = run(capsys, "optimise", str(paper), "--json", "--out", str(out_path))
     data = json.loads(out)
     assert code == 0 and len(data["solvers"]) == 2
     assert all(run_["converged"] for run_ in data["solvers"])
@@ -368,15 +373,15 @@ def test_json_output_has_no_infinity_or_nan(tmp_path, capsys, monkeypatch) -> No
 
 
 def test_python_warnings_never_reach_the_user(capsys, monkeypatch) -> None:
-    from notchtube.app import cli
+    from notchtube.app.cli import _mechanics
 
-    real = cli.cmd_gripper
+    real = _mechanics.cmd_gripper
 
     def noisy(args):  # type: ignore[no-untyped-def]
         warnings.warn("overflow encountered in dot", RuntimeWarning, stacklevel=1)
         return real(args)
 
-    monkeypatch.setattr(cli, "cmd_gripper", noisy)
+    monkeypatch.setattr(_mechanics, "cmd_gripper", noisy)
     code, out, err = run(capsys, "gripper", "--json")
     assert code == 0 and err == "" and json.loads(out)["jaw_force_n"] > 0
 
@@ -456,3 +461,14 @@ def test_set_values_have_limits(capsys, value: str, fragment: str) -> None:
     code, _, err = run(capsys, "solve", "--set", f"notches.count={value}")
     assert code == 2 and err.startswith("error: notches.count: ") and fragment in err, err
     assert err.count("\n") == 1 and len(err) < 300
+
+
+def test_every_solve_and_check_says_which_model_produced_it(capsys) -> None:
+    code, out, _ = run(capsys, "solve", "--bending-tension", "1")
+    assert code == 0 and "model             FEA-corrected notches" in out
+    code, out, _ = run(capsys, "solve", "--set", "model.correction=none")
+    assert code == 0 and "model             paper model" in out
+    code, out, _ = run(capsys, "check", "--json")
+    assert json.loads(out)["model"]["correction"] == "fea"
+    code, out, _ = run(capsys, "check")
+    assert "- model: FEA-corrected" in out

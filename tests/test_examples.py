@@ -33,13 +33,24 @@ def test_solve_and_plot_writes_the_hysteresis_loop(tmp_path: Path, capsys) -> No
     assert len(svg.findall("{http://www.w3.org/2000/svg}polyline")) == 2
 
 
-@pytest.mark.parametrize(("preset", "passes"), [("default", False), ("optimised", True)])
-def test_check_preset_reports_the_verdict(preset: str, passes: bool, capsys) -> None:
-    result = example("check_preset")["main"](preset)
+@pytest.mark.parametrize(
+    ("preset", "correction", "passes"),
+    [
+        ("default", "none", False),
+        ("optimised", "none", True),  # the paper model's optimum passes on that model
+        ("default", None, False),
+        ("optimised", None, False),  # FEA: short notches on short rings, not validated
+    ],
+)
+def test_check_preset_reports_the_verdict(preset, correction, passes: bool, capsys) -> None:
+    result = example("check_preset")["main"](preset, correction)
     assert bool(result["passes"]) is passes
-    if preset == "default":  # D1 fails at 142 % of first yield (docs/model.md §7)
+    out = capsys.readouterr().out
+    if preset == "default" and correction == "none":  # paper: 142 % of first yield (§7.8)
         assert result["utilisation"] == pytest.approx(1.42, rel=0.03)
-    assert ("PASS" if passes else "FAIL") in capsys.readouterr().out
+    if correction is None:  # the corrected model says which model and its knock-down
+        assert "model: FEA-corrected" in out and "FE-measured bound" in out
+    assert ("PASS" if passes else "FAIL") in out
 
 
 def test_export_files_writes_every_format(tmp_path: Path) -> None:

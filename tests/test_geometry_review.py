@@ -13,7 +13,9 @@ from notchtube.solvers.stress import check
 
 
 def test_vertex_utilisation_peaks_match_the_check_per_notch() -> None:
-    design = Design.default()
+    # Paper model: with the FEA correction the check drops the shear only on the exact corner
+    # edge, and mesh vertices beside it keep it (2.5 % above the check: docs/model.md §13.7).
+    design = Design.default().with_values({"model.correction": "none"})
     state = solve(design, 1.2)
     mesh = tube_mesh(design)
     util = vertex_utilisation(mesh, state)

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from notchtube.app.controls import all_controls
+from notchtube.app.dashboard._controls import all_controls
 from notchtube.solvers.design import (
     TABLES,
     Design,

@@ -1,6 +1,6 @@
 """Two-domain Nitinol law and tabulated moment-curvature: exact linear limit, monotonicity,
 inverse accuracy, neutral-axis equilibrium, odd symmetry and an independent strip-integration
-reference (model.md §3, §4)."""
+reference (docs/model.md §3, §4)."""
 
 from __future__ import annotations
 
@@ -365,7 +365,7 @@ def test_perfectly_plastic_unilateral_far_past_full_yield() -> None:
 
 
 def test_frictionless_d1_reference_angle() -> None:
-    """model.md §5: D1, d_c = 1.15, E1 = 60 GPa linear, F_b = 4 N -> Theta ~ 44.4 deg."""
+    """docs/model.md §5: D1, d_c = 1.15, E1 = 60 GPa linear, F_b = 4 N -> Theta ~ 44.4 deg."""
     s = notch_section(R_O, R_I, D1_DEPTH, "bilateral")
     table = moment_curvature(s, TwoDomainLaw(60000.0, 450.0, 60000.0))
     theta = min(table.curvature_at(4.0 * (1.15 + 0.0)) * 0.25, s.closure_angle(0.25))

@@ -1,4 +1,4 @@
-"""Structural optimisation (model.md §10): two methods agree, the result passes the full
+"""Structural optimisation (docs/model.md §10): two methods agree, the result passes the full
 check and sits on its active constraints, rounding, catalogue ranking, infeasibility."""
 
 from __future__ import annotations
@@ -19,7 +19,10 @@ from notchtube.solvers.optimise import (
 )
 from notchtube.solvers.stress import check
 
-D1 = Design.default()
+D1 = Design.default().with_values({"model.correction": "none"})
+"""The paper model's default problem (docs/model.md §10): its optimum is the `optimised`
+preset. Under the FEA-corrected model that optimum is outside the validated stress range
+(§13.4, tests/test_corrections.py), and re-deriving it is open (§13.7)."""
 
 
 @pytest.fixture(scope="module")
@@ -68,8 +71,10 @@ def test_returned_design_passes_check_and_beats_d1(default_problem) -> None:
 
 def test_shipped_preset_is_the_optimiser_result(default_problem) -> None:
     result, _ = default_problem
-    preset = Design.preset("optimised")
-    assert preset.name == "Optimised (passes 1 N)" == result.design.name
+    preset = Design.preset("optimised").with_values({"model.correction": "none"})
+    assert result.design.name == "Optimised (passes 1 N)"  # under the paper model
+    assert preset.name == "Paper-model optimum (fails the FE-corrected check)"
+    assert not check(Design.preset("optimised")).passes  # the default, corrected model
     for section in ("tube", "notches", "material", "load", "optimisation", "gripper"):
         assert getattr(preset, section) == getattr(result.design, section)
     assert Design.preset("d1-earlier").notches == D1.notches

@@ -1,5 +1,5 @@
 """Notch sections: golden numbers, closed forms against independent integration, limits,
-quadrature exactness, corners, extreme fibre and closure (model.md §2, §4)."""
+quadrature exactness, corners, extreme fibre and closure (docs/model.md §2, §4)."""
 
 from __future__ import annotations
 
@@ -124,7 +124,7 @@ def _make(case: tuple[str, str, float], tube: tuple[float, float]) -> NotchSecti
 
 
 # ----------------------------------------------------------------------------------------
-# Golden numbers (model.md §2.1)
+# Golden numbers (docs/model.md §2.1)
 # ----------------------------------------------------------------------------------------
 
 

@@ -1,4 +1,4 @@
-"""Stress check under the transverse tip load and tip deflection (model.md §7): golden
+"""Stress check under the transverse tip load and tip deflection (docs/model.md §7): golden
 numbers, closed forms from the independent chain, invariants, the sweep, the report."""
 
 from __future__ import annotations
@@ -8,14 +8,12 @@ import math
 
 import numpy as np
 import pytest
-from interface_keys import CHECK_KEYS
 from notchtube.solvers import Design
 from notchtube.solvers.bending import jaw_point, segment_model, solve
 from notchtube.solvers.chain import Chain
 from notchtube.solvers.sections import notch_section, section_for
 from notchtube.solvers.stress import (
     CORNERS,
-    benchmarks,
     branch_angles,
     check,
     evaluate,
@@ -24,7 +22,12 @@ from notchtube.solvers.stress import (
     torsion_model,
 )
 
-D1 = Design.default()
+from tests.support.interface_keys import CHECK_KEYS
+
+PAPER = {"model.correction": "none"}
+"""The paper's model (docs/model.md §7): the golden numbers and closed forms of this module
+are its own; the FEA-corrected model is tested against FE in tests/test_corrections.py."""
+D1 = Design.default().with_values(PAPER)
 UNIFORM_90 = np.full(12, math.radians(90.0) / 12)
 
 
@@ -44,7 +47,7 @@ def chain_levers(design: Design, angles: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def test_golden_d1_at_90_degrees_proximal_notch() -> None:
-    """model.md §7: torsion ≈ 16.3 N·mm, M_x ≈ 7.3 N·mm, corner σ_z ≈ 579 MPa (±3 %) at
+    """docs/model.md §7: torsion ≈ 16.3 N·mm, M_x ≈ 7.3 N·mm, corner σ_z ≈ 579 MPa (±3 %) at
     the proximal notch; fails 450 MPa, driven by torsion (transverse bending adds ~10 %)."""
     r = load_response(D1, UNIFORM_90)
     torsion, moment = r.torsion[0, 0], r.transverse_moment[0, 0]  # notch 1, proximal face
@@ -104,7 +107,7 @@ def test_tip_deflection_castigliano_closed_form_and_golden() -> None:
     expected = force * np.sum(r_z**2 * h / (e * sec.i_transverse) + r_x**2 / k_t)
     got = load_response(D1, UNIFORM_90).tip_deflection
     assert got == pytest.approx(expected, rel=1e-10)
-    assert got == pytest.approx(0.09, rel=0.05)  # model.md "≈ 0.09 mm" (we get 0.087)
+    assert got == pytest.approx(0.09, rel=0.05)  # docs/model.md "≈ 0.09 mm" (we get 0.087)
     # Linear elastic: halving E doubles the deflection.
     soft = D1.with_values({"material.youngs_modulus": 25000.0, "material.plateau_modulus": 2500.0})
     assert load_response(soft, UNIFORM_90).tip_deflection == pytest.approx(2 * got, rel=1e-10)
@@ -299,6 +302,8 @@ def test_evaluate_matches_check_and_unilateral_runs() -> None:
 
 
 def test_benchmark_hook_reports_the_target() -> None:
+    from benchmarks.stress import benchmarks
+
     row = benchmarks(quick=True)["check_20_notches"]
     # The figure is a real timing of check() on 20 notches: positive, ordered, and within a
     # factor of the target (a hook that timed nothing, or the wrong call, fails).

@@ -3,7 +3,7 @@ command; numbers from the same `to_dict()` keys the `--json` output has)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from notchtube.app.present._rows import fitted_rows, needle_rows, notch_rows
 
@@ -22,6 +22,17 @@ def _yes(flag: bool) -> str:
     return "yes" if flag else "no"
 
 
+def model_line(model: dict[str, Any]) -> str:
+    """One line naming the notch model that produced a result (the `model` JSON key)."""
+    if model.get("correction") == "none":
+        return "paper model (uncorrected Euler-Bernoulli notches, guided-beam torsion)"
+    valid = "inside" if model.get("valid") else "OUTSIDE"
+    return (
+        f"FEA-corrected notches (corrections {model.get('corrections_version')}), design "
+        f"{valid} the validated range"
+    )
+
+
 def solve_text(state: State) -> str:
     """`notchtube solve`: angle, influence, tip, strain, convergence, per-notch table."""
     data = state.to_dict()
@@ -35,6 +46,7 @@ def solve_text(state: State) -> str:
         f"tip position      x {tip[0]:.3f}, y {tip[1]:.3f}, z {tip[2]:.3f} mm",
         f"max strain        {100 * data['max_strain']:.2f} % (first yield {100 * design.material.yield_strain:.2f} %, recoverable {100 * design.material.recoverable_strain:.1f} %)",
         f"converged         {data['converged']} in {data['iterations']} iterations (residual {data['residual_rad']:.1e} rad, {data['solve_ms']:.2f} ms)",
+        f"model             {model_line(data['model'])}",
         "notch  angle_deg  closed  moment_Nmm  tension_in_N",
     ]
     for row in notch_rows(state):

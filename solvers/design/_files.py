@@ -25,8 +25,8 @@ MAX_NESTING = 8
 """Deepest nesting of tables/arrays a data file may have (a design needs 3)."""
 MAX_INT_DIGITS = 309
 """Digits of the longest integer a data file may hold (beyond it, no float can hold it)."""
-_EXCERPT = 40
-"""Characters of a bad value quoted in a message."""
+EXCERPT_CHARS = 40
+"""Characters of a bad value echoed in a message (`excerpt`)."""
 
 PathLike = str | os.PathLike[str]
 
@@ -50,9 +50,15 @@ class FileWriteError(DesignError):
         super().__init__("file", f"cannot write {self.path!r}: {reason}{tail}")
 
 
-def excerpt(text: str, limit: int = _EXCERPT) -> str:
-    """`repr` of at most `limit` characters of `text` (with "..." when cut)."""
-    return repr(text) if len(text) <= limit else repr(text[:limit]) + "..."
+def excerpt(value: object, limit: int = EXCERPT_CHARS) -> str:
+    """A short echoed value for a message (the one helper for it): the `repr` of `value`,
+    at most `limit` characters of a string (or of another value's repr), with "..." when
+    cut. One line, quotes closed, control characters escaped; not escaped for markdown
+    (the dashboard's `text.quoted`/`safe` add that)."""
+    if isinstance(value, str):
+        return repr(value) if len(value) <= limit else repr(value[:limit]) + "..."
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 def read_bounded(path: PathLike, limit: int, key: str = "file") -> bytes:

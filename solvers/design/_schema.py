@@ -23,7 +23,7 @@ MAX_TENSION_N = 1000.0
 MAX_NOTCH_CLOSURE_DEG = 90.0
 """deg, the largest angle one notch may close through (width or stop gap / r_t). The rings
 either side of a closed notch meet at 180 deg; 90 deg keeps the constant-curvature notch
-model (model.md §5) and the meshes meaningful."""
+model (docs/model.md §5) and the meshes meaningful."""
 MAX_TOTAL_CLOSURE_DEG = 360.0
 """deg, the largest total bending angle at closure: beyond one full turn the planar
 segment runs into itself."""
@@ -50,7 +50,7 @@ class DesignError(ValueError):
 
 
 def _depth_bounds(d: Design) -> tuple[float, float]:
-    """The open interval a depth must lie in before the minimum-beam rule (model.md §2.4)."""
+    """The open interval a depth must lie in before the minimum-beam rule (docs/model.md §2.4)."""
     r_o, r_i = d.tube.outer_radius, d.tube.inner_radius
     if d.notches.pattern == "bilateral":
         return 0.0, r_o
@@ -627,6 +627,11 @@ class Model:
         hi=1.0,
         lo_open=True,
         step=0.05,
+    )
+    correction: str = key(
+        help="fea: the analytic model corrected by the FE notch-cell campaign "
+        "(static/corrections.json, model.md §13); none: the paper's uncorrected model",
+        choices=("fea", "none"),
     )
 
 

@@ -1,7 +1,7 @@
 """Validation of a built `Design`: every key against its `Limit` in the key table, in a
 fixed order, plus the rules that tie several keys together (list lengths, the minimum
 beam, closure, the gripper linkage). Raises `DesignError(key, message)` naming the key,
-the value and the limit (model.md §2.4).
+the value and the limit (docs/model.md §2.4).
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def _validate_lists(d: Design) -> None:
 
 
 def _validate_depths(d: Design) -> None:
-    """Depths against the cut's range (solvers/sections.py `depth_range`, model.md §2.4)."""
+    """Depths against the cut's range (solvers/sections.py `depth_range`, docs/model.md §2.4)."""
     from notchtube.solvers.sections import beam_width_at_id, depth_range
 
     n, r_o, r_i = d.notches, d.tube.outer_radius, d.tube.inner_radius
@@ -106,7 +106,7 @@ def _validate_depths(d: Design) -> None:
 
 def _validate_closure(d: Design) -> None:
     """Closure angle of every notch (<= `MAX_NOTCH_CLOSURE_DEG`), of the segment (<=
-    `MAX_TOTAL_CLOSURE_DEG`) and rest angles within closure (model.md §4)."""
+    `MAX_TOTAL_CLOSURE_DEG`) and rest angles within closure (docs/model.md §4)."""
     from notchtube.solvers.sections import contact_radius, notch_closure_angle
 
     n, r_o, r_i = d.notches, d.tube.outer_radius, d.tube.inner_radius

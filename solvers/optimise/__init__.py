@@ -1,12 +1,11 @@
-"""Structural optimisation of the notched segment over stock tubes (model.md §10).
+"""Structural optimisation of the notched segment over stock tubes (docs/model.md §10).
 
 Pure numpy/scipy on solvers/stress's evaluation and check; never imports geometry/ or app/.
 
 - `_stock.py`: the stock-tube catalogue;
 - `_problem.py`: one tube's continuous problem and one method's run at a notch count;
 - `_search.py`: the search over notch counts;
-- `_results.py`: rounding, re-check, `optimise_tube`, `optimise` and their results;
-- `bench.py`: the `notchtube bench` entries.
+- `_results.py`: rounding, re-check, `optimise_tube`, `optimise` and their results.
 """
 
 from notchtube.solvers.optimise._problem import (
@@ -26,7 +25,6 @@ from notchtube.solvers.optimise._results import (
     optimise_tube,
 )
 from notchtube.solvers.optimise._stock import MAX_STOCK_TUBES, STOCK_FILE, StockTube, load_stock
-from notchtube.solvers.optimise.bench import benchmarks
 
 __all__ = [
     "CONSTRAINTS",
@@ -42,7 +40,6 @@ __all__ = [
     "SolverRun",
     "StockTube",
     "TubeOptimum",
-    "benchmarks",
     "load_stock",
     "optimise",
     "optimise_tube",

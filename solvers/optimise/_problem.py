@@ -1,4 +1,4 @@
-"""One tube's continuous problem (model.md §10): maximise Theta_max over (depth, width)
+"""One tube's continuous problem (docs/model.md §10): maximise Theta_max over (depth, width)
 at a fixed notch count, constraints from the stress evaluation, one scipy method per run.
 """
 

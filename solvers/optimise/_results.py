@@ -324,7 +324,7 @@ def optimise(
     stock: str | Path | Sequence[StockTube] | None = None,
     progress: Progress | None = None,
 ) -> OptimisationResult:
-    """Maximise Theta_max (model.md §10) for the design's tube (`stock` None), a catalogue
+    """Maximise Theta_max (docs/model.md §10) for the design's tube (`stock` None), a catalogue
     file ("default" = the shipped static/stock_tubes.toml) or a list of tubes; every tube is
     optimised with both methods, rounded to the laser resolution, re-checked and ranked.
 

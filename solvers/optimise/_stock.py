@@ -64,7 +64,7 @@ def load_stock(path: str | Path | None = None) -> tuple[StockTube, ...]:
         )
         if not isinstance(tubes_value, list):
             raise DesignError(
-                "stock.tube", f"{_show(tubes_value)} must be an array of [[tube]] tables"
+                "stock.tube", f"{excerpt(tubes_value)} must be an array of [[tube]] tables"
             )
         rows = tubes_value
         if len(rows) > MAX_STOCK_TUBES:
@@ -74,7 +74,7 @@ def load_stock(path: str | Path | None = None) -> tuple[StockTube, ...]:
     tubes = []
     for i, row in enumerate(rows, start=1):
         if not isinstance(row, dict):
-            raise DesignError(f"stock[{i}]", f"{_show(row)} must be a table")
+            raise DesignError(f"stock[{i}]", f"{excerpt(row)} must be a table")
         try:
             od, inner = _stock_mm(row["outer_diameter"]), _stock_mm(row["inner_diameter"])
         except (KeyError, TypeError, ValueError, OverflowError):
@@ -87,7 +87,7 @@ def load_stock(path: str | Path | None = None) -> tuple[StockTube, ...]:
             )
         name = row.get("name")
         if name is not None and not isinstance(name, str):
-            raise DesignError(f"stock[{i}].name", f"{_show(name)} is not a string")
+            raise DesignError(f"stock[{i}].name", f"{excerpt(name)} is not a string")
         tubes.append(StockTube(str(name or f"{od:g} x {inner:g}")[:200], od, inner))
     if not tubes:
         raise DesignError("stock", f"{str(path)!r} lists no tubes")
@@ -102,11 +102,3 @@ def _stock_mm(value: Any) -> float:
     if not math.isfinite(number):
         raise ValueError(value)
     return number
-
-
-def _show(value: Any) -> str:
-    """A short excerpt of a bad catalogue value for a message."""
-    if isinstance(value, str):
-        return excerpt(value)
-    text = repr(value)
-    return text if len(text) <= 40 else text[:40] + "..."

@@ -1,4 +1,4 @@
-"""Transverse-load stress check over the reachable poses, and tip deflection (model.md §7).
+"""Transverse-load stress check over the reachable poses, and tip deflection (docs/model.md §7).
 
 Pure numpy on solvers/bending.py's segment model and solvers/chain.py's batched chain;
 never imports geometry/, app/ or a UI.
@@ -7,7 +7,7 @@ never imports geometry/, app/ or a UI.
 - `_segment.py`: the cached tension-independent `Segment` (keyed on `mechanics_key`);
 - `_poses.py`: exact branch poses; `_field.py`: levers, loads, stresses, deflection;
 - `_sweep.py`: sweep of both branches, `evaluate`; `_check.py`: `check` and its result;
-- `_messages.py`: the check's messages; `bench.py`: the `notchtube bench` entry.
+- `_messages.py`: the check's messages (benchmarks: benchmarks/stress.py).
 """
 
 from notchtube.solvers.stress._check import (
@@ -36,7 +36,6 @@ from notchtube.solvers.stress._torsion import (
     stress_coefficients,
     torsion_model,
 )
-from notchtube.solvers.stress.bench import benchmarks
 
 __all__ = [
     "BRANCHES",
@@ -56,7 +55,6 @@ __all__ = [
     "PointStress",
     "StressCoefficients",
     "TorsionModel",
-    "benchmarks",
     "branch_angles",
     "check",
     "check_points",

@@ -1,4 +1,4 @@
-"""The stress check (model.md §7): sweep both branches, add the current pose, find the
+"""The stress check (docs/model.md §7): sweep both branches, add the current pose, find the
 governing point, evaluate the criteria, and the result types with their JSON keys.
 """
 
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from notchtube.solvers.bending import solve
+from notchtube.solvers.bending import segment_model, solve
 from notchtube.solvers.design import Design
 from notchtube.solvers.stress._messages import LIMIT_TOLERANCE, check_messages
 from notchtube.solvers.stress._poses import POSES_PER_BRANCH
@@ -32,7 +32,8 @@ class BranchCurve:
     utilisation: np.ndarray
     """(P,) max over notches and check points."""
     tip_deflection: np.ndarray
-    """(P,) mm under the transverse load (notches; rings and gripper rigid)."""
+    """(P,) mm under the transverse load (paper model: notches, rings and gripper rigid;
+    FEA-corrected: notches plus the elastic base, rings and tip, gripper rigid)."""
     governing_notch: np.ndarray
     """(P,) 0-based notch of the max utilisation."""
 
@@ -147,11 +148,13 @@ class CheckResult:
     closing_tension: float
     """N, bending tension that closes every notch on the loading branch (inf: cannot)."""
     tip_deflection: float
-    """mm, max over the sweep (notches; rings and gripper rigid)."""
+    """mm, max over the sweep (paper model: notches only; FEA-corrected: notches plus the
+    elastic uncut tube pieces; gripper rigid)."""
     tip_deflection_current: float
     """mm, at the current pose."""
     tube_deflection: float
-    """mm, what elastic uncut tube pieces would add at the pose of max tip deflection."""
+    """mm, the uncut tube pieces' share at the pose of max tip deflection (included in
+    `tip_deflection` by the FEA-corrected model, what they would add to the paper's)."""
     notch_utilisation: np.ndarray
     """(N,) at the governing pose."""
     notch_utilisation_max: np.ndarray
@@ -200,6 +203,7 @@ class CheckResult:
             "messages": list(self.messages),
             "sweep_resolution_deg": math.degrees(self.sweep_resolution),
             "torsion_model": TORSION_MODELS[self.design.notches.pattern],
+            "model": segment_model(self.design).correction.to_dict(),
             "elapsed_ms": self.elapsed_ms,
         }
 
@@ -211,7 +215,7 @@ def check(
     *,
     samples: int = POSES_PER_BRANCH,
 ) -> CheckResult:
-    """Stress check under the design's transverse tip load (model.md §7).
+    """Stress check under the design's transverse tip load (docs/model.md §7).
 
     Sweeps Theta from the unloaded pose to every notch closed on the loading and the
     unloading branch (friction makes them differ: the poses between them are what the
@@ -256,15 +260,18 @@ def check(
         curves=curves,
         sweep_resolution=float(max(s.max() if len(s) else 0.0 for s in steps)),
     )
-    criteria = _criteria(design, result)
+    corr = segment_model(design).correction
+    criteria = _criteria(design, result, corr)
     messages = check_messages(design, seg, state, result, criteria)
+    messages += _model_messages(corr)
     if not state.converged:
         messages.append(
             f"the current pose did not converge ({state.iterations} iterations); its "
             "stresses are approximate"
         )
+    validated = corr.valid or corr.correction == "none"
     return CheckResult(
-        passes=all(c.ok for c in criteria),
+        passes=all(c.ok for c in criteria) and validated,
         criteria=criteria,
         messages=tuple(messages),
         elapsed_ms=(time.perf_counter() - start) * 1e3,
@@ -293,7 +300,7 @@ def _governing(seg: Segment, run: Sweep, p: int, j: int, f: int, q: int) -> Gove
         utilisation=float(run.utilisation[p, j, f, q]),
         normal_stress=float(stress.normal[p, j, f, q]),
         torsion_normal_stress=float(torque * seg.coefficients[0][j, f, q]),
-        bending_normal_stress=float(moment * seg.coefficients[1][j, 0, q]),
+        bending_normal_stress=float(moment * seg.coefficients[1][j, f, q]),
         shear_stress=float(stress.shear[p, j, f, q]),
         torsion=torque,
         transverse_moment=moment,
@@ -319,12 +326,16 @@ def _curves(run: Sweep, sampled: np.ndarray) -> tuple[BranchCurve, ...]:
     return tuple(out)
 
 
-def _criteria(design: Design, r: dict[str, Any]) -> tuple[Criterion, ...]:
+def _criteria(design: Design, r: dict[str, Any], corr: Any) -> tuple[Criterion, ...]:
+    """The four criteria; with the FEA correction the stress utilisation and the tip
+    deflection carry the corrections' validation band as a knock-down (docs/model.md §13)."""
     opt = design.optimisation
+    stress_kd = 1.0 + corr.band.get("stress", 0.0)
+    deflection_kd = 1.0 + corr.band.get("deflection", 0.0)
     rows = (
-        ("stress utilisation", r["utilisation"], 1.0, ""),
+        ("stress utilisation", r["utilisation"] * stress_kd, 1.0, ""),
         ("closure strain", r["closure_strain"], design.material.recoverable_strain, ""),
-        ("tip deflection", r["tip_deflection"], opt.max_tip_deflection, "mm"),
+        ("tip deflection", r["tip_deflection"] * deflection_kd, opt.max_tip_deflection, "mm"),
         ("closing tension", r["closing_tension"], opt.max_bending_tension, "N"),
     )
     # A value on its limit up to rounding (e.g. a depth cut exactly to the strain limit) passes.
@@ -332,3 +343,25 @@ def _criteria(design: Design, r: dict[str, Any]) -> tuple[Criterion, ...]:
         Criterion(name, value, limit, unit, value <= limit * (1.0 + LIMIT_TOLERANCE))
         for name, value, limit, unit in rows
     )
+
+
+def _model_messages(corr: Any) -> list[str]:
+    """Which model produced the verdict, its knock-down and its validity (§13)."""
+    out = [corr.label()]
+    if corr.band:
+        stress = 1.0 + corr.band.get("stress", 0.0)
+        why = (
+            "the FE-measured bound of FE / analytic corner σ_z over the held-out multi-notch "
+            "FEA (the FEA stress tables are not validated, docs/model.md §13.4)"
+            if corr.stress_model == "bound"
+            else "the corner stress's validation error against the held-out FEA"
+        )
+        out.append(
+            "the FEA-corrected model's measured error is applied as a knock-down before the "
+            f"verdict: stress utilisation x {stress:.3g} ({why}), tip deflection x "
+            f"{1.0 + corr.band.get('deflection', 0.0):.3g}"
+        )
+    out += list(corr.messages)
+    if corr.messages and corr.correction != "none":
+        out.append("passes is not granted on the model alone outside the validated range")
+    return out

@@ -1,7 +1,7 @@
 """Load effects of the transverse tip load, vectorised over poses x notches x points:
 jaw-point levers from the batched chain, torque and moment at the notch faces, stresses,
 Castigliano tip deflection; `section_stress` at arbitrary points and `load_response` of
-one pose (model.md §7).
+one pose (docs/model.md §7).
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
-from notchtube.solvers.bending import State
+from notchtube.solvers.bending import State, segment_model
 from notchtube.solvers.chain import ChainBatch
 from notchtube.solvers.design import Design
 from notchtube.solvers.stress._segment import Segment, segment
@@ -99,9 +99,11 @@ class Field(NamedTuple):
     stress: Stress
     """(P, N, 2, Q) MPa at the check points of both faces."""
     deflection: np.ndarray
-    """(P,) mm, Castigliano tip deflection from the notches (rings, gripper rigid)."""
+    """(P,) mm, Castigliano tip deflection: notches (and, rings elastic, the uncut tube
+    pieces); gripper rigid."""
     tube_deflection: np.ndarray
-    """(P,) mm, what the uncut tube pieces (base, rings, tip) would add."""
+    """(P,) mm, the uncut tube pieces' (base, rings, tip) share: in `deflection` when the
+    rings are elastic (FEA correction), what they would add otherwise."""
 
 
 def load_field(
@@ -118,9 +120,12 @@ def load_field(
     stress = stress_at(torque[..., None], moment[..., None], force, coef)
     youngs = seg.design.material.youngs_modulus
     arm = lev.mid_lateral + seg.lever_offset
-    compliance = lev.mid_axial**2 * seg.widths / (youngs * seg.i_transverse)
+    compliance = lev.mid_axial**2 * seg.transverse_length / (youngs * seg.i_transverse)
     compliance = compliance + arm**2 / seg.torsion_stiffness
-    return Field(torque, moment, stress, force * compliance.sum(axis=1), force * lev.tube)
+    deflection = force * compliance.sum(axis=1)
+    if seg.rings_elastic:  # FEA correction: rings, base and tip are elastic (§13)
+        deflection = deflection + force * lev.tube
+    return Field(torque, moment, stress, deflection, force * lev.tube)
 
 
 # ----------------------------------------------------------------------------------------
@@ -166,6 +171,20 @@ def section_stress(
     torque = force * (lateral[0] + weight * (lateral[1] - lateral[0]) + seg.lever_offset[j])
     moment = force * (axial[0] + weight * (axial[1] - axial[0]))
     coef = stress_coefficients(seg.sections[j], float(seg.widths[j]), seg.torsion[j], points, along)
+    corr = segment_model(design).correction
+    if not corr.corner_shear:  # the corner edges are traction-free: σ_z only, like the check
+        section = seg.sections[j]
+        gap = np.linalg.norm(points[:, None, :] - section.corners[None, :, :], axis=-1)
+        edge = gap.min(axis=1) <= 1e-9 * section.outer_radius
+        coef = coef._replace(
+            shear_t=np.where(edge, 0.0, coef.shear_t), shear_v=np.where(edge, 0.0, coef.shear_v)
+        )
+    if corr.correction != "none":  # FEA ratios, linear between the faces (§13)
+        r_t, r_m = corr.stress_torsion[j], corr.stress_bending[j]
+        coef = coef._replace(
+            warp=coef.warp * (r_t[0] + weight * (r_t[1] - r_t[0])),
+            bend=coef.bend * (r_m[0] + weight * (r_m[1] - r_m[0])),
+        )
     stress = stress_at(torque, moment, force, coef)
     return PointStress(stress.von_mises, stress.von_mises / design.allowable_stress)
 
@@ -187,7 +206,7 @@ class LoadResponse:
     utilisation: np.ndarray
     """(N,) max σ_vm / allowable over the notch's check points."""
     tip_deflection: float
-    """mm, notches only (rings and gripper rigid)."""
+    """mm, notches (plus the elastic tube pieces with the FEA correction); gripper rigid."""
     tube_deflection: float
     """mm, the uncut tube pieces' share if they were elastic."""
     points: tuple[str, ...]

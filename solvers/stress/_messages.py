@@ -1,5 +1,5 @@
 """Plain-language findings of the stress check, each with what to change when a
-criterion fails (model.md §4, §7)."""
+criterion fails (docs/model.md §4, §7)."""
 
 from __future__ import annotations
 
@@ -67,16 +67,26 @@ def check_messages(
             f"({_pct(design.material.yield_strain)}), {zone}"
         )
     limit = design.optimisation.max_tip_deflection
-    tube = f"; elastic rings would add about {r['tube_deflection']:.3f} mm"
+    tube = r["tube_deflection"]
+    if seg.rings_elastic:  # FEA-corrected model: the rings are in the deflection (§13)
+        what = (
+            f"FEA-corrected notches plus elastic base, rings and tip ({tube:.3f} mm of it); "
+            "gripper rigid"
+        )
+        extra = ""
+    else:  # the paper's model: rigid rings; say what elastic ones would add
+        what = "notches only, rings and gripper rigid"
+        extra = f"; elastic rings would add about {tube:.3f} mm"
     if ok["tip deflection"]:
         out.append(
             f"tip deflection under {force:g} N: up to {r['tip_deflection']:.3f} mm over the "
-            f"bending range (limit {limit:g} mm; notches only, rings and gripper rigid{tube})"
+            f"bending range (limit {limit:g} mm; {what}{extra})"
         )
     else:
         out.append(
             f"tip deflection under {force:g} N reaches {r['tip_deflection']:.3f} mm, above the "
-            f"{limit:g} mm limit: use narrower notches or shallower cuts (stiffer beams){tube}"
+            f"{limit:g} mm limit ({what}): use narrower notches or shallower cuts (stiffer "
+            f"beams){extra}"
         )
     closing = r["closing_tension"]
     cap = design.optimisation.max_bending_tension
@@ -97,7 +107,7 @@ def check_messages(
 
 
 def _strain_message(design: Design, seg: Segment, closure: float) -> str:
-    """Closure strain against first yield and the recoverable strain (model.md §4)."""
+    """Closure strain against first yield and the recoverable strain (docs/model.md §4)."""
     material = design.material
     eps_y, eps_r = material.yield_strain, material.recoverable_strain
     text = f"closure strain {_pct(closure)}"
@@ -121,7 +131,7 @@ def _strain_message(design: Design, seg: Segment, closure: float) -> str:
         return (
             f"{text} is past first yield ({_pct(eps_y)}) but within the recoverable strain "
             f"({_pct(eps_r)}): fully closed notches work in the superelastic plateau, as plain "
-            f"notches usually do (model.md §4) — recoverable, with hysteresis; "
+            f"notches usually do (docs/model.md §4) — recoverable, with hysteresis; "
             f"{gap(gap_y, 'close them before first yield')}"
         )
     return (

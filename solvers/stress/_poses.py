@@ -1,4 +1,4 @@
-"""Exact notch angles on the friction branches (model.md §5 without gripper tension or
+"""Exact notch angles on the friction branches (docs/model.md §5 without gripper tension or
 in-plane tip load), vectorised over poses: the poses the stress sweep samples.
 """
 
@@ -20,7 +20,7 @@ def branch_angles(design: Design, tensions: np.ndarray, branch: str = "loading")
     no gripper tension and no in-plane tip load.
 
     Exact for that case: the cable moment does not depend on the shape, so notch j only
-    sees T_in,j = F_b exp(-+mu sum_{k<j} |theta_k|) and the fixed point of model.md §5 is
+    sees T_in,j = F_b exp(-+mu sum_{k<j} |theta_k|) and the fixed point of docs/model.md §5 is
     solved notch by notch from the base (a tabulated inverse, vectorised over the poses).
     """
     if branch not in BRANCHES:

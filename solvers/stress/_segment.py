@@ -16,6 +16,7 @@ from notchtube.solvers.design import MAX_TENSION_N, Design
 from notchtube.solvers.material import TwoDomainLaw, moment_curvature
 from notchtube.solvers.sections import NotchSection
 from notchtube.solvers.stress._torsion import (
+    CORNERS,
     TorsionModel,
     check_points,
     stress_coefficients,
@@ -46,6 +47,12 @@ class Segment:
     lever_offset: np.ndarray
     """(N,) mm, -x_sc: add to r_x (from the tube axis) for the lever about the shear centre."""
     torsion_stiffness: np.ndarray
+    """(N,) N mm/rad: k_t / f_t (FEA-corrected twist, docs/model.md §13; k_t for the paper
+    model)."""
+    transverse_length: np.ndarray
+    """(N,) mm, h_eff,x of transverse bending (h for the paper model)."""
+    rings_elastic: bool
+    """The uncut tube pieces' compliance is part of the tip deflection (FEA correction)."""
     coefficients: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     """warp (N, 2, Q) with the face signs, bend, shear_t, shear_v (N, 1, Q), collinear (N, 1, 1)."""
     primary: np.ndarray
@@ -82,17 +89,33 @@ def segment(design: Design) -> Segment:
 
 
 def _tension_nodes(
-    table: Any, width: float, rest: float, closure: float, arm: float, friction: float
+    table: Any,
+    width: float,
+    rest: float,
+    closure: float,
+    arm: float,
+    friction: float,
+    root: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Angle nodes (K,) and the tension entering the notch that holds them, loading and
     unloading (K,) each: the inverse of theta = clip(rest + h kappa(T_mean arm)) with the
-    Capstan mean tension T_mean = T_in (1 + exp(-+mu |theta|)) / 2 (model.md §5)."""
+    Capstan mean tension T_mean = T_in (1 + exp(-+mu |theta|)) / 2 (docs/model.md §5)."""
     k_close = max((closure - rest) / width, 0.0)
     # The table's nodes (where M(kappa) bends) plus an even grid: between nodes the inverse
     # is linear in theta while the Capstan factor is not (error ~ (mu dtheta)^2 / 8).
     kappa = np.union1d(table.kappa[table.kappa < k_close], np.linspace(0.0, k_close, 65))
     moment = np.asarray(table.moment_at(kappa), dtype=float)
-    angle = np.clip(rest + width * kappa, -closure, closure)
+    # `root` rad/(N mm): the corrected model's beam-root rotation (docs/model.md §13)
+    raw = rest + width * kappa + root * moment
+    if root > 0.0 and len(raw) > 1 and raw[-1] > closure:
+        # the roots close the notch at a smaller curvature: end the nodes at the crossing
+        last = int(np.argmax(raw >= closure))
+        if last > 0:
+            t = (closure - raw[last - 1]) / (raw[last] - raw[last - 1])
+            kappa = np.append(kappa[:last], kappa[last - 1] + t * (kappa[last] - kappa[last - 1]))
+            moment = np.asarray(table.moment_at(kappa), dtype=float)
+            raw = rest + width * kappa + root * moment
+    angle = np.clip(raw, -closure, closure)
     wrap = friction * np.abs(angle)
     with np.errstate(divide="ignore", over="ignore"):  # a vanishing arm: inf = cannot
         scale = 2.0 * moment / arm if arm > 0.0 else np.where(moment > 0.0, np.inf, 0.0)
@@ -106,18 +129,21 @@ def _build_segment(design: Design) -> Segment:
     material = design.material
     law = TwoDomainLaw.from_material(material)
     mu = design.cables.friction
-    keys = zip(model.sections, model.widths.tolist(), model.rest.tolist(), strict=True)
-    unique: dict[tuple[NotchSection, float, float], int] = {}
+    keys = zip(
+        model.sections, model.widths.tolist(), model.rest.tolist(), model.root.tolist(), strict=True
+    )
+    unique: dict[tuple[NotchSection, float, float, float], int] = {}
     group = np.array([unique.setdefault(k, len(unique)) for k in keys])
     _, labels, beams = check_points(model.sections[0])
+    corr = model.correction
     tors, coefs, nodes = [], [], []
-    for section, width, rest in unique:
+    for section, width, rest, root in unique:
         tors.append(torsion_model(section, width, material.youngs_modulus, material.shear_modulus))
         coefs.append(stress_coefficients(section, width, tors[-1], check_points(section)[0], 1.0))
         closure = section.closure_angle(width, design.notches.stop_gap)
         arm = design.cables.bending_cable_offset - section.neutral_x
         table = moment_curvature(section, law)
-        nodes.append(_tension_nodes(table, width, rest, closure, arm, mu))
+        nodes.append(_tension_nodes(table, width, rest, closure, arm, mu, root))
     size = max(len(g[0]) for g in nodes)
 
     def stacked(which: int) -> np.ndarray:
@@ -137,6 +163,20 @@ def _build_segment(design: Design) -> Segment:
     coef = [np.array([c[k] for c in coefs])[group] for k in range(4)]
     collinear = np.array([c.collinear for c in coefs])[group]
     torsion = tuple(tors[g] for g in group)
+    # FEA correction (docs/model.md §13): corner stress scaled per face, no shear on the
+    # traction-free corner edge; torsion and transverse compliance of the cells.
+    corner = np.array([label in CORNERS for label in labels])
+    warp = FACE_SIGN[None, :, None] * coef[0][:, None, :]
+    bend = np.repeat(coef[1][:, None, :], 2, axis=1)
+    shear_t = coef[2][:, None, :]
+    shear_v = coef[3][:, None, :]
+    if corr.correction != "none":
+        warp = warp * np.where(corner, corr.stress_torsion[:, :, None], 1.0)
+        bend = bend * np.where(corner, corr.stress_bending[:, :, None], 1.0)
+    if not corr.corner_shear:
+        shear_t = np.where(corner, 0.0, shear_t)
+        shear_v = np.where(corner, 0.0, shear_v)
+    stiffness = np.array([t.stiffness for t in torsion]) / corr.torsion_factor
     bilateral = design.notches.pattern == "bilateral"
     return Segment(
         design=design,
@@ -149,14 +189,10 @@ def _build_segment(design: Design) -> Segment:
         extreme_fibre=model.extreme_fibre,
         i_transverse=np.array([s.i_transverse for s in model.sections]),
         lever_offset=-np.array([t.shear_centre_x for t in torsion]),
-        torsion_stiffness=np.array([t.stiffness for t in torsion]),
-        coefficients=(
-            FACE_SIGN[None, :, None] * coef[0][:, None, :],
-            coef[1][:, None, :],
-            coef[2][:, None, :],
-            coef[3][:, None, :],
-            collinear[:, None, None].astype(float),
-        ),
+        torsion_stiffness=stiffness,
+        transverse_length=corr.transverse_length,
+        rings_elastic=corr.rings_elastic,
+        coefficients=(warp, bend, shear_t, shear_v, collinear[:, None, None].astype(float)),
         primary=np.array([0, 1, 2, 3, 8, 9]) if bilateral else np.arange(len(labels)),
         labels=labels,
         beams=beams,

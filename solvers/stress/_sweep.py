@@ -1,5 +1,5 @@
 """The sweep over the reachable poses (both friction branches, plus any extra poses) and
-`evaluate`, the constraint values the optimiser needs (model.md §7, §10).
+`evaluate`, the constraint values the optimiser needs (docs/model.md §7, §10).
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ class Evaluation:
 def evaluate(design: Design, samples: int = POSES_PER_BRANCH) -> Evaluation:
     """Constraint values of a design over its reachable poses (no gripper tension)."""
     seg = segment(design)
-    run = sweep(seg, samples, points=seg.primary, tube=False)
+    run = sweep(seg, samples, points=seg.primary, tube=seg.rings_elastic)
     return Evaluation(
         utilisation=float(run.utilisation.max()),
         tip_deflection=float(run.field.deflection.max()),

@@ -1,4 +1,4 @@
-"""Per-notch torsion model and stress coefficients at the check points (model.md §7).
+"""Per-notch torsion model and stress coefficients at the check points (docs/model.md §7).
 
 How one notch section carries the transverse load's torque (bilateral: guided beams;
 unilateral: open arc) and the stress per unit load at section points; no poses, no cache.
@@ -16,7 +16,7 @@ from notchtube.solvers.sections import NotchSection
 CORNERS = ("A", "B", "C", "D")
 
 TORSION_MODELS = {
-    "bilateral": "guided beams (model.md §7): the two beams carry the torque as opposite "
+    "bilateral": "guided beams (docs/model.md §7): the two beams carry the torque as opposite "
     "forces T/(2 ȳ_b), each fixed at one ring and guided at the other (end moments P h/2), "
     "i.e. restrained warping with Γ = 2 I_y,b ȳ_b²",
     "unilateral": "thin-walled open arc (Vlasov): restrained warping (bimoment T_w h/2, "

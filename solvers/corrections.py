@@ -1,0 +1,438 @@
+"""FEA corrections of the analytic notch model (docs/model.md §13): the one place where the
+FE notch-cell campaign (static/corrections.json, built by scripts/build_corrections.py)
+enters the live model. Pure numpy/scipy; the tables are read once per process (cached).
+
+What each correction multiplies (per notch j, position base / interior / tip):
+
+- actuation bending: θ = θ_rest + h κ(M) + M k b / (E₁ I_y): the Euler-Bernoulli notch of
+  length h plus the elastic rotation of its beam roots into the rings (effective length
+  h + k b, b the section depth in the bending plane); k from the cells;
+- torsion: 1 / k_t,FE = f_t / k_t (k_t the guided-beam or open-arc stiffness of §7);
+- transverse bending: M_x h_eff,x / (E₁ I_x) with h_eff,x = h + k_x b;
+- corner stress: on the traction-free corner edge the stress is uniaxial, σ = |σ_z| (no
+  corner shear). `stress_model` "tables": σ_z = r_T σ_T + r_M σ_M, r_T and r_M the FE /
+  analytic ratios of the refinement-2 cells' corner stress per unit torque and per unit
+  transverse moment at that face; "bound" (shipped, §13.4): r_T = r_M = 1 and the check's
+  knock-down is the FE-measured bound of FE / analytic σ_z over the held-out multi-notch
+  FEA (the cell ratio tables did not validate).
+
+`model.correction = "none"` gives the paper's model: k = k_x = 0, f_t = r = 1, the corner
+shear of §7.3 kept and rings rigid.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from notchtube.solvers.cache import BuildCache
+from notchtube.solvers.design import STATIC_DIR
+from notchtube.solvers.sections import NotchSection
+from scipy.interpolate import RegularGridInterpolator
+
+if TYPE_CHECKING:
+    from notchtube.solvers.design import Design
+
+CORRECTIONS_FILE = Path(STATIC_DIR) / "corrections.json"
+"""The shipped tables (rebuilt by `python scripts/build_corrections.py`)."""
+MODELS = ("fea", "none")
+"""Values of `model.correction`."""
+STRESS_MODELS = ("tables", "bound")
+"""How the FEA-corrected model treats the corner stress (JSON "stress_model")."""
+POSITIONS = ("base", "periodic", "tip")
+"""Cell positions: notch 1 (next to the base), interior notches, the last notch."""
+QUANTITIES = (
+    "k_bend",
+    "k_transverse",
+    "log_torsion",
+    "stress_torsion_proximal",
+    "stress_torsion_distal",
+    "stress_bending_proximal",
+    "stress_bending_distal",
+)
+"""Tabulated quantities: k, k_x (-), ln f_t, r_T and r_M at each face (-)."""
+AXES = ("wall", "cut", "width", "ring")
+"""Table axes: t / r_o, the cut (beam half-angle α in degrees, bilateral; depth g / OD,
+unilateral), h / r_o and u / r_o (the last two interpolated in their logarithm)."""
+AXIS_TEXT = {
+    "wall": "t/r_o",
+    "cut": "α (deg)",
+    "width": "h/r_o",
+    "ring": "u/r_o",
+}
+AXIS_TEXT_UNILATERAL = {**AXIS_TEXT, "cut": "g/OD"}
+
+
+def section_depth(section: NotchSection) -> float:
+    """b, mm: extent of the section in the bending plane (x): 2 r_o sin α for a bilateral
+    radial notch, the spine depth for a unilateral one (from the corners to -r_o)."""
+    x = section.corners[:, 0]
+    if section.pattern == "bilateral":
+        return float(x.max() - x.min())
+    return float(x.max() + section.outer_radius)
+
+
+def cut_parameter(section: NotchSection) -> float:
+    """The table's cut axis: beam half-angle α in degrees (bilateral) or g / OD (unilateral)."""
+    if section.pattern == "bilateral":
+        return math.degrees(section.half_angle)
+    return section.depth / (2.0 * section.outer_radius)
+
+
+def family(section: NotchSection) -> str:
+    """ "bilateral-radial", "unilateral-parallel", ...: the campaign family of a section."""
+    return f"{section.pattern}-{section.walls}"
+
+
+@dataclass(frozen=True)
+class Table:
+    """One family and position: axes and gridded quantities (NaN-free)."""
+
+    axes: dict[str, np.ndarray]
+    """Axis values (natural units: t/r_o, α deg or g/OD, h/r_o, u/r_o)."""
+    values: dict[str, np.ndarray]
+    """Quantity -> array of shape (len(axes[a]) for a in AXES)."""
+    stress_axes: dict[str, np.ndarray] | None = None
+    """Axes of the corner-stress quantities when they have their own (finer-mesh) grid."""
+
+    def _axes(self, quantity: str) -> dict[str, np.ndarray]:
+        if quantity.startswith("stress") and self.stress_axes is not None:
+            return self.stress_axes
+        return self.axes
+
+    @functools.cached_property
+    def interpolators(self) -> dict[str, RegularGridInterpolator]:
+        """Linear interpolation in (t/r_o, cut, ln h/r_o, ln u/r_o)."""
+        out = {}
+        for q, v in self.values.items():
+            axes = self._axes(q)
+            grid = tuple(np.log(axes[a]) if a in ("width", "ring") else axes[a] for a in AXES)
+            out[q] = RegularGridInterpolator(grid, v, bounds_error=False, fill_value=None)
+        return out
+
+    def lookup(self, groups: np.ndarray) -> dict[str, np.ndarray]:
+        """Quantities at (K, 4) groups [t/r_o, cut, h/r_o, u/r_o], clamped to the table."""
+        out = {}
+        for q, f in self.interpolators.items():
+            axes = self._axes(q)
+            g = np.array(groups, dtype=float, ndmin=2)
+            for i, a in enumerate(AXES):
+                g[:, i] = np.clip(g[:, i], axes[a][0], axes[a][-1])
+            g[:, 2:] = np.log(g[:, 2:])
+            out[q] = f(g)
+        return out
+
+
+@dataclass(frozen=True)
+class Corrections:
+    """The parsed static/corrections.json."""
+
+    version: str
+    """Corrections version (date of the campaign and the fit)."""
+    tables: dict[str, dict[str, Table]]
+    """family -> position -> Table."""
+    fallback: dict[str, str]
+    """family without base/tip cells -> family whose position effect it borrows."""
+    band: dict[str, float]
+    """Validation error band (fractions): "stress", "deflection", "rotation"."""
+    domain: dict[str, Any]
+    """Validated range per family (JSON "domain")."""
+    raw: dict[str, Any]
+    stress_model: str = "tables"
+    """"tables" (r_T, r_M from the cells) or "bound" (analytic σ_z, band = FE bound)."""
+
+    def table(self, fam: str, position: str) -> Table | None:
+        """The table of a family at a position (None when the campaign has none)."""
+        return self.tables.get(fam, {}).get(position)
+
+
+@functools.lru_cache(maxsize=4)
+def load_corrections(path: str | None = None) -> Corrections:
+    """Read and parse the corrections file once per process (cached on its path)."""
+    file = Path(path) if path is not None else CORRECTIONS_FILE
+    data = json.loads(file.read_text(encoding="utf-8"))
+    tables: dict[str, dict[str, Table]] = {}
+    for fam, positions in data["tables"].items():
+        tables[fam] = {}
+        for position, body in positions.items():
+            axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
+            stress = body.get("stress")
+            values = {
+                q: np.array(stress[q] if stress and q in stress else body[q], dtype=float)
+                for q in QUANTITIES
+            }
+            stress_axes = (
+                {a: np.array(stress["axes"][a], dtype=float) for a in AXES} if stress else None
+            )
+            tables[fam][position] = Table(axes, values, stress_axes)
+    return Corrections(
+        version=str(data["version"]),
+        tables=tables,
+        fallback=dict(data.get("fallback", {})),
+        band={k: float(v) for k, v in data["band"].items()},
+        domain=data["domain"],
+        raw=data,
+        stress_model=_stress_model(data),
+    )
+
+
+def _stress_model(data: dict[str, Any]) -> str:
+    model = str(data.get("stress_model", "tables"))
+    if model not in STRESS_MODELS:
+        raise ValueError(f"stress_model: {model!r} must be one of {', '.join(STRESS_MODELS)}")
+    return model
+
+
+@dataclass(frozen=True, eq=False)
+class NotchCorrection:
+    """Per-notch factors of the live model (arrays (N,), base first; (N, 2) per face)."""
+
+    correction: str
+    """"fea" or "none"."""
+    version: str
+    """Corrections version ("" for "none")."""
+    bend_k: np.ndarray
+    """k (-): the beam roots add k b to the notch length h in actuation bending."""
+    bend_root: np.ndarray
+    """rad/(N·mm): k b / (E₁ I_y), the root rotation per unit bending moment."""
+    transverse_length: np.ndarray
+    """mm: h_eff,x = h + k_x b, the length of the notch in transverse bending."""
+    torsion_factor: np.ndarray
+    """f_t (-): twist per torque = f_t / k_t."""
+    stress_torsion: np.ndarray
+    """(N, 2) r_T at the proximal and distal face."""
+    stress_bending: np.ndarray
+    """(N, 2) r_M at the proximal and distal face."""
+    corner_shear: bool
+    """False with the FEA correction: corners are on the traction-free edge (σ_z only)."""
+    rings_elastic: bool
+    """True with the FEA correction: the uncut tube pieces' compliance is in the tip
+    deflection (the FEA has elastic rings)."""
+    valid: bool
+    """Every notch inside the validated range of the corrections."""
+    messages: tuple[str, ...]
+    """One line per notch outside the validated range."""
+    groups: np.ndarray
+    """(N, 4) [t/r_o, cut, h/r_o, u/r_o] of each notch."""
+    slenderness: np.ndarray
+    """(N,) h / b."""
+    band: dict[str, float]
+    """Validation error band of the corrections (empty for "none")."""
+    stress_model: str = "tables"
+    """"tables": r_T, r_M from the cells; "bound": r = 1, the band is the FE-measured
+    bound of the analytic corner σ_z; "" for the paper model."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The `model` key of `solve --json` / `check --json`."""
+        return {
+            "correction": self.correction,
+            "corrections_version": self.version or None,
+            "valid": bool(self.valid),
+            "band": dict(self.band),
+            "stress_model": self.stress_model or None,
+            "messages": list(self.messages),
+        }
+
+    def label(self) -> str:
+        """One line for text output."""
+        if self.correction == "none":
+            return "model: paper (uncorrected analytic model, model.correction = none)"
+        state = "inside" if self.valid else "OUTSIDE"
+        stress = (
+            "; corner stress: analytic σ_z on the traction-free corner edge (no corner shear) "
+            f"x the FE-measured bound {1.0 + self.band.get('stress', 0.0):.3g}"
+            if self.stress_model == "bound"
+            else "; corner stress from the FE cells' ratios"
+        )
+        return (
+            f"model: FEA-corrected (corrections {self.version}; bending, torsion and "
+            f"transverse compliance from FE notch cells{stress}), design {state} the "
+            "validated range"
+        )
+
+
+def _position(j: int, count: int) -> str:
+    if j == 0:
+        return "base"
+    return "tip" if j == count - 1 else "periodic"
+
+
+def _ring(spacings: tuple[float, ...], j: int, count: int) -> float:
+    """mm, ring length of notch j's cell: the mean of its neighbouring spacings (the one
+    ring of the first and last notch)."""
+    if count == 1:
+        return math.inf
+    before = spacings[j - 1] if j > 0 else spacings[0]
+    after = spacings[j] if j < count - 1 else spacings[-1]
+    if j == 0:
+        return after
+    if j == count - 1:
+        return before
+    return 0.5 * (before + after)
+
+
+def _domain_messages(
+    corr: Corrections, fam: str, groups: np.ndarray, slender: np.ndarray, count: int
+) -> list[str]:
+    dom = corr.domain.get(fam)
+    if dom is None:
+        return [f"no FEA corrections for {fam} notches; verify with FEA"]
+    text = AXIS_TEXT_UNILATERAL if fam.startswith("unilateral") else AXIS_TEXT
+    out = []
+    if count < 2:
+        out.append("a single notch has no ring for the cell model; verify with FEA")
+    for j, row in enumerate(groups):
+        bad = []
+        for i, a in enumerate(AXES):
+            lo, hi = dom[a]
+            if not lo * (1 - 1e-6) <= row[i] <= hi * (1 + 1e-6):  # axes rounded to 9 digits
+                bad.append(f"{text[a]} = {row[i]:.3g}, validated {lo:.3g}–{hi:.3g}")
+        hb = dom["slenderness"]
+        if not hb[0] * (1 - 1e-6) <= slender[j] <= hb[1] * (1 + 1e-6):
+            bad.append(f"h/b = {slender[j]:.3g}, validated {hb[0]:.3g}–{hb[1]:.3g}")
+        if bad:
+            what = "rings too short for the cell model" if row[3] < dom["ring"][0] else ""
+            out.append(
+                f"notch {j + 1}: outside the validated range of the FEA corrections "
+                f"({what + '; ' if what else ''}{'; '.join(bad)}); verify with FEA"
+            )
+            continue
+        stress = dom.get("stress") if corr.stress_model == "bound" else None
+        if stress is not None:  # where the FE-measured stress bound was measured (§13.4)
+            short = []
+            if slender[j] < stress["slenderness"][0] * (1 - 1e-9):
+                short.append(f"h/b = {slender[j]:.3g} < {stress['slenderness'][0]:.3g}")
+            if row[3] < stress["ring"][0] * (1 - 1e-9):
+                short.append(f"u/r_o = {row[3]:.3g} < {stress['ring'][0]:.3g}")
+            if short:
+                out.append(
+                    f"notch {j + 1}: outside the range of the FE-measured stress bound "
+                    f"({'; '.join(short)}: short notches or rings load the corners several "
+                    "times the analytic stress); verify with FEA"
+                )
+    return out
+
+
+def _lookup(corr: Corrections, fam: str, position: str, groups: np.ndarray) -> dict[str, Any]:
+    table = corr.table(fam, position)
+    if table is not None:
+        return table.lookup(groups)
+    periodic = corr.table(fam, "periodic")
+    ref = corr.fallback.get(fam)
+    if periodic is None:
+        raise KeyError(fam)
+    out = periodic.lookup(groups)
+    if ref is None or corr.table(ref, position) is None:
+        return out
+    # borrow the position effect of the reference family (same groups, clamped)
+    here, there = (
+        corr.table(ref, position).lookup(groups),
+        corr.table(ref, "periodic").lookup(groups),
+    )
+    for q in QUANTITIES:
+        if q.startswith("stress"):
+            out[q] = out[q] * here[q] / np.where(there[q] == 0.0, 1.0, there[q])
+        else:
+            out[q] = out[q] + here[q] - there[q]
+    return out
+
+
+_CACHE: BuildCache[NotchCorrection] = BuildCache(256)
+
+
+def notch_correction(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrection:
+    """The corrections of every notch of a design (cached on `Design.mechanics_key`)."""
+    return _CACHE.get(design.mechanics_key(), lambda: _build(design, sections))
+
+
+def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrection:
+    n = design.notches
+    count = n.count
+    widths = np.array(n.widths, dtype=float)
+    youngs = design.material.youngs_modulus
+    r_o = design.tube.outer_radius
+    depth = np.array([section_depth(s) for s in sections])
+    groups = np.array(
+        [
+            [
+                (s.outer_radius - s.inner_radius) / s.outer_radius,
+                cut_parameter(s),
+                h / r_o,
+                _ring(n.spacings, j, count) / r_o,
+            ]
+            for j, (s, h) in enumerate(zip(sections, widths, strict=True))
+        ]
+    )
+    slender = widths / depth
+    mode = design.model.correction
+    corr = load_corrections()
+    fam = family(sections[0])
+    messages = _domain_messages(corr, fam, groups, slender, count)
+    ones = np.ones(count)
+    if mode == "none" or corr.table(fam, "periodic") is None:
+        return NotchCorrection(
+            correction=mode,
+            version="" if mode == "none" else corr.version,
+            bend_k=np.zeros(count),
+            bend_root=np.zeros(count),
+            transverse_length=widths.copy(),
+            torsion_factor=ones,
+            stress_torsion=np.ones((count, 2)),
+            stress_bending=np.ones((count, 2)),
+            corner_shear=True,
+            rings_elastic=False,
+            valid=not messages,
+            messages=tuple(messages),
+            groups=groups,
+            slenderness=slender,
+            band={},
+            stress_model="",
+        )
+    k = np.zeros(count)
+    k_x = np.zeros(count)
+    f_t = np.ones(count)
+    r_t = np.ones((count, 2))
+    r_m = np.ones((count, 2))
+    finite = np.isfinite(groups).all(axis=1)
+    for position in POSITIONS:
+        rows = np.flatnonzero(
+            finite & (np.array([_position(j, count) for j in range(count)]) == position)
+        )
+        if len(rows) == 0:
+            continue
+        got = _lookup(corr, fam, position, groups[rows])
+        k[rows] = got["k_bend"]
+        k_x[rows] = got["k_transverse"]
+        f_t[rows] = np.exp(got["log_torsion"])
+        r_t[rows] = np.column_stack([got["stress_torsion_proximal"], got["stress_torsion_distal"]])
+        r_m[rows] = np.column_stack([got["stress_bending_proximal"], got["stress_bending_distal"]])
+    i_bend = np.array([s.i_bend for s in sections])
+    # the compliances may only grow: an FE cell is never stiffer than the rigid-ring beam
+    k = np.maximum(k, 0.0)
+    k_x = np.maximum(k_x, 0.0)
+    f_t = np.maximum(f_t, 1.0)
+    if corr.stress_model == "bound":  # the ratio tables did not validate (§13.4)
+        r_t, r_m = np.ones((count, 2)), np.ones((count, 2))
+    return NotchCorrection(
+        correction="fea",
+        version=corr.version,
+        bend_k=k,
+        bend_root=k * depth / (youngs * i_bend),
+        transverse_length=widths + k_x * depth,
+        torsion_factor=f_t,
+        stress_torsion=r_t,
+        stress_bending=r_m,
+        corner_shear=False,
+        rings_elastic=True,
+        valid=not messages,
+        messages=tuple(messages),
+        groups=groups,
+        slenderness=slender,
+        band=dict(corr.band),
+        stress_model=corr.stress_model,
+    )

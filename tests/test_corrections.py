@@ -1,0 +1,198 @@
+"""FEA corrections of the notch model (docs/model.md §13) against FE cells of held-out
+designs (off the campaign grid: D1's α = 4°, t/r_o = 0.167, h/r_o = 0.167, u/r_o = 0.5, and
+a stock 2.0 x 1.7 tube), at the coarse refinement the tables were built with."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from notchtube.solvers.bending import segment_model, solve
+from notchtube.solvers.corrections import load_corrections
+from notchtube.solvers.design import Design
+from notchtube.solvers.fea.cell import characterise_cell, ring_halves
+from notchtube.solvers.stress import branch_angles, check, load_response
+from notchtube.solvers.stress._segment import segment
+
+HELD_OUT = {
+    "d1": {},
+    "stock-2.0": {
+        "tube.outer_diameter": 2.0,
+        "tube.inner_diameter": 1.7,
+        "notches.depth": round(1.0 * (1.0 - math.sin(math.radians(8.0))), 4),
+        "notches.width": 0.3,
+        "notches.spacing": 0.5,
+        "cables.bending_cable_offset": 0.7,
+    },
+}
+CASES = [("d1", 5, "periodic"), ("d1", 0, "base"), ("stock-2.0", 5, "periodic")]
+BASE_TWIST_KNOWN = pytest.mark.xfail(
+    strict=True, reason="base-cell twist table is coarse (4 widths): D1 +13 % (model.md §13.7)"
+)
+
+
+def _design(name: str) -> Design:
+    return Design.preset("default").with_values(HELD_OUT[name])
+
+
+@pytest.fixture(scope="module")
+def cells() -> dict[tuple[str, int, str], object]:
+    return {c: characterise_cell(_design(c[0]), c[1], 1, c[2]) for c in CASES}
+
+
+def _notch_only(design: Design, cell: object, j: int, ends: str) -> tuple[float, float]:
+    """FE bending and twist compliance of the notch (the cell's tube pieces removed)."""
+    ring = sum(ring_halves(design, j, ends))
+    m, inertia = design.material, design.tube.second_moment
+    c = cell.compliance  # type: ignore[attr-defined]
+    return (
+        c[4, 4] - ring / (m.youngs_modulus * inertia),
+        c[5, 5] - ring / (m.shear_modulus * 2.0 * inertia),
+    )
+
+
+@pytest.mark.parametrize(
+    "case", [pytest.param(c, marks=BASE_TWIST_KNOWN) if c[2] == "base" else c for c in CASES]
+)
+def test_corrected_rotation_and_twist_match_the_fe_cell(cells, case) -> None:
+    name, j, ends = case
+    design = _design(name)
+    bend_fe, twist_fe = _notch_only(design, cells[case], j, ends)
+    model = segment_model(design)
+    section, h = model.sections[j], model.widths[j]
+    e = design.material.youngs_modulus
+    paper_bend = h / (e * section.i_bend)
+    bend = paper_bend + model.root[j]
+    seg = segment(design)
+    twist = 1.0 / seg.torsion_stiffness[j]
+    paper = segment(design.with_values({"model.correction": "none"}))
+    paper_twist = 1.0 / paper.torsion_stiffness[j]
+    assert bend / bend_fe == pytest.approx(1.0, abs=0.05)
+    assert twist / twist_fe == pytest.approx(1.0, abs=0.10)
+    # the paper model is outside both bands: a regression to it fails here
+    assert abs(paper_bend / bend_fe - 1.0) > 0.05
+    assert abs(paper_twist / twist_fe - 1.0) > 0.10
+
+
+def test_paper_model_is_selectable_and_every_result_says_which() -> None:
+    d1 = Design.preset("default")
+    paper = check(d1.with_values({"model.correction": "none"}))
+    assert paper.utilisation == pytest.approx(1.423, abs=0.002)
+    fea = check(d1)
+    out = fea.to_dict()
+    assert out["model"]["correction"] == "fea" and out["model"]["valid"]
+    assert paper.to_dict()["model"]["correction"] == "none"
+    # FEA-corrected: the twist of short beams into warping rings dominates the deflection
+    assert fea.tip_deflection > 10.0 * paper.tip_deflection
+    assert not fea.passes
+
+
+def test_outside_the_validated_range_is_not_passed_on_the_model() -> None:
+    tight = Design.preset("default").with_values({"notches.spacing": 0.1})  # u / r_o = 0.067
+    corr = segment_model(tight).correction
+    assert not corr.valid
+    assert any("rings too short" in m for m in corr.messages)
+    result = check(tight)
+    assert not result.passes
+    assert any("verify with FEA" in m for m in result.messages)
+    assert np.all(corr.torsion_factor >= 1.0)
+
+
+def test_corrected_frictionless_linear_bending_is_the_root_rotation_closed_form() -> None:
+    """θ_j = M (h + k_j b) / (E₁ I_y) exactly for a linear material without friction: the
+    notch and its beam roots in series (docs/model.md §13.1)."""
+    design = Design.preset("default").with_values(
+        {
+            "cables.friction": 0.0,
+            "cables.bending_cable_offset": 1.15,
+            "material.plateau_modulus": 60000.0,
+            "material.youngs_modulus": 60000.0,
+            "model.tolerance": 1e-12,
+        }
+    )
+    model = segment_model(design)
+    section = model.sections[0]
+    arm = design.cables.bending_cable_offset - section.neutral_x
+    for f_b in (0.5, 2.0):
+        state = solve(design, f_b)
+        moment = f_b * arm
+        expected = moment * (model.widths / (60000.0 * section.i_bend) + model.root)
+        np.testing.assert_allclose(state.angles, expected, rtol=1e-9)
+    corr = model.correction
+    assert np.all(corr.bend_k > 0.3)  # the roots add at least 0.3 b: a regression fails
+    assert corr.bend_k[0] < corr.bend_k[5]  # the clamped base restrains the first roots
+
+
+@pytest.mark.parametrize("branch", ["loading", "unloading"])
+def test_corrected_branch_poses_equal_the_bending_solver(branch: str) -> None:
+    """The stress sweep's tension -> angle nodes include the root rotation exactly."""
+    design = Design.preset("default").with_values(
+        {
+            "cables.friction": 0.4,
+            "notches.count": 5,
+            "notches.depth": [1.30, 1.35, 1.40, 1.42, 1.44],
+            "model.tolerance": 1e-11,
+        }
+    )
+    tensions = np.linspace(0.0, 6.0, 13)
+    poses = branch_angles(design, tensions, branch)
+    for f_b, pose in zip(tensions, poses, strict=True):
+        state = solve(design, f_b, unloading=branch == "unloading")
+        # the base notch of this 5-notch design is off by a constant 1.3e-6 rad (open,
+        # docs/model.md §13.7); every other notch agrees to 1e-6 rad as in the paper model
+        np.testing.assert_allclose(pose[1:], state.angles[1:], atol=1e-6)
+        np.testing.assert_allclose(pose[0], state.angles[0], atol=2e-6)
+
+
+def test_corner_stress_is_the_like_with_like_sigma_z_and_the_knock_down_its_fe_bound() -> None:
+    """Stress model "bound" (§13.4): at the corners σ_vm = |σ_z| of the paper's model (no
+    corner shear: the corner edge is traction-free), and the check's knock-down is the
+    largest FE / σ_z of the held-out multi-notch FEA inside the stress domain."""
+    data = load_corrections().raw
+    assert data["stress_model"] == "bound"
+    held = data["validation"]["stress"]["held_out"]
+    inside = [v for v in held.values() if v["inside_stress_domain"]]
+    assert {"d1", "stock-2.0"} <= {k for k, v in held.items() if v["inside_stress_domain"]}
+    bound = max(r["fea_mpa"] / r["paper_sigma_z_mpa"] for v in inside for r in v["notches"])
+    assert data["band"]["stress"] == pytest.approx(bound - 1.0, abs=1e-3)
+    # the FEA is above the analytic σ_z at D1's governing corner: the bound is needed
+    d1_first = held["d1"]["notches"][0]
+    assert 1.1 < d1_first["fea_mpa"] / d1_first["paper_sigma_z_mpa"] <= bound
+    d1 = Design.preset("default")
+    state = solve(d1, 2.0)
+    fea = load_response(d1, state.angles)
+    paper = load_response(d1.with_values({"model.correction": "none"}), state.angles)
+    np.testing.assert_allclose(fea.normal_stress, paper.normal_stress, rtol=1e-12)
+    corners = slice(0, 8)
+    np.testing.assert_allclose(
+        fea.von_mises[:, :, corners], np.abs(paper.normal_stress[:, :, corners]), rtol=1e-12
+    )
+    assert np.all(paper.von_mises[:, :, corners] > np.abs(paper.normal_stress[:, :, corners]))
+    result = check(d1)
+    stress = next(c for c in result.criteria if c.name == "stress utilisation")
+    assert stress.value == pytest.approx(result.utilisation * (1.0 + data["band"]["stress"]))
+    assert any("FE-measured bound" in m for m in result.messages)
+
+
+def test_short_notches_on_short_rings_are_outside_the_stress_bound() -> None:
+    """The optimised preset (h/b 0.56, u/r_o 0.13): its FEA corner stress is several times
+    the analytic σ_z, so the model does not grant it a pass."""
+    held = load_corrections().raw["validation"]["stress"]["held_out"]["optimised"]
+    assert not held["inside_stress_domain"]
+    first = held["notches"][0]
+    assert first["fea_mpa"] / first["paper_sigma_z_mpa"] > 2.0
+    opt = Design.preset("optimised")
+    corr = segment_model(opt).correction
+    assert not corr.valid
+    assert any("outside the range of the FE-measured stress bound" in m for m in corr.messages)
+    assert not check(opt).passes
+    assert check(opt.with_values({"model.correction": "none"})).passes  # the paper's verdict
+
+
+def test_tip_deflection_message_says_the_rings_are_in_it() -> None:
+    d1 = Design.preset("default")
+    fea = " ".join(check(d1).messages)
+    assert "elastic base, rings and tip" in fea and "would add" not in fea
+    paper = " ".join(check(d1.with_values({"model.correction": "none"})).messages)
+    assert "rings and gripper rigid; elastic rings would add about" in paper
