@@ -9,10 +9,14 @@ from notchtube.solvers.optimise import optimise, optimise_tube
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     """`notchtube bench` entries: one stock-tube optimisation (both methods, rounding and
     re-check; target 3 s) and, unless `quick`, the whole shipped catalogue (target 30 s).
-    Section tables cached by earlier runs make repeats faster than a first run."""
+    Section tables cached by earlier runs make repeats faster than a first run.
+
+    Runs on the paper model (model.correction = "none"): under the FE-corrected model the
+    default 1 N problem has no feasible stock tube yet (docs/model.md §13), and an
+    infeasible search is not the operation the target is about."""
     from notchtube.solvers.timing import timeit
 
-    design = Design.default()
+    design = Design.default().with_values({"model.correction": "none"})
     out = {
         "optimise_one_tube": {
             **timeit(lambda: optimise_tube(design), 1 if quick else 3, warmup=0),
