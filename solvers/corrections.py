@@ -327,13 +327,12 @@ def _lookup(corr: Corrections, fam: str, position: str, groups: np.ndarray) -> d
     if periodic is None:
         raise KeyError(fam)
     out = periodic.lookup(groups)
-    if ref is None or corr.table(ref, position) is None:
+    borrowed = None if ref is None else corr.table(ref, position)
+    reference = None if ref is None else corr.table(ref, "periodic")
+    if borrowed is None or reference is None:
         return out
     # borrow the position effect of the reference family (same groups, clamped)
-    here, there = (
-        corr.table(ref, position).lookup(groups),
-        corr.table(ref, "periodic").lookup(groups),
-    )
+    here, there = borrowed.lookup(groups), reference.lookup(groups)
     for q in QUANTITIES:
         if q.startswith("stress"):
             out[q] = out[q] * here[q] / np.where(there[q] == 0.0, 1.0, there[q])

@@ -49,7 +49,14 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.design import Design
-from notchtube.solvers.fea.elastic import ElasticModel, assemble, face_fit, gradients, stress
+from notchtube.solvers.fea.elastic import (
+    ElasticModel,
+    assemble,
+    face_fit,
+    gradients,
+    hex_tube,
+    stress,
+)
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
 from notchtube.solvers.fea.verify import (
     CORNER_INSET,
@@ -89,13 +96,6 @@ END_TEXT = {
 # ----------------------------------------------------------------------------------------
 # Rigid couplings on a tube mesh
 # ----------------------------------------------------------------------------------------
-
-
-def _tube(model: ElasticModel) -> TubeMesh:
-    """The model's structured tube mesh (cells are built on `build_mesh`'s grid)."""
-    if not isinstance(model.tube, TubeMesh):
-        raise TypeError("a notch cell needs a structured TubeMesh (build_mesh)")
-    return model.tube
 
 
 def rigid_transformation(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
@@ -178,7 +178,7 @@ def solve_coupled(
 def _face_quadrature(model: ElasticModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Face z = 0 seen from the cells above it, with `elastic.face_fit`'s 3 x 3 Gauss rule:
     element node indices (n, C), basis values x area weights (n, C, Q) and points (3, C, Q)."""
-    tube = _tube(model)
+    tube = hex_tube(model)
     cells = np.flatnonzero(tube.cells[2] == 0)
     g, w = np.polynomial.legendre.leggauss(3)
     a, b = np.meshgrid(0.5 * (g + 1.0), 0.5 * (g + 1.0), indexing="ij")
@@ -238,7 +238,7 @@ def solve_periodic(model: ElasticModel, loads: np.ndarray) -> PeriodicSolution:
     reactions for a self-equilibrated load) and the reported motion is gauge-free: the
     distal face's rigid fit minus the proximal face's, q - [ω_A × L e_z, 0].
     """
-    tube = _tube(model)
+    tube = hex_tube(model)
     z = model.basis.doflocs[2]
     length = tube.length
     face_a = np.flatnonzero(np.abs(z) < 1e-9)
@@ -392,7 +392,7 @@ def solve_base(model: ElasticModel, loads: np.ndarray) -> MirrorSolution:
         u += _tied_solve(
             model, fixed_dofs, face, components, columns, reference, loads[list(columns)]
         )[0]
-    plane = len(_tube(model).z) - 1
+    plane = len(hex_tube(model).z) - 1
     q = np.column_stack([_fit_at(model, u[:, k], plane, -1, reference) for k in range(u.shape[1])])
     return MirrorSolution(generalised=q, displacement=u)
 
@@ -427,7 +427,7 @@ def solve_tip(model: ElasticModel, loads: np.ndarray) -> MirrorSolution:
         u += _tied_solve(
             model, fixed, face_b, (0, 1, 2), every, reference, part, nodal, gauge=other
         )[0]
-    plane = len(_tube(model).z) - 1
+    plane = len(hex_tube(model).z) - 1
     q = np.column_stack(
         [
             _fit_at(model, u[:, k], plane, -1, reference)

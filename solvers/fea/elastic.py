@@ -353,11 +353,21 @@ class RigidMotion:
     """(3,) mm, area-weighted centroid."""
 
 
+def hex_tube(model: ElasticModel) -> TubeMesh:
+    """The model's structured hexahedral tube mesh (`build_mesh`); TypeError for an
+    as-cut tetrahedral model, which has no grid planes or corner probes."""
+    if not isinstance(model.tube, TubeMesh):
+        raise TypeError(
+            "this needs the structured hexahedral mesh (build_mesh), not the as-cut one"
+        )
+    return model.tube
+
+
 def face_fit(model: ElasticModel, u: np.ndarray, plane: int, side: int) -> RigidMotion:
     """Area-weighted rigid fit of the displacement over the grid plane `plane` (index into
     `tube.z`), on the cells just below (side -1) or above (side +1) it: a 3 x 3 Gauss rule on
     each cell face, exact area element from the quadratic geometry."""
-    tube = model.tube
+    tube = hex_tube(model)
     layer = plane - 1 if side < 0 else plane
     cells = np.flatnonzero(tube.cells[2] == layer)
     g, w = np.polynomial.legendre.leggauss(3)

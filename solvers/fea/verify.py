@@ -30,6 +30,7 @@ from notchtube.solvers.fea.elastic import (
     clamped_dofs,
     face_fit,
     gradients,
+    hex_tube,
     solve_elastic,
     stress,
 )
@@ -271,7 +272,7 @@ class FeaResult:
             "refinement": self.refinement
             if isinstance(self.refinement, int)
             else vars(self.refinement),
-            "divisions": vars(self.model.tube.divisions),
+            "divisions": vars(hex_tube(self.model).divisions),
             "ring_scale": self.ring_scale,
             "elements": self.elements,
             "dofs": self.dofs,
@@ -473,7 +474,7 @@ def _probes(tube: TubeMesh, notch: int, inset: float, side: str = "right") -> _P
     cells, refs, xys, alongs = [], [], [], []
     for z, along in ((part.z0 + inset, -1.0 + 2.0 * inset / width),
                      (part.z1 - inset, 1.0 - 2.0 * inset / width)):  # fmt: skip
-        k = int(np.clip(np.searchsorted(tube.z, z, side=side) - 1, part.k0, part.k1 - 1))
+        k = int(np.clip(np.searchsorted(tube.z, z, side=side) - 1, part.k0, part.k1 - 1))  # type: ignore[call-overload]
         zeta = (z - tube.z[k]) / (tube.z[k + 1] - tube.z[k])
         for x, y in section.corners[: len(_corner_beams(section.pattern))]:
             radius, angle = math.hypot(x, y), math.atan2(y, x) % turn
@@ -633,7 +634,7 @@ def _corner_stresses(
     design: Design, model: ElasticModel, u: np.ndarray, analytic: _Analytic, j: int
 ) -> tuple[CornerStress, ...]:
     """Analytic and FE stress at every corner of both faces of notch j (case (b))."""
-    tube = model.tube
+    tube = hex_tube(model)
     width = design.notches.widths[j]
     inset = _probes(tube, j, CORNER_INSET * width)
     edge_inset, edge_near, edge_far = (
