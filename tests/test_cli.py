@@ -472,3 +472,17 @@ def test_every_solve_and_check_says_which_model_produced_it(capsys) -> None:
     assert json.loads(out)["model"]["correction"] == "fea"
     code, out, _ = run(capsys, "check")
     assert "- model: FEA-corrected" in out
+
+
+def test_check_header_shows_the_knock_down_the_verdict_uses(capsys) -> None:
+    """Under the corrected model the verdict is on the knocked-down utilisation; the
+    header shows both, the paper model shows one."""
+    _, out, _ = run(capsys, "check", "--json")
+    data = json.loads(out)
+    (stress,) = [c for c in data["criteria"] if c["name"] == "stress utilisation"]
+    factor = stress["value"] / data["utilisation"]
+    assert factor == pytest.approx(1.0 + data["model"]["band"]["stress"])
+    _, out, _ = run(capsys, "check")
+    assert f"x {factor:.3g} model knock-down: {stress['value']:.2f}" in out.splitlines()[0]
+    _, out, _ = run(capsys, "check", "--set", "model.correction=none")
+    assert "knock-down" not in out.splitlines()[0]

@@ -12,7 +12,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from notchtube.app.dashboard.text import safe
-from notchtube.app.present._rows import criterion_rows, fea_notch_rows, needle_rows, notch_rows
+from notchtube.app.present._rows import (
+    criterion_rows,
+    fea_notch_rows,
+    knock_down_note,
+    needle_rows,
+    notch_rows,
+)
 
 if TYPE_CHECKING:
     from notchtube.solvers.bending import State
@@ -73,7 +79,7 @@ def check_markdown(result: CheckResult) -> str:
     lines = [
         f"**Stress check: {verdict}** — max utilisation {check['utilisation']:.2f} "
         f"({check['max_von_mises_mpa']:.0f} MPa vs {check['allowable_stress_mpa']:.0f} MPa "
-        "allowed)",
+        f"allowed{knock_down_note(check)})",
         f"- Governing: notch {g['notch']}, corner {g['corner']} ({g['beam']} beam, "
         f"{g['face']} face), Θ {g['bending_angle_deg']:.1f}° on {g['branch']}",
         f"- Tip deflection under the load: up to {check['tip_deflection_mm']:.3f} mm over "

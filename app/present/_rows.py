@@ -92,6 +92,19 @@ def criterion_rows(result: CheckResult | dict[str, Any]) -> list[CriterionRow]:
     ]
 
 
+def knock_down_note(check: dict[str, Any]) -> str:
+    """ ", x K model knock-down: U" when the stress criterion carries the corrected model's
+    knock-down (the verdict is on the knocked-down utilisation), else ""."""
+    stress = next((c for c in check["criteria"] if c["name"] == "stress utilisation"), None)
+    model_u = check["utilisation"]
+    if stress is None or stress["value"] is None or model_u <= 0.0:
+        return ""
+    factor = stress["value"] / model_u
+    if abs(factor - 1.0) < 1e-9:
+        return ""
+    return f", x {factor:.3g} model knock-down: {stress['value']:.2f}"
+
+
 def fitted_rows(result: Calibration) -> list[FittedRow]:
     """Each fitted constant with its starting value."""
     return [FittedRow(k, v, result.initial[k]) for k, v in result.fitted.items()]

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from notchtube.app.present._rows import fitted_rows, needle_rows, notch_rows
+from notchtube.app.present._rows import fitted_rows, knock_down_note, needle_rows, notch_rows
 
 if TYPE_CHECKING:
     from notchtube.solvers.bending import State
@@ -63,7 +63,7 @@ def check_text(result: CheckResult) -> str:
     gov = data["governing"]
     lines = [
         f"{'PASSES' if data['passes'] else 'FAILS'}: utilisation {100 * data['utilisation']:.1f} % "
-        f"(max von Mises {data['max_von_mises_mpa']:.1f} MPa, allowable {data['allowable_stress_mpa']:.1f} MPa)",
+        f"(max von Mises {data['max_von_mises_mpa']:.1f} MPa, allowable {data['allowable_stress_mpa']:.1f} MPa{knock_down_note(data)})",
         f"governing: notch {gov['notch']}, corner {gov['corner']} at bending angle {gov['bending_angle_deg']:.1f} deg ({gov['branch']})",
         f"bending range {data['bending_angle_max_deg']:.1f} deg; closure strain {100 * data['closure_strain']:.2f} %; "
         f"tip deflection {data['tip_deflection_mm']:.4f} mm",
