@@ -23,10 +23,7 @@ def cmd_fea(args: argparse.Namespace) -> int:
             "--notches",
             f"{args.notches} is out of range: must be in [1, notches.count = {design.notches.count}]",
         )
-    if not 1 <= args.refinement <= 3:
-        raise DesignError(
-            "--refinement", f"{args.refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
-        )
+    _check_refinement(args.refinement)
     result = verify(
         design,
         args.notches,
@@ -55,10 +52,7 @@ def _fea_cell(args: argparse.Namespace, design: Design) -> int:
             "--notch",
             f"{notch} is out of range: must be in [1, notches.count = {design.notches.count}]",
         )
-    if not 1 <= args.refinement <= 3:
-        raise DesignError(
-            "--refinement", f"{args.refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
-        )
+    _check_refinement(args.refinement)
     if args.cell_ends == "base" and notch != 1:
         raise DesignError("--notch", f"{notch}: a base cell is notch 1 (the one on the base)")
     result = characterise_cell(design, notch - 1, args.refinement, args.cell_ends)
@@ -69,3 +63,11 @@ def _fea_cell(args: argparse.Namespace, design: Design) -> int:
         data["out"] = args.out
     emit(args, data, lambda: fea_text(result))
     return 0
+
+
+def _check_refinement(refinement: int) -> None:
+    """--refinement is a mesh level 1 ... 3 (3 needs ~8 GB with the direct solver)."""
+    if not 1 <= refinement <= 3:
+        raise DesignError(
+            "--refinement", f"{refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
+        )

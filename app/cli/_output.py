@@ -5,16 +5,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable
 from typing import Any
+
+from notchtube.app.present._json import finite
 
 
 def to_json(data: Any, indent: int | None = None) -> str:
     """Strict JSON text of command output. Non-finite numbers (NaN, +-Infinity) have no
     JSON form: they are written as null, so the output always parses."""
-    return json.dumps(_finite(data), indent=indent, allow_nan=False, default=_jsonable)
+    return json.dumps(finite(data), indent=indent, allow_nan=False, default=_jsonable)
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: Callable[[], str]) -> None:
@@ -24,18 +25,6 @@ def emit(args: argparse.Namespace, data: dict[str, Any], text: Callable[[], str]
         sys.stdout.write(to_json(data) + "\n")
     else:
         sys.stdout.write(text().rstrip() + "\n")
-
-
-def _finite(value: Any) -> Any:
-    if hasattr(value, "tolist") and not isinstance(value, (int, float)):
-        value = value.tolist()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
 
 
 def _jsonable(value: Any) -> Any:

@@ -12,6 +12,7 @@ The FEA text is still `FeaResult.table()` / `CellResult.table()` of solvers/fea/
 from `fea_text`).
 """
 
+from notchtube.app.present._json import finite
 from notchtube.app.present._markdown import (
     COMPARED_KEYS,
     calibrate_markdown,
@@ -62,6 +63,7 @@ __all__ = [
     "fea_markdown",
     "fea_notch_rows",
     "fea_text",
+    "finite",
     "fitted_rows",
     "gripper_markdown",
     "gripper_text",

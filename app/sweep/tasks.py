@@ -16,6 +16,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from notchtube.app.present._json import finite
 from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError
 from notchtube.solvers.fea.cell import ENDS as CELL_ENDS
 
@@ -75,19 +76,7 @@ Flatten = Callable[[dict[str, Any]], dict[str, Scalar]]
 
 def _json(value: Any) -> str:
     """Compact JSON of a list or table (non-finite numbers as null)."""
-    return json.dumps(_finite(value), separators=(",", ":"), allow_nan=False)
-
-
-def _finite(value: Any) -> Any:
-    if hasattr(value, "tolist") and not isinstance(value, (int, float)):
-        value = value.tolist()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {str(k): _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    return value
+    return json.dumps(finite(value), separators=(",", ":"), allow_nan=False)
 
 
 def flatten(

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from notchtube.solvers.design import Design
-from notchtube.solvers.fea.mesh import Part, Wall, section_walls
+from notchtube.solvers.fea.mesh import Part, PartLookup, Wall, section_walls
 from notchtube.solvers.sections import NotchSection, section_for
 from skfem import Dofs, ElementTetP2, MeshTet1, MeshTet2
 
@@ -59,7 +59,7 @@ class Corner:
 
 
 @dataclass(frozen=True, eq=False)
-class CutMesh:
+class CutMesh(PartLookup):
     """The as-cut quadratic tetrahedral mesh and what it was built from."""
 
     mesh: MeshTet2
@@ -97,17 +97,6 @@ class CutMesh:
     def length(self) -> float:
         """mm, axial length of the model."""
         return float(self.planes[-1])
-
-    def part_cells(self, index: int) -> np.ndarray:
-        """Cell indices of part `index`."""
-        return np.flatnonzero(self.cell_part == index)
-
-    def notch_part(self, notch: int, kind: str = "notch") -> int:
-        """Index in `parts` of notch `notch` (0-based) or of the ring after it."""
-        for index, part in enumerate(self.parts):
-            if part.kind == kind and part.notch == notch:
-                return index
-        raise IndexError(f"no {kind} for notch {notch}")
 
 
 def modelled_fillet(design: Design, notches: int) -> float:

@@ -99,8 +99,27 @@ class Part:
     """Index of the distal plane in `TubeMesh.z`."""
 
 
+class PartLookup:
+    """Part queries shared by the FE meshes (hexahedral `TubeMesh`, as-cut `CutMesh`): both
+    have `parts` (base, notches, rings, tip along z) and `cell_part` (part of each cell)."""
+
+    parts: tuple[Part, ...]
+    cell_part: np.ndarray
+
+    def part_cells(self, index: int) -> np.ndarray:
+        """Cell indices of part `index`."""
+        return np.flatnonzero(self.cell_part == index)
+
+    def notch_part(self, notch: int, kind: str = "notch") -> int:
+        """Index in `parts` of notch `notch` (0-based) or of the ring after it."""
+        for index, part in enumerate(self.parts):
+            if part.kind == kind and part.notch == notch:
+                return index
+        raise IndexError(f"no {kind} for notch {notch}")
+
+
 @dataclass(frozen=True, eq=False)
-class TubeMesh:
+class TubeMesh(PartLookup):
     """The quadratic hexahedral mesh and the structured grid it came from."""
 
     mesh: MeshHex2
@@ -142,17 +161,6 @@ class TubeMesh:
     def length(self) -> float:
         """mm, axial length of the model."""
         return float(self.z[-1])
-
-    def part_cells(self, index: int) -> np.ndarray:
-        """Cell indices of part `index`."""
-        return np.flatnonzero(self.cell_part == index)
-
-    def notch_part(self, notch: int, kind: str = "notch") -> int:
-        """Index in `parts` of notch `notch` (0-based) or of the ring after it."""
-        for index, part in enumerate(self.parts):
-            if part.kind == kind and part.notch == notch:
-                return index
-        raise IndexError(f"no {kind} for notch {notch}")
 
 
 def _graded(length: float, first: float, cap: float, both: bool) -> list[float]:
