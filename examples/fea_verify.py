@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import sys
 
+from notchtube.app.present import fea_text
 from notchtube.solvers import Design
 from notchtube.solvers.fea import verify
 
 
 def main(notches: int, refinement: int) -> dict[str, object]:
     result = verify(Design.default(), notches=notches, refinement=refinement)
-    print(result.table())
+    print(fea_text(result))
     return result.to_dict()
 
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from notchtube.app.present import fea_text
 from notchtube.solvers.design import Design, DesignError
 from notchtube.solvers.fea import (
     DEFAULT_REFINEMENT,
@@ -179,7 +180,7 @@ def test_d1_result_keys_progress_and_surface(d1_default) -> None:
     corners = skin.vertices[skin.triangles]  # outward triangles enclose a positive volume
     triple = np.einsum("ti,ti->t", corners[:, 0], np.cross(corners[:, 1], corners[:, 2]))
     assert triple.sum() / 6.0 > 0.9 * result.model.basis.dx.sum()
-    assert "FEA of the 3 proximal notches" in result.table()
+    assert "FEA of the 3 proximal notches" in fea_text(result)
 
 
 def test_other_patterns_run(d1: Design) -> None:

@@ -8,8 +8,7 @@ both front ends.
 - `_markdown.py`: markdown for the dashboard (`summary_markdown`, `check_markdown`, ...),
   untrusted strings escaped with `notchtube.app.dashboard.text.safe`.
 
-The FEA text is still `FeaResult.table()` / `CellResult.table()` of solvers/fea/ (called
-from `fea_text`).
+`fea_text` renders both FEA results (`FeaResult`, `CellResult`); solvers/fea/ formats no text.
 """
 
 from notchtube.app.present._json import finite

@@ -3,6 +3,7 @@ command; numbers from the same `to_dict()` keys the `--json` output has)."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 from notchtube.app.present._rows import fitted_rows, knock_down_note, needle_rows, notch_rows
@@ -132,6 +133,92 @@ def optimise_text(result: OptimisationResult, out: str | None = None) -> str:
 
 
 def fea_text(result: FeaResult | CellResult) -> str:
-    """`notchtube fea` (and `fea --cell`): the comparison or cell table. For now this is
-    the result's own `table()` (solvers/fea/ keeps it callable)."""
-    return result.table()
+    """`notchtube fea` (and `fea --cell`): the comparison or cell table."""
+    from notchtube.solvers.fea.cell import CellResult
+
+    return _cell_table(result) if isinstance(result, CellResult) else _fea_table(result)
+
+
+def _fea_table(result: FeaResult) -> str:
+    """`notchtube fea`: plain tube, case (a) rotations, case (b) corner stresses, as-cut
+    study, messages."""
+    g = result.governing
+    lines = [
+        f"FEA of the {result.notches} proximal notches of {result.design.name!r}: "
+        f"{result.elements} hexahedra (27-node), {result.dofs} unknowns, {result.solve_s:.1f} s",
+        f"plain tube vs beam theory: bending {100 * result.plain_tube.bending_error:+.3f} %, "
+        f"torsion {100 * result.plain_tube.torsion_error:+.3f} %",
+        f"(a) bending cable, F_b = {result.bending_tension:.3g} N ({result.tension_source})",
+        "  notch  moment N·mm  analytic deg   FEA deg   FEA/analytic",
+    ]
+    for c in result.comparisons:
+        lines.append(
+            f"  {c.notch:5d}  {c.moment:11.4g}  {math.degrees(c.rotation_analytic):12.4g}  "
+            f"{math.degrees(c.rotation_fea):8.4g}   {c.rotation_fea / c.rotation_analytic:12.3f}"
+        )
+    lines += [
+        f"(b) transverse tip load at Θ = {math.degrees(g.bending_angle):.1f}° ({g.branch}), "
+        f"governing: notch {g.notch} corner {g.corner}",
+        "  notch  corner          analytic MPa  FEA MPa  ratio   inset: analytic  FEA   peak MPa",
+    ]
+    for c in result.comparisons:
+        k = c.governing
+        lines.append(
+            f"  {c.notch:5d}  {k.corner} {k.beam:>5s} {k.face:8s} {k.analytic:8.0f}  "
+            f"{k.fea:8.0f}  {k.fea / k.analytic:5.2f}   {k.analytic_inset:13.0f}  "
+            f"{k.fea_inset:4.0f}   {c.stress_fea_peak:8.0f}"
+        )
+    if result.study is not None:
+        lines.append(
+            "as-cut model (10-node tetrahedra, fillet "
+            f"{result.study.fillet_radius:g} mm): governing corner von Mises per refinement"
+        )
+        lines.append("  level  unknowns  stress MPa  solver       s")
+        for lv in result.study.levels:
+            flag = "  (singular)" if result.study.singular else ""
+            lines.append(
+                f"  {lv.refinement:5d}  {lv.unknowns:8d}  {lv.governing_stress:10.0f}  "
+                f"{lv.method:9s} {lv.seconds:5.1f}{flag}"
+            )
+        lines.append("  converged" if result.converged else "  NOT converged")
+    else:
+        lines.append(
+            "as-cut refinement study not run (notchtube fea --as-cut): the hex model's "
+            "corners are sharp, so its corner stresses are mesh-dependent, not converged"
+        )
+    lines += [f"- {m}" for m in result.messages]
+    return "\n".join(lines)
+
+
+def _cell_table(result: CellResult) -> str:
+    """`notchtube fea --cell`: notch compliances against the analytic model, the 6 x 6
+    compliance and the governing corner per unit load."""
+    from notchtube.solvers.fea.cell import END_TEXT
+
+    c, a = result.compliance, result.analytic
+    deg = math.degrees(1.0)
+    rows = [
+        ("θ_y / M_y  bending (actuation)", c[4, 4] * deg, "deg/(N·mm)", a["theta_y_per_m_y"]),
+        ("θ_x / M_x  bending (transverse)", c[3, 3] * deg, "deg/(N·mm)", a["theta_x_per_m_x"]),
+        ("θ_z / M_z  torsion", c[5, 5] * deg, "deg/(N·mm)", a["theta_z_per_m_z"]),
+        ("u_z / F_z  axial", c[2, 2] * 1e3, "µm/N", a["u_z_per_f_z"]),
+        ("u_x / F_x  shear", c[0, 0] * 1e3, "µm/N", None),
+        ("u_y / F_y  shear", c[1, 1] * 1e3, "µm/N", None),
+    ]
+    lines = [
+        f"notch cell {result.notch + 1} of {result.design!r}: h = {result.width:g} mm, ring halves "
+        f"{result.rings[0]:g} / {result.rings[1]:g} mm, L = {result.length:g} mm; "
+        f"{result.elements} hexahedra, {result.dofs} unknowns, {result.solve_s:.1f} s",
+        f"ends {result.ends}: {END_TEXT[result.ends]}",
+        "  compliance                         FEA            unit         FEA/analytic",
+    ]
+    for name, value, unit, ref in rows:
+        scale = deg if "deg" in unit else 1e3
+        ratio = f"{value / (ref * scale):8.2f}" if ref else "       -"
+        lines.append(f"  {name:32s} {value:12.4g}   {unit:11s}  {ratio}")
+    lines.append("  6x6 compliance [u mm, θ rad] per [F N, M N·mm]:")
+    lines += ["    " + " ".join(f"{v:11.3e}" for v in row) for row in c]
+    lines.append("  governing corner per unit load (structural σ_zz, MPa):")
+    for name, i, value in result.governing():
+        lines.append(f"    {name:4s} {result.corner_labels[i]:22s} {value:+10.4g}")
+    return "\n".join(lines)

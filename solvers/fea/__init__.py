@@ -3,7 +3,7 @@ Structured 27-node hexahedral mesh, solve, comparison; never imports geometry/, 
 """
 
 from notchtube.solvers.fea.cell import CellResult, ChainCheck, chain_check, characterise_cell
-from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
+from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, HexMesh, build_mesh
 from notchtube.solvers.fea.verify import (
     CornerStress,
     FeaResult,
@@ -22,9 +22,9 @@ __all__ = [
     "Divisions",
     "FeaResult",
     "FeaSurface",
+    "HexMesh",
     "NotchComparison",
     "PlainTubeCheck",
-    "TubeMesh",
     "build_mesh",
     "chain_check",
     "characterise_cell",

@@ -57,7 +57,7 @@ from notchtube.solvers.fea.elastic import (
     hex_tube,
     stress,
 )
-from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, TubeMesh, build_mesh
+from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, HexMesh, build_mesh
 from notchtube.solvers.fea.verify import (
     CORNER_INSET,
     HOT_SPOT,
@@ -692,38 +692,8 @@ class CellResult:
             "timings_s": dict(self.timings),
         }
 
-    def table(self) -> str:
-        """Plain-text report (`notchtube fea --cell`)."""
-        c, a = self.compliance, self.analytic
-        deg = math.degrees(1.0)
-        rows = [
-            ("θ_y / M_y  bending (actuation)", c[4, 4] * deg, "deg/(N·mm)", a["theta_y_per_m_y"]),
-            ("θ_x / M_x  bending (transverse)", c[3, 3] * deg, "deg/(N·mm)", a["theta_x_per_m_x"]),
-            ("θ_z / M_z  torsion", c[5, 5] * deg, "deg/(N·mm)", a["theta_z_per_m_z"]),
-            ("u_z / F_z  axial", c[2, 2] * 1e3, "µm/N", a["u_z_per_f_z"]),
-            ("u_x / F_x  shear", c[0, 0] * 1e3, "µm/N", None),
-            ("u_y / F_y  shear", c[1, 1] * 1e3, "µm/N", None),
-        ]
-        lines = [
-            f"notch cell {self.notch + 1} of {self.design!r}: h = {self.width:g} mm, ring halves "
-            f"{self.rings[0]:g} / {self.rings[1]:g} mm, L = {self.length:g} mm; "
-            f"{self.elements} hexahedra, {self.dofs} unknowns, {self.solve_s:.1f} s",
-            f"ends {self.ends}: {END_TEXT[self.ends]}",
-            "  compliance                         FEA            unit         FEA/analytic",
-        ]
-        for name, value, unit, ref in rows:
-            scale = deg if "deg" in unit else 1e3
-            ratio = f"{value / (ref * scale):8.2f}" if ref else "       -"
-            lines.append(f"  {name:32s} {value:12.4g}   {unit:11s}  {ratio}")
-        lines.append("  6x6 compliance [u mm, θ rad] per [F N, M N·mm]:")
-        lines += ["    " + " ".join(f"{v:11.3e}" for v in row) for row in c]
-        lines.append("  governing corner per unit load (structural σ_zz, MPa):")
-        for name, i, value in self.governing():
-            lines.append(f"    {name:4s} {self.corner_labels[i]:22s} {value:+10.4g}")
-        return "\n".join(lines)
 
-
-def _midplane_probes(tube: TubeMesh, notch: int) -> tuple[list[str], np.ndarray, np.ndarray]:
+def _midplane_probes(tube: HexMesh, notch: int) -> tuple[list[str], np.ndarray, np.ndarray]:
     """Cells, reference coordinates (3, M) and labels of the beam mid-plane points at the
     mid-wall radius and the notch middle."""
     part = tube.parts[tube.notch_part(notch)]

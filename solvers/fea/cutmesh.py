@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from notchtube.solvers.design import Design
-from notchtube.solvers.fea.mesh import Part, PartLookup, Wall, section_walls
+from notchtube.solvers.fea.mesh import AxialPart, PartLookup, Wall, section_walls
 from notchtube.solvers.sections import NotchSection, section_for
 from skfem import Dofs, ElementTetP2, MeshTet1, MeshTet2
 
@@ -66,7 +66,7 @@ class CutMesh(PartLookup):
     """scikit-fem mesh, mm; doflocs (3, nodes) ordered as `Dofs(mesh, ElementTetP2())`."""
     cell_part: np.ndarray
     """(E,) index into `parts` of every cell (by the cell's centroid)."""
-    parts: tuple[Part, ...]
+    parts: tuple[AxialPart, ...]
     """Axial pieces, base first (k0, k1 index `planes`)."""
     planes: np.ndarray
     """mm, the axial planes bounding the parts."""
@@ -166,20 +166,20 @@ def corner_distance(tube: CutMesh, points: np.ndarray) -> np.ndarray:
 
 def _parts(
     design: Design, notches: int, plain_length: float | None
-) -> tuple[np.ndarray, tuple[Part, ...]]:
+) -> tuple[np.ndarray, tuple[AxialPart, ...]]:
     """Axial planes (mm) and parts: base, notch / ring pairs (or one uncut piece)."""
     n = design.notches
     if plain_length is not None:
-        return np.array([0.0, plain_length]), (Part("base", -1, 0.0, plain_length, 0, 1),)
+        return np.array([0.0, plain_length]), (AxialPart("base", -1, 0.0, plain_length, 0, 1),)
     planes = [0.0, n.base_length]
-    parts = [Part("base", -1, 0.0, n.base_length, 0, 1)]
+    parts = [AxialPart("base", -1, 0.0, n.base_length, 0, 1)]
     for j in range(notches):
         start, width = n.notch_starts[j], n.widths[j]
         end = n.notch_starts[j + 1] if j < n.count - 1 else n.segment_length
         k = len(planes) - 1
         planes += [start + width, end]
-        parts.append(Part("notch", j, start, start + width, k, k + 1))
-        parts.append(Part("ring", j, start + width, end, k + 1, k + 2))
+        parts.append(AxialPart("notch", j, start, start + width, k, k + 1))
+        parts.append(AxialPart("ring", j, start + width, end, k + 1, k + 2))
     return np.array(planes), tuple(parts)
 
 

@@ -1,4 +1,4 @@
-"""Linear elasticity on a `TubeMesh`: stiffness, wrench loads, clamped solve, stress and rigid fits.
+"""Linear elasticity on a `HexMesh`: stiffness, wrench loads, clamped solve, stress and rigid fits.
 scikit-fem bases with a vectorised isotropic kernel and scipy's sparse LU; no design or analytic model.
 
 Vector degrees of freedom are interleaved, 3 node + component (as scikit-fem's
@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from notchtube.solvers.fea.mesh import TubeMesh
+from notchtube.solvers.fea.mesh import HexMesh
 from skfem import CellBasis, ElementHex2, ElementTetP2
 
 if TYPE_CHECKING:
@@ -39,7 +39,7 @@ _VERTICES = ElementHex2.doflocs[:8].T.copy()
 class ElasticModel:
     """Assembled linear-elastic model of a mesh (isotropic, E and ν)."""
 
-    tube: TubeMesh | CutMesh
+    tube: HexMesh | CutMesh
     """The structured hexahedral mesh or the as-cut tetrahedral one."""
     basis: CellBasis
     """Scalar basis of ELEMENT with INTORDER quadrature (gradients reused for loads, fits)."""
@@ -72,7 +72,7 @@ def element_dofs(basis: CellBasis) -> np.ndarray:
 
 
 def assemble(
-    tube: TubeMesh, youngs: float, poisson: float, cell_scale: np.ndarray | None = None
+    tube: HexMesh, youngs: float, poisson: float, cell_scale: np.ndarray | None = None
 ) -> ElasticModel:
     """Stiffness of the isotropic linear-elastic body (E, ν in MPa, -) on the tube mesh;
     `cell_scale` (E,) optionally multiplies the modulus cell by cell (e.g. rigid rings).
@@ -353,10 +353,10 @@ class RigidMotion:
     """(3,) mm, area-weighted centroid."""
 
 
-def hex_tube(model: ElasticModel) -> TubeMesh:
+def hex_tube(model: ElasticModel) -> HexMesh:
     """The model's structured hexahedral tube mesh (`build_mesh`); TypeError for an
     as-cut tetrahedral model, which has no grid planes or corner probes."""
-    if not isinstance(model.tube, TubeMesh):
+    if not isinstance(model.tube, HexMesh):
         raise TypeError(
             "this needs the structured hexahedral mesh (build_mesh), not the as-cut one"
         )

@@ -82,7 +82,7 @@ def section_walls(section: NotchSection) -> tuple[tuple[Wall, Wall], ...]:
 
 
 @dataclass(frozen=True)
-class Part:
+class AxialPart:
     """An axial piece of the model between two grid planes."""
 
     kind: str
@@ -94,16 +94,16 @@ class Part:
     z1: float
     """mm, distal plane."""
     k0: int
-    """Index of the proximal plane in `TubeMesh.z`."""
+    """Index of the proximal plane in `HexMesh.z`."""
     k1: int
-    """Index of the distal plane in `TubeMesh.z`."""
+    """Index of the distal plane in `HexMesh.z`."""
 
 
 class PartLookup:
-    """Part queries shared by the FE meshes (hexahedral `TubeMesh`, as-cut `CutMesh`): both
+    """Part queries shared by the FE meshes (hexahedral `HexMesh`, as-cut `CutMesh`): both
     have `parts` (base, notches, rings, tip along z) and `cell_part` (part of each cell)."""
 
-    parts: tuple[Part, ...]
+    parts: tuple[AxialPart, ...]
     cell_part: np.ndarray
 
     def part_cells(self, index: int) -> np.ndarray:
@@ -119,7 +119,7 @@ class PartLookup:
 
 
 @dataclass(frozen=True, eq=False)
-class TubeMesh(PartLookup):
+class HexMesh(PartLookup):
     """The quadratic hexahedral mesh and the structured grid it came from."""
 
     mesh: MeshHex2
@@ -138,7 +138,7 @@ class TubeMesh(PartLookup):
     (periodic), axial 0..2 n_z."""
     cell_part: np.ndarray
     """(E,) index into `parts` of every cell."""
-    parts: tuple[Part, ...]
+    parts: tuple[AxialPart, ...]
     """Axial pieces, base first."""
     sections: tuple[NotchSection, ...]
     """Section of every modelled notch, base first."""
@@ -253,7 +253,7 @@ def _polar_grid(
 
 def _axial_grid(
     design: Design, count: int, divisions: Divisions, plain_length: float | None, plain_cells: int
-) -> tuple[np.ndarray, tuple[Part, ...]]:
+) -> tuple[np.ndarray, tuple[AxialPart, ...]]:
     """Axial planes (mm) and the parts: base, then notch / ring pairs (or one uncut piece of
     `plain_length` in `plain_cells` equal cells)."""
     n = design.notches
@@ -280,7 +280,7 @@ def _axial_grid(
         steps = np.cumsum(sizes) / sum(sizes)
         planes.extend((z0 + (z1 - z0) * steps).tolist())
         planes[-1] = z1
-        parts.append(Part(kind, j, z0, z1, k0, len(planes) - 1))
+        parts.append(AxialPart(kind, j, z0, z1, k0, len(planes) - 1))
     return np.array(planes), tuple(parts)
 
 
@@ -291,7 +291,7 @@ def build_mesh(
     *,
     plain_length: float | None = None,
     plain_cells: int = 12,
-) -> TubeMesh:
+) -> HexMesh:
     """Mesh of the `notches` most proximal notches with the base and their rings (mm).
 
     The model runs from the clamped segment base (z = 0) to the end of the ring after notch
@@ -351,7 +351,7 @@ def build_mesh(
     for axis, base in enumerate((ii, jj, kk)):
         grid[axis, dofs.element_dofs] = 2 * base[None, :] + steps[:, axis : axis + 1]
     grid[1] %= 2 * n_j
-    return TubeMesh(
+    return HexMesh(
         mesh=MeshHex2(doflocs, linear.t),
         radii=radii,
         phi=phi,

@@ -1,0 +1,116 @@
+"""The analytic side of `verify`: tensions, poses and the per-notch wrenches of both load
+cases from solvers.bending / solvers.stress, and the ring loads that carry them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from notchtube.solvers.bending import State, segment_model, solve
+from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.fea._probes import _corner_beams
+from notchtube.solvers.fea.elastic import ElasticModel, Wrench, body_load
+from notchtube.solvers.stress import Governing, LoadResponse, check, load_response
+from notchtube.solvers.stress import torsion_model as analytic_torsion
+
+
+def reference_tension(design: Design) -> float:
+    """N: bending tension that brings the first notch's extreme fibre to first yield
+    (frictionless estimate M_y / arm): the top of the range where a linear FEA and the
+    two-domain model describe the same material."""
+    model = segment_model(design)
+    section = model.sections[0]
+    moment = design.material.first_yield_stress * section.i_bend / section.extreme_fibre
+    arm = float(model.arm[0])
+    if arm <= 0.0:
+        raise DesignError("cables.bending_cable_offset", "the bending cable has no moment arm")
+    return moment / arm
+
+
+def _governing_state(design: Design, governing: Governing) -> State:
+    """The pose of the stress check's governing point (no gripper tension on the sampled
+    branches, the design's tensions for the "current" pose)."""
+    if governing.branch == "current" or governing.bending_tension is None:
+        return solve(design, with_influence=False)
+    return solve(
+        design,
+        governing.bending_tension,
+        0.0,
+        unloading=governing.branch == "unloading",
+        with_influence=False,
+    )
+
+
+def _ring_loads(model: ElasticModel, wrenches: list[Wrench]) -> np.ndarray:
+    """(3N,) loads: the ring after notch j carries wrench_j - wrench_{j+1} (the last ring the
+    whole last wrench), so notch j transmits exactly wrench_j."""
+    tube = model.tube
+    load = np.zeros(model.dofs)
+    for j, own in enumerate(wrenches):
+        if j + 1 < len(wrenches):
+            nxt = wrenches[j + 1]
+            own = Wrench(own.force - nxt.force, own.moment - nxt.about(own.point), own.point)
+        load += body_load(model, tube.part_cells(tube.notch_part(j, "ring")), own)
+    return load
+
+
+@dataclass(frozen=True)
+class _Analytic:
+    """The analytic model's side of both load cases for the modelled notches."""
+
+    tension: float
+    """N, case (a) bending tension."""
+    source: str
+    bent: State
+    """Case (a) equilibrium."""
+    governing: Governing
+    pose: State
+    """Case (b): the governing pose."""
+    response: LoadResponse
+    """Case (b): the transverse load's effects in that pose."""
+    bending: list[Wrench]
+    """Per notch: the cable moment about the notch middle."""
+    transverse: list[Wrench]
+    """Per notch: force, M_x and torsion about the shear centre at the notch's governing face
+    (the bent pose turns the lever within a notch, which a straight model cannot follow:
+    matching the face that governs keeps the compared stresses on the same wrench)."""
+    twist_stiffness: list[float]
+    """N·mm/rad, k_t of every notch."""
+
+
+def _analytic(design: Design, notches: int, bending_tension: float | None) -> _Analytic:
+    """Tension, poses and per-notch wrenches of both load cases from solvers.bending/stress."""
+    tension = design.cables.bending_tension if bending_tension is None else bending_tension
+    source = "design" if bending_tension is None else "argument"
+    if tension <= 0.0:
+        tension, source = reference_tension(design), "first-yield reference"
+    bent = solve(design, tension, with_influence=False)
+    governing = check(design).governing
+    pose = _governing_state(design, governing)
+    response = load_response(design, pose.angles)
+    n, material = design.notches, design.material
+    force = np.array([0.0, design.load.transverse_tip_force, 0.0])
+    bending, transverse, stiffness = [], [], []
+    for j in range(notches):
+        section = segment_model(design).sections[j]
+        width, start = n.widths[j], n.notch_starts[j]
+        middle = np.array([section.neutral_x, 0.0, start + 0.5 * width])
+        bending.append(Wrench(np.zeros(3), np.array([0.0, bent.moments[j], 0.0]), middle))
+        tors = analytic_torsion(section, width, material.youngs_modulus, material.shear_modulus)
+        count = len(_corner_beams(section.pattern))
+        face = int(np.argmax(response.von_mises[j, :, :count].max(axis=1)))
+        point = np.array([tors.shear_centre_x, 0.0, start + face * width])
+        moment = np.array([-response.transverse_moment[j, face], 0.0, response.torsion[j, face]])
+        transverse.append(Wrench(force, moment, point))
+        stiffness.append(tors.stiffness)
+    return _Analytic(
+        tension=float(tension),
+        source=source,
+        bent=bent,
+        governing=governing,
+        pose=pose,
+        response=response,
+        bending=bending,
+        transverse=transverse,
+        twist_stiffness=stiffness,
+    )

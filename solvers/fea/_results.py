@@ -1,0 +1,276 @@
+"""Results of `verify` (`notchtube fea`): the plain-tube check, per-corner and per-notch
+comparisons, the display skin and `FeaResult`; their `to_dict()` are the JSON keys."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from notchtube.solvers.design import Design
+from notchtube.solvers.fea.elastic import ElasticModel, cell_corner_von_mises, hex_tube
+from notchtube.solvers.fea.mesh import Divisions
+from notchtube.solvers.stress import Governing
+
+if TYPE_CHECKING:
+    from notchtube.solvers.fea.ascut import RefinementStudy
+
+
+@dataclass(frozen=True)
+class PlainTubeCheck:
+    """Uncut tube on the same polar grid: FE rotations against beam theory."""
+
+    bending_error: float
+    """(FEA - beam theory) / beam theory, relative rotation under a pure moment."""
+    torsion_error: float
+    """(FEA - beam theory) / beam theory, relative twist under a pure torque."""
+    bending_rotation: float
+    """rad per N·mm over the measured length (FEA)."""
+    torsion_rotation: float
+    """rad per N·mm over the measured length (FEA)."""
+    measured_length: float
+    """mm between the two measured cross-sections."""
+    elements: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON keys with units."""
+        return {
+            "bending_error": self.bending_error,
+            "torsion_error": self.torsion_error,
+            "bending_rotation_rad_per_nmm": self.bending_rotation,
+            "torsion_rotation_rad_per_nmm": self.torsion_rotation,
+            "measured_length_mm": self.measured_length,
+            "elements": self.elements,
+        }
+
+
+@dataclass(frozen=True)
+class CornerStress:
+    """Stress at one corner of one notch face under the transverse load (MPa).
+
+    On the corner edge both cut surfaces are traction-free, so the exact stress there is
+    uniaxial along the edge (z): von Mises = |σ_zz|. The FE values are |σ_zz| read on the
+    edge (the surface shear of a displacement FE is its least accurate part).
+    """
+
+    corner: str
+    """"A"-"D"."""
+    beam: str
+    """"+y", "-y" (bilateral) or "spine"."""
+    face: str
+    """"proximal" or "distal"."""
+    analytic: float
+    """Von Mises at the corner on the face (docs/model.md §7, what the stress check uses)."""
+    analytic_normal: float
+    """σ_z at the corner on the face (signed)."""
+    analytic_inset: float
+    """Von Mises CORNER_INSET h inside the face."""
+    fea: float
+    """Structural corner stress at the face: the edge stress at HOT_SPOT h, extrapolated."""
+    fea_inset: float
+    """Edge stress CORNER_INSET h inside the face (mesh-dependent this close)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON keys with units."""
+        return {
+            "corner": self.corner,
+            "beam": self.beam,
+            "face": self.face,
+            "analytic_mpa": self.analytic,
+            "analytic_normal_mpa": self.analytic_normal,
+            "analytic_inset_mpa": self.analytic_inset,
+            "fea_mpa": self.fea,
+            "fea_inset_mpa": self.fea_inset,
+        }
+
+
+@dataclass(frozen=True)
+class NotchComparison:
+    """Analytic model against FEA for one notch."""
+
+    notch: int
+    """1-based, base first."""
+    moment: float
+    """N·mm, bending moment of case (a)."""
+    rotation_analytic: float
+    """rad, M h / (E₁ I): Euler-Bernoulli beams between rigid rings, linear material."""
+    rotation_model: float
+    """rad, the bending model's notch angle at that tension (two-domain law, closure)."""
+    rotation_fea: float
+    """rad, relative rotation of the ring faces either side of the notch (area-weighted
+    rigid fit over each face)."""
+    torsion: float
+    """N·mm about the shear centre, case (b), at the notch's governing face."""
+    transverse_moment: float
+    """N·mm, M_x of case (b) at that face."""
+    twist_analytic: float
+    """rad, T / k_t (guided beams or open arc, solvers.stress)."""
+    twist_fea: float
+    """rad, relative rotation of the ring faces about the tube axis."""
+    governing: CornerStress
+    """The corner with the largest analytic stress of this notch (either face)."""
+    corners: tuple[CornerStress, ...]
+    """Every corner of both faces."""
+    stress_fea_peak: float
+    """MPa, largest FE von Mises at any vertex of the notch's cells (at the sharp re-entrant
+    corners: grows with refinement, reported for completeness)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The per-notch keys of `notchtube fea --json`."""
+        g = self.governing
+        return {
+            "notch": self.notch,
+            "moment_nmm": self.moment,
+            "rotation_analytic_deg": math.degrees(self.rotation_analytic),
+            "rotation_model_deg": math.degrees(self.rotation_model),
+            "rotation_fea_deg": math.degrees(self.rotation_fea),
+            "rotation_ratio": _ratio(self.rotation_fea, self.rotation_analytic),
+            "torsion_nmm": self.torsion,
+            "transverse_moment_nmm": self.transverse_moment,
+            "twist_analytic_deg": math.degrees(self.twist_analytic),
+            "twist_fea_deg": math.degrees(self.twist_fea),
+            "twist_ratio": _ratio(self.twist_fea, self.twist_analytic),
+            "corner": g.corner,
+            "beam": g.beam,
+            "face": g.face,
+            "stress_analytic_mpa": g.analytic,
+            "stress_analytic_normal_mpa": g.analytic_normal,
+            "stress_fea_mpa": g.fea,
+            "stress_ratio": _ratio(g.fea, g.analytic),
+            "stress_analytic_inset_mpa": g.analytic_inset,
+            "stress_fea_inset_mpa": g.fea_inset,
+            "stress_ratio_inset": _ratio(g.fea_inset, g.analytic_inset),
+            "stress_fea_peak_mpa": self.stress_fea_peak,
+            "corners": [c.to_dict() for c in self.corners],
+        }
+
+
+def _ratio(value: float, reference: float) -> float | None:
+    return value / reference if reference != 0.0 else None
+
+
+@dataclass(frozen=True, eq=False)
+class FeaSurface:
+    """Outer skin of the FE mesh for display: triangles coloured by von Mises stress."""
+
+    vertices: np.ndarray
+    """(V, 3) mm, undeformed positions (tube frame: z axis, bending towards +x)."""
+    triangles: np.ndarray
+    """(T, 3) vertex indices, counter-clockwise seen from outside."""
+    von_mises: np.ndarray
+    """(V,) MPa, nodal average of the adjacent cells."""
+    displacement: np.ndarray
+    """(V, 3) mm."""
+
+
+@dataclass(frozen=True, eq=False)
+class FeaResult:
+    """Outcome of `verify`: per-notch comparisons, plain-tube check, mesh and timing."""
+
+    design: Design
+    notches: int
+    """Number of modelled notches K (the most proximal)."""
+    refinement: int | Divisions
+    ring_scale: float
+    """Modulus factor of the base and rings (1: the real tube)."""
+    elements: int
+    dofs: int
+    """Displacement unknowns, clamp included."""
+    bending_tension: float
+    """N, case (a) tension at the actuator."""
+    tension_source: str
+    """"design", "argument" or "first-yield reference" (the tension asked for was 0)."""
+    governing: Governing
+    """The stress check's governing point and pose (case (b))."""
+    corner_inset: float
+    """mm, distance of the stress sample points from the notch faces."""
+    plain_tube: PlainTubeCheck
+    comparisons: tuple[NotchComparison, ...]
+    messages: tuple[str, ...]
+    """Plain-language findings."""
+    solve_s: float
+    """s, wall time of the whole verification."""
+    timings: dict[str, float]
+    """s per stage."""
+    factor_nnz: int
+    """Non-zeros of the LU factors."""
+    model: ElasticModel = field(repr=False)
+    displacement: np.ndarray = field(repr=False)
+    """(3N, 2) mm: case (a), case (b)."""
+    study: RefinementStudy | None = None
+    """The as-cut (filleted tetrahedra) refinement study of the governing corner stress,
+    when `verify` was asked for one (`study_levels`)."""
+    solver: str = "direct"
+    """Linear solver of the hexahedral model: "direct" or "iterative" (CG + AMG)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The keys of `notchtube fea --json`."""
+        return {
+            "design": self.design.name,
+            "notches_modelled": self.notches,
+            "refinement": self.refinement
+            if isinstance(self.refinement, int)
+            else vars(self.refinement),
+            "divisions": vars(hex_tube(self.model).divisions),
+            "ring_scale": self.ring_scale,
+            "elements": self.elements,
+            "dofs": self.dofs,
+            "element_type": "27-node hexahedron (quadratic geometry and displacement)",
+            "bending_tension_n": self.bending_tension,
+            "bending_tension_source": self.tension_source,
+            "governing": self.governing.to_dict(),
+            "corner_inset_mm": self.corner_inset,
+            "plain_tube": self.plain_tube.to_dict(),
+            "notches": [c.to_dict() for c in self.comparisons],
+            "messages": list(self.messages),
+            "solve_s": self.solve_s,
+            "timings_s": dict(self.timings),
+            "factor_nnz": self.factor_nnz,
+            "solver": self.solver,
+            "converged": self.converged,
+            "refinement_study": self.study.to_rows() if self.study is not None else [],
+            "fillet_radius_mm": self.study.fillet_radius if self.study is not None else None,
+        }
+
+    @property
+    def converged(self) -> bool:
+        """The as-cut study's last two governing corner stresses agree within 5 % with
+        filleted corners (False without a study, with one level, or sharp corners)."""
+        return self.study is not None and self.study.converged
+
+    def surface(self, case: str = "transverse") -> FeaSurface:
+        """Outer skin with nodal von Mises stress of case "transverse" (b) or "bending" (a)."""
+        if case not in ("bending", "transverse"):
+            raise ValueError(f"case: {case!r} must be 'bending' or 'transverse'")
+        return skin(self.model, self.displacement[:, 0 if case == "bending" else 1])
+
+
+def skin(model: ElasticModel, u: np.ndarray) -> FeaSurface:
+    """Boundary quads of the mesh as outward triangles with nodal-average von Mises (MPa)."""
+    mesh = model.tube.mesh
+    cells = np.arange(mesh.t.shape[1])
+    corner_vm = cell_corner_von_mises(model, u, cells)  # (8, E)
+    vertices = mesh.t.max() + 1
+    total = np.zeros(vertices)
+    count = np.zeros(vertices)
+    np.add.at(total, mesh.t, corner_vm)
+    np.add.at(count, mesh.t, 1.0)
+    facets = mesh.boundary_facets()
+    quads = mesh.facets[:, facets]  # (4, F), cyclic
+    owner = mesh.f2t[0, facets]
+    points = mesh.doflocs[:, :vertices]
+    centre = points[:, quads].mean(axis=1)
+    normal = np.cross(
+        points[:, quads[1]] - points[:, quads[0]], points[:, quads[2]] - points[:, quads[0]], axis=0
+    )
+    outward = np.einsum("if,if->f", normal, centre - points[:, mesh.t[:, owner]].mean(axis=1)) > 0
+    quads = np.where(outward, quads, quads[::-1])
+    triangles = np.hstack([quads[[0, 1, 2]], quads[[0, 2, 3]]]).T
+    used, triangles = np.unique(triangles, return_inverse=True)
+    return FeaSurface(
+        vertices=points[:, used].T.copy(),
+        triangles=triangles.reshape(-1, 3),
+        von_mises=(total / np.maximum(count, 1.0))[used],
+        displacement=u.reshape(-1, 3)[used],
+    )
