@@ -486,3 +486,19 @@ def test_check_header_shows_the_knock_down_the_verdict_uses(capsys) -> None:
     assert f"x {factor:.3g} model knock-down: {stress['value']:.2f}" in out.splitlines()[0]
     _, out, _ = run(capsys, "check", "--set", "model.correction=none")
     assert "knock-down" not in out.splitlines()[0]
+
+
+def test_an_unwritable_out_is_refused_before_the_work(capsys, tmp_path) -> None:
+    """A missing --out folder or a directory target fails at once (before an FE run)."""
+    start = time.perf_counter()
+    code, _, err = run(capsys, "fea", "--out", str(tmp_path / "missing" / "r.json"))
+    assert code == 2 and "the folder" in err and "does not exist" in err
+    code, _, err = run(capsys, "optimise", "--out", str(tmp_path))
+    assert code == 2 and "it is a directory" in err
+    assert time.perf_counter() - start < 5.0  # neither the FEA nor the optimiser ran
+
+
+def test_check_messages_quote_the_value_the_verdict_uses(capsys) -> None:
+    _, out, _ = run(capsys, "check", "--set", "optimisation.max_tip_deflection=1.3")
+    (line,) = [m for m in out.splitlines() if m.startswith("- tip deflection")]
+    assert "model knock-down: 1.470 mm, above the 1.3 mm limit" in line

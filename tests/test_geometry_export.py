@@ -194,7 +194,9 @@ def test_an_output_may_not_overwrite_the_design(tmp_path: Path) -> None:
 
 
 def test_a_multi_file_export_that_cannot_write_one_writes_none(tmp_path: Path) -> None:
-    with pytest.raises(GeometryError) as info:
+    """A missing folder is refused before anything is built or written."""
+    with pytest.raises(
+        DesignError, match=r"--glb: cannot write .*t.glb': the folder .* does not exist"
+    ):
         export_files(D1, stl=tmp_path / "t.stl", glb=tmp_path / "missing" / "t.glb")
-    assert "does not exist; none of the 2 files was written" in str(info.value)
     assert list(tmp_path.iterdir()) == []

@@ -15,13 +15,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import viser
-from notchtube.app.dashboard._guard import viser_server
+from notchtube.app.dashboard._guard import LOOPBACK_HOSTS, viser_server
 from notchtube.app.dashboard._session import Session, opening_design
 from notchtube.solvers.design import Design
 
 log = logging.getLogger(__name__)
-
-LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
 
 @dataclass
@@ -97,7 +95,7 @@ def start(
 ) -> Dashboard:
     """Start the dashboard without blocking (port 0 picks a free port). Browser pages of
     other origins than the dashboard's own and `allowed_origins` (e.g.
-    ``https://proxy.example:443``) are refused (app.guard)."""
+    ``https://proxy.example:443``) are refused (`notchtube.app.dashboard._guard`)."""
     server = viser_server(host, port, allowed_origins)
     dashboard = Dashboard(server=server, design=opening_design(design), host=host)
     server.on_client_connect(dashboard.connect)
@@ -110,7 +108,7 @@ def serve(design: Design, host: str, port: int, allowed_origins: Iterable[str] =
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     dashboard = start(design, host, port, allowed_origins)
     sys.stderr.write(f"notchtube dashboard: {dashboard.url}  (Ctrl-C to stop)\n")
-    if host not in LOCAL_HOSTS:
+    if host.strip().strip("[]").lower() not in LOOPBACK_HOSTS:
         sys.stderr.write(
             f"warning: listening on {host}: anyone who can reach port {dashboard.port} "
             "can use this dashboard\n"

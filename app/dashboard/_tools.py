@@ -318,7 +318,11 @@ class ToolsPanel:
         self.host.scene.remove_fea_skin()
         limit = self._fea_notch_limit(design)
         self.fea_notches.max = limit
-        if self.fea_notches.value > limit:
+        try:  # a crafted client may have sent any value; the run re-checks it (bounded)
+            over = not float(self.fea_notches.value) <= limit
+        except (TypeError, ValueError):
+            over = True
+        if over:
             self.fea_notches.value = limit
 
     def verify_fea(self) -> None:

@@ -83,7 +83,8 @@ def check_markdown(result: CheckResult) -> str:
         f"- Governing: notch {g['notch']}, corner {g['corner']} ({g['beam']} beam, "
         f"{g['face']} face), Θ {g['bending_angle_deg']:.1f}° on {g['branch']}",
         f"- Tip deflection under the load: up to {check['tip_deflection_mm']:.3f} mm over "
-        "the bending range",
+        "the bending range"
+        f"{knock_down_note(check, 'tip deflection', 'tip_deflection_mm', ' mm', '.3f')}",
         f"- Reachable Θ: {check['bending_angle_max_deg']:.1f}° (all notches closed)",
     ]
     for row in criterion_rows(check):
@@ -94,7 +95,7 @@ def check_markdown(result: CheckResult) -> str:
             f"{' ' + row.unit if row.unit else ''}) {mark}"
         )
     lines += ["", "**Check messages:**"]
-    lines.extend(f"- {message}" for message in check["messages"])
+    lines.extend(f"- {safe(message)}" for message in check["messages"])
     return "\n".join(lines)
 
 
@@ -215,5 +216,5 @@ def fea_markdown(result: FeaResult) -> str:
         f"Plain tube vs beam theory: bending error {100 * plain['bending_error']:+.3f} %, "
         f"torsion error {100 * plain['torsion_error']:+.3f} %."
     )
-    findings = "\n".join(f"- {m}" for m in report["messages"])
+    findings = "\n".join(f"- {safe(m)}" for m in report["messages"])
     return "\n\n".join(part for part in (head, "\n".join(rows), tube, findings) if part)

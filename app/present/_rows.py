@@ -92,17 +92,24 @@ def criterion_rows(result: CheckResult | dict[str, Any]) -> list[CriterionRow]:
     ]
 
 
-def knock_down_note(check: dict[str, Any]) -> str:
-    """ ", x K model knock-down: U" when the stress criterion carries the corrected model's
-    knock-down (the verdict is on the knocked-down utilisation), else ""."""
-    stress = next((c for c in check["criteria"] if c["name"] == "stress utilisation"), None)
-    model_u = check["utilisation"]
-    if stress is None or stress["value"] is None or model_u <= 0.0:
+def knock_down_note(
+    check: dict[str, Any],
+    criterion: str = "stress utilisation",
+    model_key: str = "utilisation",
+    unit: str = "",
+    fmt: str = ".2f",
+) -> str:
+    """ ", x K model knock-down: V" when `criterion` carries the corrected model's
+    knock-down (the verdict uses V, the model's own value is `check[model_key]`), else
+    ""."""
+    row = next((c for c in check["criteria"] if c["name"] == criterion), None)
+    model_value = check[model_key]
+    if row is None or row["value"] is None or model_value <= 0.0:
         return ""
-    factor = stress["value"] / model_u
+    factor = row["value"] / model_value
     if abs(factor - 1.0) < 1e-9:
         return ""
-    return f", x {factor:.3g} model knock-down: {stress['value']:.2f}"
+    return f", x {factor:.3g} model knock-down: {row['value']:{fmt}}{unit}"
 
 
 def fitted_rows(result: Calibration) -> list[FittedRow]:

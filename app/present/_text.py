@@ -67,7 +67,8 @@ def check_text(result: CheckResult) -> str:
         f"(max von Mises {data['max_von_mises_mpa']:.1f} MPa, allowable {data['allowable_stress_mpa']:.1f} MPa{knock_down_note(data)})",
         f"governing: notch {gov['notch']}, corner {gov['corner']} at bending angle {gov['bending_angle_deg']:.1f} deg ({gov['branch']})",
         f"bending range {data['bending_angle_max_deg']:.1f} deg; closure strain {100 * data['closure_strain']:.2f} %; "
-        f"tip deflection {data['tip_deflection_mm']:.4f} mm",
+        f"tip deflection {data['tip_deflection_mm']:.4f} mm"
+        f"{knock_down_note(data, 'tip deflection', 'tip_deflection_mm', ' mm', '.4f')}",
     ]
     lines += [f"- {m}" for m in data["messages"]]
     return "\n".join(lines)

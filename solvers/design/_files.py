@@ -221,7 +221,8 @@ def check_output_paths(
     Entries are (what the user typed, e.g. "--out" or "design", path); None paths are
     skipped. Paths are compared resolved (symlinks, "..", case on case-insensitive
     systems) and, when both exist, by device and inode (hard links). Raises
-    `DesignError(output key, ...)`.
+    `DesignError(output key, ...)`; also refuses, before any work, an output whose folder
+    does not exist or that is a directory.
     """
     seen: list[tuple[str, str, str]] = []
     for index, (name, path) in enumerate([*inputs, *outputs]):
@@ -241,6 +242,10 @@ def check_output_paths(
                     f"{str(path)!r} is the same file as {other_name} {other_path!r}; "
                     "choose another path",
                 )
+        if index >= len(inputs):
+            problem = _unwritable(Path(real))
+            if problem:  # say so now, not after a minutes-long FE run
+                raise DesignError(name, f"cannot write {str(path)!r}: {problem}")
         seen.append((name, str(path), real))
 
 
@@ -287,13 +292,23 @@ def atomic_write_files(jobs: Sequence[tuple[PathLike, bytes]]) -> list[str]:
     return written
 
 
+def _unwritable(target: Path) -> str:
+    """Why a file cannot be written at the resolved path `target` before trying ("" when
+    nothing is known against it): a missing folder, or a directory in its place."""
+    if not target.parent.is_dir():
+        return f"the folder {str(target.parent)!r} does not exist"
+    if target.is_dir():
+        return "it is a directory"
+    return ""
+
+
 def _stage(path: PathLike, data: bytes) -> tuple[Path, str]:
     """Write `data` to a new temporary file beside the (symlink-resolved) target of
     `path`; returns (target, temporary path)."""
     target = Path(os.path.realpath(path))
-    folder = target.parent
-    if not folder.is_dir():
-        raise FileWriteError(path, f"the folder {str(folder)!r} does not exist")
+    problem = _unwritable(target)
+    if problem:
+        raise FileWriteError(path, problem)
     try:
         info = os.stat(target)
     except FileNotFoundError:
@@ -310,7 +325,7 @@ def _stage(path: PathLike, data: bytes) -> tuple[Path, str]:
     tmp = ""
     try:
         for _ in range(100):
-            tmp = str(folder / f".{target.name}.{secrets.token_hex(4)}.tmp")
+            tmp = str(target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp")
             try:
                 fd = os.open(tmp, flags, 0o666)  # the kernel applies the umask
                 break

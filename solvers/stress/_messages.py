@@ -32,6 +32,16 @@ def check_messages(
     """Plain-language findings, each with what to change when a criterion fails."""
     g: Governing = r["governing"]
     ok = {c.name: c.ok for c in criteria}
+    value = {c.name: c.value for c in criteria}
+
+    def knocked(name: str, model_value: float, unit: str, fmt: str) -> str:
+        """ ", x K model knock-down: V" when the criterion carries the corrected model's
+        knock-down (the verdict uses V), else ""."""
+        judged = value.get(name)
+        if judged is None or model_value <= 0.0 or abs(judged / model_value - 1.0) < 1e-9:
+            return ""
+        return f", x {judged / model_value:.3g} model knock-down: {judged:{fmt}}{unit}"
+
     force = design.load.transverse_tip_force
     sf = design.load.safety_factor
     of = "of first yield" if sf == 1.0 else f"of first yield / safety factor {sf:g}"
@@ -43,14 +53,16 @@ def check_messages(
         f"transverse bending {abs(g.bending_normal_stress):.0f} MPa, shear {g.shear_stress:.0f} MPa"
     )
     out = []
+    stress_kd = knocked("stress utilisation", g.utilisation, "", ".2f")
     if ok["stress utilisation"]:
         out.append(
             f"stress: peak {g.von_mises:.0f} MPa at {where} {at}, {100 * g.utilisation:.0f} % "
-            f"{of}: passes under {force:g} N"
+            f"{of}{stress_kd}: passes under {force:g} N"
         )
     else:
         out.append(
-            f"{where}: {g.von_mises:.0f} MPa {at}, {100 * g.utilisation:.0f} % {of}; {parts}; "
+            f"{where}: {g.von_mises:.0f} MPa {at}, {100 * g.utilisation:.0f} % {of}"
+            f"{stress_kd}; {parts}; "
             "reduce the notch width or the gripper length, or cut shallower notches (wider beams)"
         )
     out.append(_strain_message(design, seg, r["closure_strain"]))
@@ -77,16 +89,17 @@ def check_messages(
     else:  # the paper's model: rigid rings; say what elastic ones would add
         what = "notches only, rings and gripper rigid"
         extra = f"; elastic rings would add about {tube:.3f} mm"
+    deflection_kd = knocked("tip deflection", r["tip_deflection"], " mm", ".3f")
     if ok["tip deflection"]:
         out.append(
-            f"tip deflection under {force:g} N: up to {r['tip_deflection']:.3f} mm over the "
-            f"bending range (limit {limit:g} mm; {what}{extra})"
+            f"tip deflection under {force:g} N: up to {r['tip_deflection']:.3f} mm"
+            f"{deflection_kd} over the bending range (limit {limit:g} mm; {what}{extra})"
         )
     else:
         out.append(
-            f"tip deflection under {force:g} N reaches {r['tip_deflection']:.3f} mm, above the "
-            f"{limit:g} mm limit ({what}): use narrower notches or shallower cuts (stiffer "
-            f"beams){extra}"
+            f"tip deflection under {force:g} N reaches {r['tip_deflection']:.3f} mm"
+            f"{deflection_kd}, above the {limit:g} mm limit ({what}): use narrower notches or "
+            f"shallower cuts (stiffer beams){extra}"
         )
     closing = r["closing_tension"]
     cap = design.optimisation.max_bending_tension
