@@ -66,8 +66,6 @@ def _fea_cell(args: argparse.Namespace, design: Design) -> int:
 
 
 def _check_refinement(refinement: int) -> None:
-    """--refinement is a mesh level 1 ... 3 (3 needs ~8 GB with the direct solver)."""
+    """--refinement is a mesh level 1 ... 3 (3: 265k unknowns on D1, solved by CG + AMG)."""
     if not 1 <= refinement <= 3:
-        raise DesignError(
-            "--refinement", f"{refinement} is out of range: must be in [1, 3] (3 needs ~8 GB)"
-        )
+        raise DesignError("--refinement", f"{refinement} is out of range: must be in [1, 3]")

@@ -24,7 +24,8 @@ GROWTH = 1.5
 DEFAULT_REFINEMENT = 2
 """Refinement level of `notchtube fea`: D1, three notches, ~3300 cells, ~15 s, ~2 GB."""
 MAX_REFINEMENT = 3
-"""Largest accepted level (D1, three notches: ~9100 cells, ~60 s, ~8 GB; level 1 is the
+"""Largest accepted level (D1, three notches: ~9100 cells, 265k unknowns: ~7.4 GB with the
+sparse LU, so `solve_elastic` uses CG + AMG there, slower but far smaller; level 1 is the
 coarse mesh of the tests, ~650 cells, its corner stresses are not converged)."""
 
 
