@@ -42,7 +42,7 @@ from notchtube.solvers.fea.verify import (
     _corner_beams,
     _ring_loads,
 )
-from notchtube.solvers.sections import section_for
+from notchtube.solvers.sections import section_for, tube_second_moment
 from skfem import MeshTet1
 
 CONVERGED = 0.05
@@ -356,7 +356,7 @@ def cut_plain_tube_check(design: Design, level: int = 1) -> PlainTubeCheck:
     )
     solution = solve_elastic(model, clamped_dofs(model), loads)
     z1, z2 = 0.25 * length, 0.5 * length
-    inertia = 0.25 * math.pi * (r_o**4 - r_i**4)
+    inertia = tube_second_moment(r_o, r_i)
     turns = []
     for case, axis in ((0, 1), (1, 2)):
         u = solution.displacement[:, case]

@@ -65,6 +65,7 @@ from notchtube.solvers.fea.verify import (
     _edge_stress,
     _probes,
 )
+from notchtube.solvers.sections import tube_second_moment
 from notchtube.solvers.stress import CORNERS, FACES, torsion_model
 
 CELL_REFINEMENT = DEFAULT_REFINEMENT
@@ -485,7 +486,7 @@ def tube_compliance(design: Design, length: float) -> np.ndarray:
     """(6, 6) beam compliance of a length (mm) of the design's uncut tube."""
     r_o, r_i = design.tube.outer_radius, design.tube.inner_radius
     m = design.material
-    inertia = 0.25 * math.pi * (r_o**4 - r_i**4)
+    inertia = tube_second_moment(r_o, r_i)
     return beam_compliance(
         length,
         m.youngs_modulus,

@@ -62,6 +62,7 @@ from notchtube.solvers.fea.elastic import (
     solve_elastic,
 )
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, build_mesh
+from notchtube.solvers.sections import tube_second_moment
 from notchtube.solvers.stress import CORNERS, FACES, section_stress
 
 __all__ = [
@@ -138,7 +139,7 @@ def plain_tube_check(
     k1 = int(np.argmin(np.abs(tube.z - 0.25 * length)))
     k2 = int(np.argmin(np.abs(tube.z - 0.5 * length)))
     span = float(tube.z[k2] - tube.z[k1])
-    inertia = 0.25 * math.pi * (r_o**4 - r_i**4)
+    inertia = tube_second_moment(r_o, r_i)
     rotations = []
     for case, axis in ((0, 1), (1, 2)):
         u = solution.displacement[:, case]
