@@ -202,7 +202,7 @@ def test_export_needs_a_target(capsys) -> None:
 def test_check_json_keys_and_d1_fails(capsys) -> None:
     code, out, _ = run(capsys, "check", "d1-earlier", "--json")
     data = json.loads(out)
-    assert code == 0
+    assert code == 1  # a failing design exits 1 (0 passes, 2 bad input): a script can gate on it
     assert set(CHECK_KEYS) <= set(data)
     assert data["passes"] is False and data["utilisation"] > 1.0
     assert data["governing"]["notch"] == 1 and data["governing"]["corner"] in "ABCD"
@@ -220,7 +220,7 @@ def test_optimise_writes_a_design_that_passes(tmp_path, capsys) -> None:
     assert code == 0 and len(data["solvers"]) == 2
     assert all(run_["converged"] for run_ in data["solvers"])
     code, out, _ = run(capsys, "check", str(out_path), "--json")
-    assert json.loads(out)["passes"] is True
+    assert json.loads(out)["passes"] is True and code == 0
     assert Design.load(out_path).notches.count == data["best"]["notches.count"]
 
 

@@ -29,13 +29,18 @@ def cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
+EXIT_FAILS = 1
+"""Exit status of `notchtube check` for a design that fails (0 passes, 2 bad input), so
+the command can gate a script."""
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     from notchtube.solvers.stress import check
 
     design = load_design(args)
     result = check(design, args.bending_tension, args.gripper_tension)
     emit(args, result.to_dict(), lambda: check_text(result))
-    return 0
+    return 0 if result.passes else EXIT_FAILS
 
 
 def cmd_gripper(args: argparse.Namespace) -> int:

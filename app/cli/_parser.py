@@ -130,7 +130,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--jaw-angle", type=number("--jaw-angle"), metavar="DEG")
     p.set_defaults(func=_mechanics.cmd_gripper)
 
-    p = sub.add_parser("check", help="stress check over the whole bending range")
+    p = sub.add_parser(
+        "check",
+        help="stress check over the whole bending range (exit 0 passes, 1 fails, 2 bad input)",
+    )
     common(p)
     p.add_argument(
         "--bending-tension",
