@@ -502,3 +502,31 @@ def test_check_messages_quote_the_value_the_verdict_uses(capsys) -> None:
     _, out, _ = run(capsys, "check", "--set", "optimisation.max_tip_deflection=1.3")
     (line,) = [m for m in out.splitlines() if m.startswith("- tip deflection")]
     assert "model knock-down: 1.470 mm, above the 1.3 mm limit" in line
+
+
+def test_serve_warns_when_its_port_is_busy() -> None:
+    """viser moves to the next free port when the asked-for one is taken; say so."""
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "notchtube.app.cli", "serve", "--port", str(port)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            deadline = time.monotonic() + 60.0
+            lines: list[str] = []
+            while time.monotonic() < deadline:
+                line = proc.stderr.readline()  # type: ignore[union-attr]
+                lines.append(line)
+                if "busy" in line or not line:
+                    break
+        finally:
+            proc.terminate()
+            proc.wait(timeout=30)
+    assert any(f"warning: port {port} is busy" in line for line in lines), lines

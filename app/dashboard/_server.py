@@ -108,6 +108,10 @@ def serve(design: Design, host: str, port: int, allowed_origins: Iterable[str] =
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     dashboard = start(design, host, port, allowed_origins)
     sys.stderr.write(f"notchtube dashboard: {dashboard.url}  (Ctrl-C to stop)\n")
+    if port and dashboard.port != port:  # viser moves on when the asked-for port is taken
+        sys.stderr.write(
+            f"warning: port {port} is busy; the dashboard listens on {dashboard.port} instead\n"
+        )
     if host.strip().strip("[]").lower() not in LOOPBACK_HOSTS:
         sys.stderr.write(
             f"warning: listening on {host}: anyone who can reach port {dashboard.port} "
