@@ -14,38 +14,28 @@ import numpy as np
 
 TARGET_MS = 60000.0
 """Performance target: three notches at the default refinement within 60 s."""
+CELL_TARGET_MS = 10000.0
+"""Performance target: one notch cell (solvers.fea.cell) at its default refinement in 10 s."""
 QUICK_REFINEMENT = 1
 """Coarse mesh of the quick benchmark."""
 
 
-def _run(refinement: int, repeat: int) -> tuple[list[float], float, int]:
-    """In the child: wall times (ms) of `repeat` verifications, peak RSS (MB), elements."""
+def _run(task: str, refinement: int, repeat: int) -> tuple[list[float], float, int]:
+    """In a fresh child process (so the peak RSS is this task's): wall times (ms) of
+    `repeat` runs of `task` on D1 ("verify": three notches; "cell": the first notch cell,
+    periodic ends), the peak RSS (MB) and the element count."""
     from notchtube.solvers.design import Design
+    from notchtube.solvers.fea.cell import characterise_cell
     from notchtube.solvers.fea.verify import verify
 
     design = Design.default()
     samples, elements = [], 0
     for _ in range(repeat):
         start = time.perf_counter()
-        elements = verify(design, 3, refinement).elements
-        samples.append((time.perf_counter() - start) * 1e3)
-    return samples, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, elements
-
-
-CELL_TARGET_MS = 10000.0
-"""Performance target: one notch cell (solvers.fea.cell) at its default refinement in 10 s."""
-
-
-def _run_cell(refinement: int, repeat: int) -> tuple[list[float], float, int]:
-    """In the child: wall times (ms) of `repeat` cell characterisations, peak RSS, cells."""
-    from notchtube.solvers.design import Design
-    from notchtube.solvers.fea.cell import characterise_cell
-
-    design = Design.default()
-    samples, elements = [], 0
-    for _ in range(repeat):
-        start = time.perf_counter()
-        elements = characterise_cell(design, 0, refinement).elements
+        if task == "verify":
+            elements = verify(design, 3, refinement).elements
+        else:
+            elements = characterise_cell(design, 0, refinement).elements
         samples.append((time.perf_counter() - start) * 1e3)
     return samples, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, elements
 
@@ -56,27 +46,20 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT
 
     refinement, repeat = (QUICK_REFINEMENT, 1) if quick else (DEFAULT_REFINEMENT, 3)
-    with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
-        samples, peak_mb, elements = pool.submit(_run, refinement, repeat).result()
-    with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
-        cell_samples, cell_mb, cell_elements = pool.submit(_run_cell, refinement, repeat).result()
-    return {
-        "fea_one_notch_cell": {
-            "median_ms": float(np.median(cell_samples)),
-            "p95_ms": float(np.percentile(cell_samples, 95)),
-            "runs": len(cell_samples),
-            "target_ms": CELL_TARGET_MS,
-            "peak_memory_mb": cell_mb,
-            "refinement": refinement,
-            "elements": cell_elements,
-        },
-        "fea_3_notches": {
+    out = {}
+    for name, task, target in (
+        ("fea_one_notch_cell", "cell", CELL_TARGET_MS),
+        ("fea_3_notches", "verify", TARGET_MS),
+    ):
+        with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
+            samples, peak_mb, elements = pool.submit(_run, task, refinement, repeat).result()
+        out[name] = {
             "median_ms": float(np.median(samples)),
             "p95_ms": float(np.percentile(samples, 95)),
             "runs": len(samples),
-            "target_ms": TARGET_MS,
+            "target_ms": target,
             "peak_memory_mb": peak_mb,
             "refinement": refinement,
             "elements": elements,
-        },
-    }
+        }
+    return out

@@ -4,11 +4,15 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from notchtube.app.cli._inputs import check_outputs, load_design, writing
 from notchtube.app.cli._output import emit, progress_bar, to_json
 from notchtube.app.present import fea_text
 from notchtube.solvers.design import Design, DesignError, atomic_write_text
+
+if TYPE_CHECKING:
+    from notchtube.solvers.fea import CellResult, FeaResult
 
 
 def cmd_fea(args: argparse.Namespace) -> int:
@@ -33,13 +37,7 @@ def cmd_fea(args: argparse.Namespace) -> int:
         study_levels=tuple(range(1, args.refinement + 1)) if args.as_cut else None,
         method=getattr(args, "solver", "auto"),
     )
-    data = result.to_dict()
-    if args.out:
-        with writing("--out"):
-            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
-        data["out"] = args.out
-    emit(args, data, lambda: fea_text(result))
-    return 0
+    return _report(args, result)
 
 
 def _fea_cell(args: argparse.Namespace, design: Design) -> int:
@@ -56,6 +54,17 @@ def _fea_cell(args: argparse.Namespace, design: Design) -> int:
     if args.cell_ends == "base" and notch != 1:
         raise DesignError("--notch", f"{notch}: a base cell is notch 1 (the one on the base)")
     result = characterise_cell(design, notch - 1, args.refinement, args.cell_ends)
+    return _report(args, result)
+
+
+def _check_refinement(refinement: int) -> None:
+    """--refinement is a mesh level 1 ... 3 (3: 265k unknowns on D1, solved by CG + AMG)."""
+    if not 1 <= refinement <= 3:
+        raise DesignError("--refinement", f"{refinement} is out of range: must be in [1, 3]")
+
+
+def _report(args: argparse.Namespace, result: FeaResult | CellResult) -> int:
+    """Write the JSON report to --out (if given), then print JSON or the table."""
     data = result.to_dict()
     if args.out:
         with writing("--out"):
@@ -63,9 +72,3 @@ def _fea_cell(args: argparse.Namespace, design: Design) -> int:
         data["out"] = args.out
     emit(args, data, lambda: fea_text(result))
     return 0
-
-
-def _check_refinement(refinement: int) -> None:
-    """--refinement is a mesh level 1 ... 3 (3: 265k unknowns on D1, solved by CG + AMG)."""
-    if not 1 <= refinement <= 3:
-        raise DesignError("--refinement", f"{refinement} is out of range: must be in [1, 3]")

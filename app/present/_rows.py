@@ -99,17 +99,12 @@ def knock_down_note(
     unit: str = "",
     fmt: str = ".2f",
 ) -> str:
-    """ ", x K model knock-down: V" when `criterion` carries the corrected model's
-    knock-down (the verdict uses V, the model's own value is `check[model_key]`), else
-    ""."""
+    """`knock_down_suffix` of a check's `criterion` against the model's own value
+    `check[model_key]` (the check JSON keys)."""
+    from notchtube.solvers.stress import knock_down_suffix  # the solvers' one formatting
+
     row = next((c for c in check["criteria"] if c["name"] == criterion), None)
-    model_value = check[model_key]
-    if row is None or row["value"] is None or model_value <= 0.0:
-        return ""
-    factor = row["value"] / model_value
-    if abs(factor - 1.0) < 1e-9:
-        return ""
-    return f", x {factor:.3g} model knock-down: {row['value']:{fmt}}{unit}"
+    return knock_down_suffix(check[model_key], None if row is None else row["value"], unit, fmt)
 
 
 def fitted_rows(result: Calibration) -> list[FittedRow]:

@@ -11,6 +11,7 @@ import numpy as np
 from notchtube.solvers.design import Design
 from notchtube.solvers.fea.elastic import ElasticModel, cell_corner_von_mises, hex_tube
 from notchtube.solvers.fea.mesh import Divisions
+from notchtube.solvers.sections import tube_second_moment
 from notchtube.solvers.stress import Governing
 
 if TYPE_CHECKING:
@@ -32,6 +33,24 @@ class PlainTubeCheck:
     measured_length: float
     """mm between the two measured cross-sections."""
     elements: int
+
+    @classmethod
+    def against_beam_theory(
+        cls, design: Design, span: float, bending: float, torsion: float, elements: int
+    ) -> PlainTubeCheck:
+        """The check from FE rotations (rad per N·mm) of two cross-sections `span` mm apart
+        under a unit moment and a unit torque: beam theory gives L / (E I) and L / (G J),
+        J = 2 I of the uncut tube."""
+        m, t = design.material, design.tube
+        inertia = tube_second_moment(t.outer_radius, t.inner_radius)
+        return cls(
+            bending_error=bending / (span / (m.youngs_modulus * inertia)) - 1.0,
+            torsion_error=torsion / (span / (m.shear_modulus * 2.0 * inertia)) - 1.0,
+            bending_rotation=bending,
+            torsion_rotation=torsion,
+            measured_length=span,
+            elements=elements,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON keys with units."""

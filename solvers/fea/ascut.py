@@ -25,9 +25,7 @@ from notchtube.solvers.fea.cutmesh import CutMesh, build_cut_mesh
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
     RigidMotion,
-    Wrench,
     assemble_cut,
-    body_load,
     clamped_dofs,
     gradients,
     solve_elastic,
@@ -41,8 +39,9 @@ from notchtube.solvers.fea.verify import (
     _analytic,
     _corner_beams,
     _ring_loads,
+    end_couples,
 )
-from notchtube.solvers.sections import section_for, tube_second_moment
+from notchtube.solvers.sections import section_for
 from skfem import MeshTet1
 
 CONVERGED = 0.05
@@ -343,37 +342,21 @@ def cut_plain_tube_check(design: Design, level: int = 1) -> PlainTubeCheck:
     """The uncut tube on the as-cut mesher (tetrahedra), clamped at z = 0: relative rotation of
     two cross-sections under a pure moment and a pure torque against M L / (E I), T L / (G J)
     (the set-up of `verify.plain_tube_check`)."""
-    r_o, r_i = design.tube.outer_radius, design.tube.inner_radius
-    length = PLAIN_TUBE_LENGTH * r_o
+    length = PLAIN_TUBE_LENGTH * design.tube.outer_radius
     tube = build_cut_mesh(design, 1, level, plain_length=length)
     material = design.material
     model = assemble_cut(tube, material.youngs_modulus, material.poisson_ratio)
     centre = model.basis.mapping.F(model.basis.X)[2].mean(axis=1)  # (E,) z of the cells
     cells = np.flatnonzero(centre >= 0.75 * length)
-    origin = np.zeros(3)
-    loads = np.column_stack(
-        [body_load(model, cells, Wrench(origin, axis, origin)) for axis in _EYE[1:]]
-    )
-    solution = solve_elastic(model, clamped_dofs(model), loads)
+    solution = solve_elastic(model, clamped_dofs(model), end_couples(model, cells))
     z1, z2 = 0.25 * length, 0.5 * length
-    inertia = tube_second_moment(r_o, r_i)
     turns = []
     for case, axis in ((0, 1), (1, 2)):
         u = solution.displacement[:, case]
         turns.append(
             float((section_fit(model, u, z2).rotation - section_fit(model, u, z1).rotation)[axis])
         )
-    span = z2 - z1
-    bending = span / (material.youngs_modulus * inertia)
-    torsion = span / (material.shear_modulus * 2.0 * inertia)
-    return PlainTubeCheck(
-        bending_error=turns[0] / bending - 1.0,
-        torsion_error=turns[1] / torsion - 1.0,
-        bending_rotation=turns[0],
-        torsion_rotation=turns[1],
-        measured_length=span,
-        elements=tube.elements,
-    )
+    return PlainTubeCheck.against_beam_theory(design, z2 - z1, turns[0], turns[1], tube.elements)
 
 
 __all__ = [

@@ -62,7 +62,6 @@ from notchtube.solvers.fea.elastic import (
     solve_elastic,
 )
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, build_mesh
-from notchtube.solvers.sections import tube_second_moment
 from notchtube.solvers.stress import CORNERS, FACES, section_stress
 
 __all__ = [
@@ -124,36 +123,32 @@ def plain_tube_check(
     z = 0: relative rotation of two cross-sections under a pure moment and a pure torque
     against beam theory, M L / (E I) and T L / (G J). `method`: linear solver
     (`elastic.solve_elastic`)."""
-    r_o, r_i = design.tube.outer_radius, design.tube.inner_radius
-    length = PLAIN_TUBE_LENGTH * r_o
+    length = PLAIN_TUBE_LENGTH * design.tube.outer_radius
     count = min(notches, design.notches.count)
     tube = build_mesh(design, count, refinement, plain_length=length, plain_cells=PLAIN_TUBE_CELLS)
     material = design.material
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio)
     cells = np.flatnonzero(tube.z[tube.cells[2]] >= 0.75 * length - 1e-9)
-    origin = np.zeros(3)
-    loads = np.column_stack(
-        [body_load(model, cells, Wrench(origin, axis, origin)) for axis in np.eye(3)[1:]]
-    )
-    solution = solve_elastic(model, clamped_dofs(model), loads, method)
+    solution = solve_elastic(model, clamped_dofs(model), end_couples(model, cells), method)
     k1 = int(np.argmin(np.abs(tube.z - 0.25 * length)))
     k2 = int(np.argmin(np.abs(tube.z - 0.5 * length)))
-    span = float(tube.z[k2] - tube.z[k1])
-    inertia = tube_second_moment(r_o, r_i)
     rotations = []
     for case, axis in ((0, 1), (1, 2)):
         u = solution.displacement[:, case]
         turn = face_fit(model, u, k2, -1).rotation - face_fit(model, u, k1, +1).rotation
         rotations.append(float(turn[axis]))
-    bending = span / (material.youngs_modulus * inertia)
-    torsion = span / (material.shear_modulus * 2.0 * inertia)
-    return PlainTubeCheck(
-        bending_error=rotations[0] / bending - 1.0,
-        torsion_error=rotations[1] / torsion - 1.0,
-        bending_rotation=rotations[0],
-        torsion_rotation=rotations[1],
-        measured_length=span,
-        elements=tube.elements,
+    span = float(tube.z[k2] - tube.z[k1])
+    return PlainTubeCheck.against_beam_theory(
+        design, span, rotations[0], rotations[1], tube.elements
+    )
+
+
+def end_couples(model: ElasticModel, cells: np.ndarray) -> np.ndarray:
+    """(3N, 2) loads of the plain-tube checks: a unit moment about y and a unit torque about
+    z spread as body loads over `cells` (the free end)."""
+    origin = np.zeros(3)
+    return np.column_stack(
+        [body_load(model, cells, Wrench(origin, axis, origin)) for axis in np.eye(3)[1:]]
     )
 
 

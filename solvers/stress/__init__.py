@@ -18,7 +18,7 @@ from notchtube.solvers.stress._check import (
     check,
 )
 from notchtube.solvers.stress._field import LoadResponse, PointStress, load_response, section_stress
-from notchtube.solvers.stress._messages import LIMIT_TOLERANCE
+from notchtube.solvers.stress._messages import LIMIT_TOLERANCE, knock_down_suffix
 from notchtube.solvers.stress._poses import (
     BRANCHES,
     FIRST_PASS_POSES,
@@ -59,6 +59,7 @@ __all__ = [
     "check",
     "check_points",
     "evaluate",
+    "knock_down_suffix",
     "load_response",
     "section_stress",
     "stress_coefficients",

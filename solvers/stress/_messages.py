@@ -18,6 +18,15 @@ LIMIT_TOLERANCE = 1e-9
 """Relative slack of the pass/fail comparisons (floating-point round-off only)."""
 
 
+def knock_down_suffix(model_value: float, judged: float | None, unit: str, fmt: str) -> str:
+    """ ", x K model knock-down: V" when a criterion's judged value V differs from the
+    model's own value (the corrected model's knock-down K = V / model value, which the
+    verdict uses), else "". `fmt` formats V, `unit` follows it."""
+    if judged is None or model_value <= 0.0 or abs(judged / model_value - 1.0) < 1e-9:
+        return ""
+    return f", x {judged / model_value:.3g} model knock-down: {judged:{fmt}}{unit}"
+
+
 def _pct(value: float) -> str:
     return f"{100.0 * value:.2f} %"
 
@@ -35,12 +44,7 @@ def check_messages(
     value = {c.name: c.value for c in criteria}
 
     def knocked(name: str, model_value: float, unit: str, fmt: str) -> str:
-        """ ", x K model knock-down: V" when the criterion carries the corrected model's
-        knock-down (the verdict uses V), else ""."""
-        judged = value.get(name)
-        if judged is None or model_value <= 0.0 or abs(judged / model_value - 1.0) < 1e-9:
-            return ""
-        return f", x {judged / model_value:.3g} model knock-down: {judged:{fmt}}{unit}"
+        return knock_down_suffix(model_value, value.get(name), unit, fmt)
 
     force = design.load.transverse_tip_force
     sf = design.load.safety_factor
