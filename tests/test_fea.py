@@ -151,6 +151,40 @@ def test_d1_governing_corner_stress(d1_default) -> None:
         assert row.governing.fea < row.governing.analytic
 
 
+def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d1_default) -> None:
+    """The FEA is the referee of the live (FE-corrected) model: on D1 its notch rotation
+    and twist agree with the FE within 8 % and 15 %, and the stress the check compares
+    with the limit (the corner σ_z times the stress knock-down) is above the FE corner
+    stress at every notch.
+    The paper's uncorrected values stay in the JSON under *_paper_* keys: rotation 1.5x
+    and twist 13-18x off, and its von Mises carries a corner shear the traction-free
+    edge cannot have (above the corrected σ_z).
+
+    Measured at the default refinement: rotation FE / model 1.05-1.07 (the cell tables'
+    band, 4.6 %, does not quite cover the 3-notch model: the chain's notches see
+    different neighbours than the periodic cell), twist 0.95-1.06, FE corner stress 48-77 %
+    of the check's bound."""
+    result, _ = d1_default
+    data = result.to_dict()
+    assert data["model"]["correction"] == "fea" and data["model"]["valid"] is True
+    knock_down = 1.0 + data["model"]["band"]["stress"]
+    for row in data["notches"]:
+        assert row["rotation_ratio_model"] == pytest.approx(1.0, abs=0.08), row["notch"]
+        assert row["twist_ratio_model"] == pytest.approx(1.0, abs=0.15), row["notch"]
+        assert row["rotation_ratio"] > 1.4 and row["twist_ratio"] > 8.0  # the paper's
+        assert row["rotation_paper_deg"] == row["rotation_analytic_deg"]
+        assert row["stress_check_bound_mpa"] == pytest.approx(
+            row["stress_model_mpa"] * knock_down, rel=1e-12
+        )
+        assert row["stress_fea_mpa"] < row["stress_check_bound_mpa"], row["notch"]
+        assert row["stress_paper_mpa"] > row["stress_model_mpa"]  # + corner shear
+    paper = verify(result.design.with_values({"model.correction": "none"}), 1, 1).to_dict()
+    row = paper["notches"][0]
+    assert paper["model"]["correction"] == "none"
+    assert row["twist_model_deg"] == pytest.approx(row["twist_paper_deg"], rel=1e-12)
+    assert row["stress_check_bound_mpa"] == pytest.approx(row["stress_paper_mpa"], rel=1e-12)
+
+
 def test_d1_result_keys_progress_and_surface(d1_default) -> None:
     result, calls = d1_default
     data = result.to_dict()

@@ -76,6 +76,12 @@ class _Analytic:
     matching the face that governs keeps the compared stresses on the same wrench)."""
     twist_stiffness: list[float]
     """N·mm/rad, k_t of every notch."""
+    twist_factor: np.ndarray
+    """(N,) f_t of the live model (twist = f_t T / k_t; 1 with the paper model)."""
+    paper: LoadResponse
+    """Case (b) with the paper's uncorrected model (model.correction = "none"), same pose."""
+    stress_knock_down: float
+    """1 + the corrections' stress band: the factor the check applies (1 for the paper)."""
 
 
 def _analytic(design: Design, notches: int, bending_tension: float | None) -> _Analytic:
@@ -89,6 +95,7 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
     pose = _governing_state(design, governing)
     response = load_response(design, pose.angles)
     n, material = design.notches, design.material
+    corr = segment_model(design).correction
     force = np.array([0.0, design.load.transverse_tip_force, 0.0])
     bending, transverse, stiffness = [], [], []
     for j in range(notches):
@@ -113,4 +120,7 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
         bending=bending,
         transverse=transverse,
         twist_stiffness=stiffness,
+        twist_factor=np.asarray(corr.torsion_factor, dtype=float),
+        paper=load_response(design.with_values({"model.correction": "none"}), pose.angles),
+        stress_knock_down=1.0 + corr.band.get("stress", 0.0),
     )

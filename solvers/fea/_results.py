@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from notchtube.solvers.bending import segment_model
 from notchtube.solvers.design import Design
 from notchtube.solvers.fea.elastic import ElasticModel, cell_corner_von_mises, hex_tube
 from notchtube.solvers.fea.mesh import Divisions
@@ -80,7 +81,9 @@ class CornerStress:
     face: str
     """"proximal" or "distal"."""
     analytic: float
-    """Von Mises at the corner on the face (docs/model.md §7, what the stress check uses)."""
+    """Von Mises at the corner on the face from the live model (`model.correction`: with
+    "fea" the traction-free edge's σ_z, with "none" the paper's §7 von Mises), before the
+    check's knock-down."""
     analytic_normal: float
     """σ_z at the corner on the face (signed)."""
     analytic_inset: float
@@ -89,6 +92,12 @@ class CornerStress:
     """Structural corner stress at the face: the edge stress at HOT_SPOT h, extrapolated."""
     fea_inset: float
     """Edge stress CORNER_INSET h inside the face (mesh-dependent this close)."""
+    paper: float
+    """Von Mises at the corner from the paper's uncorrected model (docs/model.md §7, corner
+    shear included), same pose and load."""
+    bound: float
+    """What the stress check compares with the limit: `analytic` x (1 + the corrections'
+    stress band) with the FEA correction, `analytic` with the paper model."""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON keys with units."""
@@ -101,6 +110,8 @@ class CornerStress:
             "analytic_inset_mpa": self.analytic_inset,
             "fea_mpa": self.fea,
             "fea_inset_mpa": self.fea_inset,
+            "paper_mpa": self.paper,
+            "check_bound_mpa": self.bound,
         }
 
 
@@ -113,7 +124,8 @@ class NotchComparison:
     moment: float
     """N·mm, bending moment of case (a)."""
     rotation_analytic: float
-    """rad, M h / (E₁ I): Euler-Bernoulli beams between rigid rings, linear material."""
+    """rad, M h / (E₁ I): the paper's Euler-Bernoulli beams between rigid rings, linear
+    material (uncorrected, whatever `model.correction` says)."""
     rotation_model: float
     """rad, the bending model's notch angle at that tension (two-domain law, closure)."""
     rotation_fea: float
@@ -124,7 +136,10 @@ class NotchComparison:
     transverse_moment: float
     """N·mm, M_x of case (b) at that face."""
     twist_analytic: float
-    """rad, T / k_t (guided beams or open arc, solvers.stress)."""
+    """rad, T / k_t: the paper's guided beams or open arc (solvers.stress), uncorrected."""
+    twist_model: float
+    """rad, the live model's twist: f_t T / k_t with the FEA correction's torsion factor
+    f_t (T / k_t with the paper model)."""
     twist_fea: float
     """rad, relative rotation of the ring faces about the tube axis."""
     governing: CornerStress
@@ -150,6 +165,11 @@ class NotchComparison:
             "twist_analytic_deg": math.degrees(self.twist_analytic),
             "twist_fea_deg": math.degrees(self.twist_fea),
             "twist_ratio": _ratio(self.twist_fea, self.twist_analytic),
+            "rotation_paper_deg": math.degrees(self.rotation_analytic),
+            "rotation_ratio_model": _ratio(self.rotation_fea, self.rotation_model),
+            "twist_paper_deg": math.degrees(self.twist_analytic),
+            "twist_model_deg": math.degrees(self.twist_model),
+            "twist_ratio_model": _ratio(self.twist_fea, self.twist_model),
             "corner": g.corner,
             "beam": g.beam,
             "face": g.face,
@@ -157,6 +177,11 @@ class NotchComparison:
             "stress_analytic_normal_mpa": g.analytic_normal,
             "stress_fea_mpa": g.fea,
             "stress_ratio": _ratio(g.fea, g.analytic),
+            "stress_model_mpa": g.analytic,
+            "stress_paper_mpa": g.paper,
+            "stress_ratio_paper": _ratio(g.fea, g.paper),
+            "stress_check_bound_mpa": g.bound,
+            "stress_ratio_check_bound": _ratio(g.fea, g.bound),
             "stress_analytic_inset_mpa": g.analytic_inset,
             "stress_fea_inset_mpa": g.fea_inset,
             "stress_ratio_inset": _ratio(g.fea_inset, g.analytic_inset),
@@ -241,6 +266,7 @@ class FeaResult:
             "governing": self.governing.to_dict(),
             "corner_inset_mm": self.corner_inset,
             "plain_tube": self.plain_tube.to_dict(),
+            "model": segment_model(self.design).correction.to_dict(),
             "notches": [c.to_dict() for c in self.comparisons],
             "messages": list(self.messages),
             "solve_s": self.solve_s,

@@ -170,6 +170,7 @@ def _corner_stresses(
     count = len(beams)
     face_vm = response.von_mises[j, :, :count].ravel()
     face_normal = response.normal_stress[j, :, :count].ravel()
+    face_paper = analytic.paper.von_mises[j, :, :count].ravel()
     return tuple(
         CornerStress(
             corner=CORNERS[i % len(CORNERS)],
@@ -180,6 +181,8 @@ def _corner_stresses(
             analytic_inset=float(inset_vm[i]),
             fea=float(hot_spot[i]),
             fea_inset=float(abs(edge_inset[i])),
+            paper=float(face_paper[i]),
+            bound=float(face_vm[i]) * analytic.stress_knock_down,
         )
         for i in range(2 * count)
     )
@@ -260,6 +263,9 @@ def verify(
                 torsion=float(wrench.moment[2]),
                 transverse_moment=float(-wrench.moment[0]),
                 twist_analytic=float(wrench.moment[2]) / analytic.twist_stiffness[j],
+                twist_model=float(wrench.moment[2])
+                * float(analytic.twist_factor[j])
+                / analytic.twist_stiffness[j],
                 twist_fea=float(twists[j]),
                 governing=max(corners, key=lambda c: c.analytic),
                 corners=corners,
