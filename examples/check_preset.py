@@ -1,7 +1,7 @@
 """Stress-check a shipped preset under the 1 N transverse suturing load.
 
-Run: python examples/check_preset.py [PRESET] [CORRECTION]   (default "optimised" and the
-FEA-corrected model "fea"; "none" is the paper's model; see `notchtube check --help` for
+Run: python examples/check_preset.py [PRESET] [CORRECTION]   (default "optimised", the
+FEA-corrected model's optimum, and the FEA-corrected model "fea"; "none" is the paper's model; see `notchtube check --help` for
 the same from the command line).
 """
 

@@ -661,7 +661,7 @@ HELD_OUT: dict[str, dict[str, Any]] = {
         "notches.spacing": 0.5,
         "cables.bending_cable_offset": 0.7,
     },
-    "optimised": {"preset": "optimised"},
+    "optimised": {"preset": "paper-optimised"},  # the paper model's optimum
 }
 """Designs off every campaign grid point (D1: t/r_o 0.167, alpha 4 deg, h/r_o 0.167,
 u/r_o 0.5; a stock OD 2.0 / ID 1.7 tube: 0.15, 8 deg, 0.3, 0.5; the optimised preset: 0.167,

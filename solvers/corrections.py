@@ -221,11 +221,28 @@ class NotchCorrection:
     """(N, 4) [t/r_o, cut, h/r_o, u/r_o] of each notch."""
     slenderness: np.ndarray
     """(N,) h / b."""
+    domain_margin: np.ndarray
+    """(N,) each notch's distance inside the validated range, in units of each range's
+    span (>= 0 inside, < 0 outside; what the optimiser constrains)."""
     band: dict[str, float]
     """Validation error band of the corrections (empty for "none")."""
     stress_model: str = "tables"
     """"tables": r_T, r_M from the cells; "bound": r = 1, the band is the FE-measured
     bound of the analytic corner σ_z; "" for the paper model."""
+
+    @property
+    def knock_downs(self) -> tuple[float, float]:
+        """(stress, deflection) factors the verdict applies to the model's utilisation and
+        tip deflection: 1 + the validation band (1, 1 for the paper model)."""
+        return 1.0 + self.band.get("stress", 0.0), 1.0 + self.band.get("deflection", 0.0)
+
+    @property
+    def validity_margin(self) -> float:
+        """The smallest `domain_margin` over the notches; +1 for the paper model, which
+        claims no validated range of its own (its error is what the corrections fix)."""
+        if self.correction == "none":
+            return 1.0
+        return float(self.domain_margin.min()) if len(self.domain_margin) else -1.0
 
     def to_dict(self) -> dict[str, Any]:
         """The `model` key of `solve --json` / `check --json`."""
@@ -276,25 +293,47 @@ def _ring(spacings: tuple[float, ...], j: int, count: int) -> float:
     return 0.5 * (before + after)
 
 
-def _domain_messages(
+def _span_margin(value: float, lo: float, hi: float) -> float:
+    """Distance of `value` inside [lo, hi] in units of the span (< 0 outside)."""
+    span = hi - lo if hi > lo else max(abs(lo), 1.0)
+    return min(value - lo, hi - value) / span
+
+
+def _domain(
     corr: Corrections, fam: str, groups: np.ndarray, slender: np.ndarray, count: int
-) -> list[str]:
+) -> tuple[list[str], np.ndarray]:
+    """(messages, margins): one line per notch outside the validated range, and each
+    notch's smallest distance inside it (every axis of the tables, h/b and, with the
+    "bound" stress model, the range where the stress bound was measured), in units of
+    each range's span (< 0 outside; -1 when the family has no tables). One pass, so the
+    check's messages and the optimiser's constraint describe the same domain."""
     dom = corr.domain.get(fam)
     if dom is None:
-        return [f"no FEA corrections for {fam} notches; verify with FEA"]
+        return [f"no FEA corrections for {fam} notches; verify with FEA"], -np.ones(count)
     text = AXIS_TEXT_UNILATERAL if fam.startswith("unilateral") else AXIS_TEXT
     out = []
+    margins = np.full(count, -1.0 if count < 2 else np.inf)
     if count < 2:
         out.append("a single notch has no ring for the cell model; verify with FEA")
     for j, row in enumerate(groups):
         bad = []
         for i, a in enumerate(AXES):
             lo, hi = dom[a]
+            margins[j] = min(margins[j], _span_margin(float(row[i]), lo, hi))
             if not lo * (1 - 1e-6) <= row[i] <= hi * (1 + 1e-6):  # axes rounded to 9 digits
                 bad.append(f"{text[a]} = {row[i]:.3g}, validated {lo:.3g}–{hi:.3g}")
         hb = dom["slenderness"]
+        margins[j] = min(margins[j], _span_margin(float(slender[j]), hb[0], hb[1]))
         if not hb[0] * (1 - 1e-6) <= slender[j] <= hb[1] * (1 + 1e-6):
             bad.append(f"h/b = {slender[j]:.3g}, validated {hb[0]:.3g}–{hb[1]:.3g}")
+        stress = dom.get("stress") if corr.stress_model == "bound" else None
+        if stress is not None:  # where the FE-measured stress bound was measured (§13.4)
+            s_lo, r_lo = stress["slenderness"][0], stress["ring"][0]
+            margins[j] = min(
+                margins[j],
+                _span_margin(float(slender[j]), s_lo, hb[1]),
+                _span_margin(float(row[3]), r_lo, dom["ring"][1]),
+            )
         if bad:
             what = "rings too short for the cell model" if row[3] < dom["ring"][0] else ""
             out.append(
@@ -302,8 +341,7 @@ def _domain_messages(
                 f"({what + '; ' if what else ''}{'; '.join(bad)}); verify with FEA"
             )
             continue
-        stress = dom.get("stress") if corr.stress_model == "bound" else None
-        if stress is not None:  # where the FE-measured stress bound was measured (§13.4)
+        if stress is not None:
             short = []
             if slender[j] < stress["slenderness"][0] * (1 - 1e-9):
                 short.append(f"h/b = {slender[j]:.3g} < {stress['slenderness'][0]:.3g}")
@@ -315,7 +353,8 @@ def _domain_messages(
                     f"({'; '.join(short)}: short notches or rings load the corners several "
                     "times the analytic stress); verify with FEA"
                 )
-    return out
+    margins[~np.isfinite(margins)] = -1.0  # a non-finite group (an infinite ring)
+    return out, margins
 
 
 def _lookup(corr: Corrections, fam: str, position: str, groups: np.ndarray) -> dict[str, Any]:
@@ -371,7 +410,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     mode = design.model.correction
     corr = load_corrections()
     fam = family(sections[0])
-    messages = _domain_messages(corr, fam, groups, slender, count)
+    messages, margins = _domain(corr, fam, groups, slender, count)
     ones = np.ones(count)
     if mode == "none" or corr.table(fam, "periodic") is None:
         return NotchCorrection(
@@ -389,6 +428,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
             messages=tuple(messages),
             groups=groups,
             slenderness=slender,
+            domain_margin=margins,
             band={},
             stress_model="",
         )
@@ -432,6 +472,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         messages=tuple(messages),
         groups=groups,
         slenderness=slender,
+        domain_margin=margins,
         band=dict(corr.band),
         stress_model=corr.stress_model,
     )

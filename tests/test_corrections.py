@@ -182,7 +182,7 @@ def test_short_notches_on_short_rings_are_outside_the_stress_bound() -> None:
     assert not held["inside_stress_domain"]
     first = held["notches"][0]
     assert first["fea_mpa"] / first["paper_sigma_z_mpa"] > 2.0
-    opt = Design.preset("optimised")
+    opt = Design.preset("paper-optimised")
     corr = segment_model(opt).correction
     assert not corr.valid
     assert any("outside the range of the FE-measured stress bound" in m for m in corr.messages)
@@ -196,3 +196,22 @@ def test_tip_deflection_message_says_the_rings_are_in_it() -> None:
     assert "elastic base, rings and tip" in fea and "would add" not in fea
     paper = " ".join(check(d1.with_values({"model.correction": "none"})).messages)
     assert "rings and gripper rigid; elastic rings would add about" in paper
+
+
+def test_domain_margin_has_the_sign_of_the_validity_messages() -> None:
+    """One pass gives the check's messages and the optimiser's constraint: a notch inside
+    every range has a margin >= 0, one outside (rings too short, h/b below the stress
+    bound's range) a margin < 0, and the paper model claims no range of its own."""
+    inside = Design.preset("default")
+    short_rings = inside.with_values({"notches.spacing": 0.1})
+    short_notch = inside.with_values({"notches.width": 0.1})  # h/b ~ 0.5 < 1
+    corr = segment_model(inside).correction
+    assert corr.valid and corr.domain_margin.min() >= 0.0 and corr.validity_margin >= 0.0
+    for design in (short_rings, short_notch):
+        bad = segment_model(design).correction
+        assert not bad.valid and bad.validity_margin < 0.0
+        flagged = {int(m.split()[1].rstrip(":")) for m in bad.messages if m.startswith("notch ")}
+        assert flagged == {j + 1 for j in np.flatnonzero(bad.domain_margin < 0.0)}
+    paper = segment_model(short_notch.with_values({"model.correction": "none"})).correction
+    assert paper.validity_margin == 1.0 and paper.knock_downs == (1.0, 1.0)
+    assert corr.knock_downs == (1.0 + corr.band["stress"], 1.0 + corr.band["deflection"])

@@ -37,9 +37,10 @@ def test_solve_and_plot_writes_the_hysteresis_loop(tmp_path: Path, capsys) -> No
     ("preset", "correction", "passes"),
     [
         ("default", "none", False),
-        ("optimised", "none", True),  # the paper model's optimum passes on that model
+        ("paper-optimised", "none", True),  # the paper model's optimum passes on that model
         ("default", None, False),
-        ("optimised", None, False),  # FEA: short notches on short rings, not validated
+        ("paper-optimised", None, False),  # FEA: short notches on short rings, not validated
+        ("optimised", None, True),  # the corrected model's optimum (FEA-confirmed)
     ],
 )
 def test_check_preset_reports_the_verdict(preset, correction, passes: bool, capsys) -> None:

@@ -9,7 +9,9 @@ import math
 import numpy as np
 import pytest
 from notchtube.solvers import Design, DesignError
+from notchtube.solvers.bending import segment_model
 from notchtube.solvers.optimise import (
+    CONSTRAINTS,
     METHODS,
     OptimisationResult,
     StockTube,
@@ -71,10 +73,10 @@ def test_returned_design_passes_check_and_beats_d1(default_problem) -> None:
 
 def test_shipped_preset_is_the_optimiser_result(default_problem) -> None:
     result, _ = default_problem
-    preset = Design.preset("optimised").with_values({"model.correction": "none"})
+    preset = Design.preset("paper-optimised").with_values({"model.correction": "none"})
     assert result.design.name == "Optimised (passes 1 N)"  # under the paper model
     assert preset.name == "Paper-model optimum (fails the FE-corrected check)"
-    assert not check(Design.preset("optimised")).passes  # the default, corrected model
+    assert not check(Design.preset("paper-optimised")).passes  # the default, corrected model
     for section in ("tube", "notches", "material", "load", "optimisation", "gripper"):
         assert getattr(preset, section) == getattr(result.design, section)
     assert Design.preset("d1-earlier").notches == D1.notches
@@ -124,6 +126,34 @@ def test_infeasible_problem_names_the_constraint() -> None:
     with pytest.raises(DesignError) as info:
         optimise(strict)
     assert info.value.key == "material.recoverable_strain"
+
+
+def test_corrected_optimiser_judges_like_the_check_and_stays_in_the_validated_range() -> None:
+    """Under the FEA-corrected model (the default) the optimiser constrains what the check
+    judges: the stress utilisation and tip deflection with the knock-down, and every notch
+    inside the corrections' validated range. On D1's own tube no design meets all of that
+    (the strong short notches the stress needs have h/b < 1, outside the range where the
+    FE stress bound was measured): the optimiser says so and names model.correction, where
+    before it returned a design the check refused. On a 4.0 x 3.5 mm tube it finds one, and
+    the check passes it on the corrected model."""
+    corrected = Design.default()
+    with pytest.raises(DesignError, match=r"model\.correction: .*validated range"):
+        optimise(corrected)
+    tube = StockTube("4.00 x 3.50", 4.0, 3.5)
+    found = optimise_tube(corrected, tube)
+    shipped = Design.preset("optimised")  # the corrected optimum the FEA confirmed
+    assert found.design is not None
+    for section in ("tube", "notches", "cables", "material", "load", "optimisation"):
+        assert getattr(shipped, section) == getattr(found.design, section), section
+    assert found.feasible and found.design is not None and found.check is not None
+    result = check(found.design)
+    assert result.passes and segment_model(found.design).correction.valid
+    kd_stress, kd_deflection = segment_model(found.design).correction.knock_downs
+    assert kd_stress > 1.5 and result.utilisation * kd_stress <= 1.0 + 1e-6
+    assert result.tip_deflection * kd_deflection <= corrected.optimisation.max_tip_deflection
+    winner = max(found.runs, key=lambda r: (r.feasible, r.bending_angle_max))
+    margins = dict(zip(CONSTRAINTS, winner.constraints, strict=True))
+    assert winner.feasible and margins["validated range"] >= -1e-6
 
 
 def test_tip_deflection_limit_binds_when_tight() -> None:

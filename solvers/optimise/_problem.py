@@ -24,13 +24,24 @@ METHODS = ("SLSQP", "COBYLA")
 trust region: two different algorithms, as the paper ran two solvers."""
 SWEEP_POSES = 24
 """Poses per friction branch inside the optimiser (the final check uses its default 48)."""
-CONSTRAINTS = ("stress utilisation", "closure strain", "tip deflection", "closing tension")
-"""Names of the nonlinear constraints, in the order of the constraint vector."""
+CONSTRAINTS = (
+    "stress utilisation",
+    "closure strain",
+    "tip deflection",
+    "closing tension",
+    "validated range",
+)
+"""Names of the nonlinear constraints, in the order of the constraint vector. Stress
+utilisation and tip deflection are the values the check judges (the FEA-corrected
+model's knock-down applied); "validated range" keeps every notch inside the domain the
+FEA corrections were validated on (`NotchCorrection.domain_margin`; always met with the
+paper model), so the optimiser cannot walk into a design the check refuses to pass."""
 CONSTRAINT_KEYS = {
     "stress utilisation": "load.transverse_tip_force",
     "closure strain": "material.recoverable_strain",
     "tip deflection": "optimisation.max_tip_deflection",
     "closing tension": "optimisation.max_bending_tension",
+    "validated range": "model.correction",
 }
 """Design key named when a constraint cannot be met."""
 FEASIBLE_TOL = 1e-6
@@ -154,10 +165,11 @@ class Problem:
             closing = ev.closing_tension if math.isfinite(ev.closing_tension) else 1e6
             margins = np.array(
                 [
-                    1.0 - ev.utilisation,
+                    1.0 - ev.judged_utilisation,
                     1.0 - ev.closure_strain / eps_r,
-                    1.0 - ev.tip_deflection / op.max_tip_deflection,
+                    1.0 - ev.judged_tip_deflection / op.max_tip_deflection,
                     1.0 - closing / op.max_bending_tension,
+                    ev.validity_margin,
                 ]
             )
             out = (ev, margins)

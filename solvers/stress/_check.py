@@ -330,8 +330,7 @@ def _criteria(design: Design, r: dict[str, Any], corr: Any) -> tuple[Criterion, 
     """The four criteria; with the FEA correction the stress utilisation and the tip
     deflection carry the corrections' validation band as a knock-down (docs/model.md §13)."""
     opt = design.optimisation
-    stress_kd = 1.0 + corr.band.get("stress", 0.0)
-    deflection_kd = 1.0 + corr.band.get("deflection", 0.0)
+    stress_kd, deflection_kd = corr.knock_downs
     rows = (
         ("stress utilisation", r["utilisation"] * stress_kd, 1.0, ""),
         ("closure strain", r["closure_strain"], design.material.recoverable_strain, ""),
@@ -349,7 +348,7 @@ def _model_messages(corr: Any) -> list[str]:
     """Which model produced the verdict, its knock-down and its validity (§13)."""
     out = [corr.label()]
     if corr.band:
-        stress = 1.0 + corr.band.get("stress", 0.0)
+        stress, deflection = corr.knock_downs
         why = (
             "the FE-measured bound of FE / analytic corner σ_z over the held-out multi-notch "
             "FEA (the FEA stress tables are not validated, docs/model.md §13.4)"
@@ -359,7 +358,7 @@ def _model_messages(corr: Any) -> list[str]:
         out.append(
             "the FEA-corrected model's measured error is applied as a knock-down before the "
             f"verdict: stress utilisation x {stress:.3g} ({why}), tip deflection x "
-            f"{1.0 + corr.band.get('deflection', 0.0):.3g}"
+            f"{deflection:.3g}"
         )
     out += list(corr.messages)
     if corr.messages and corr.correction != "none":

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from notchtube.solvers.bending import segment_model
 from notchtube.solvers.design import Design
 from notchtube.solvers.sections import bending_strain
 from notchtube.solvers.stress._field import Field, load_field
@@ -67,16 +68,38 @@ class Evaluation:
     """N, bending tension that closes every notch on the loading branch (inf: cannot)."""
     bending_angle_max: float
     """rad, Theta with every notch closed."""
+    stress_knock_down: float = 1.0
+    """Factor the verdict applies to `utilisation` (1 + the corrections' stress band)."""
+    deflection_knock_down: float = 1.0
+    """Factor the verdict applies to `tip_deflection`."""
+    validity_margin: float = 1.0
+    """Smallest distance of a notch inside the corrections' validated range (< 0 outside;
+    `NotchCorrection.validity_margin`)."""
+
+    @property
+    def judged_utilisation(self) -> float:
+        """The stress utilisation the check judges (knock-down applied)."""
+        return self.utilisation * self.stress_knock_down
+
+    @property
+    def judged_tip_deflection(self) -> float:
+        """mm, the tip deflection the check judges (knock-down applied)."""
+        return self.tip_deflection * self.deflection_knock_down
 
 
 def evaluate(design: Design, samples: int = POSES_PER_BRANCH) -> Evaluation:
     """Constraint values of a design over its reachable poses (no gripper tension)."""
     seg = segment(design)
     run = sweep(seg, samples, points=seg.primary, tube=seg.rings_elastic)
+    corr = segment_model(design).correction
+    stress_kd, deflection_kd = corr.knock_downs
     return Evaluation(
         utilisation=float(run.utilisation.max()),
         tip_deflection=float(run.field.deflection.max()),
         closure_strain=float(closure_strain(seg).max()),
         closing_tension=seg.closing_tension["loading"],
         bending_angle_max=float(np.sum(seg.closure)),
+        stress_knock_down=stress_kd,
+        deflection_knock_down=deflection_kd,
+        validity_margin=corr.validity_margin,
     )
