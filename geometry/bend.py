@@ -28,6 +28,11 @@ class ChainLike(Protocol):
         """4x4 homogeneous transform of the segment tip (z axis = tip tangent), mm."""
         ...
 
+    def map_local(self, piece: np.ndarray, x: np.ndarray, z_local: np.ndarray) -> np.ndarray:
+        """(n, 2) bent (x, z) mm of points given by piece, straight x and z in the piece;
+        past a rigid piece's end the piece extends rigidly (used for stop teeth)."""
+        ...
+
 
 @dataclass(frozen=True, eq=False)
 class BentTube:
@@ -62,12 +67,19 @@ def chain_for(design: Design, angles_rad: np.ndarray) -> ChainLike:
 def bend_tube(mesh: TubeMesh, chain: ChainLike) -> BentTube:
     """Map every vertex through `chain` and check the distal face against its tip frame.
 
+    Stop-tooth vertices (`TubeMesh.stop_vertices`) follow the ring they hang from rigidly,
+    so a tooth meets the distal face at the notch's closure angle instead of bending.
+
     Raises `GeometryError` when the bent tip misses the chain's tip by more than
     `TIP_TOLERANCE_MM` (position or squareness): mesh and chain disagree on the design.
     """
     bent = np.asarray(chain.map_points(mesh.vertices), dtype=float)
     if bent.shape != mesh.vertices.shape or not np.isfinite(bent).all():
         raise GeometryError(f"bend: the chain returned {bent.shape} points, not finite (n, 3)")
+    stop = mesh.stop_vertices
+    if len(stop):  # stop teeth ride rigidly on the ring before their notch
+        xz = chain.map_local(mesh.piece_index[stop], mesh.vertices[stop, 0], mesh.local_z[stop])
+        bent[stop, 0], bent[stop, 2] = xz[:, 0], xz[:, 1]
     frame = np.asarray(chain.tip_frame(), dtype=float)
     tip = bent[mesh.distal_vertices]
     centroid = tip.mean(axis=0)

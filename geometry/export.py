@@ -16,7 +16,14 @@ from xml.sax.saxutils import escape, quoteattr
 import numpy as np
 from notchtube.geometry.bend import ChainLike, bend_tube, chain_for
 from notchtube.geometry.colours import piece_colours
-from notchtube.geometry.cutpattern import cut_pattern, dxf_bytes, sidecar_bytes, svg_bytes
+from notchtube.geometry.cutpattern import (
+    DEFAULT_KERF_MODE,
+    GLB_UNITS,
+    cut_pattern,
+    dxf_bytes,
+    sidecar_bytes,
+    svg_bytes,
+)
 from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.gripper_mesh import gripper_mesh
 from notchtube.geometry.tube import tube_mesh
@@ -97,13 +104,23 @@ def stl_bytes(meshes: list[ExportMesh]) -> bytes:
     return data
 
 
+GLB_SCALE = 0.001
+"""m per mm: glTF's unit is the metre, so every GLB's vertices are the mm geometry times this."""
+
+
 def glb_bytes(meshes: list[ExportMesh]) -> bytes:
-    """Binary glTF scene, one node per mesh, with per-vertex colours (COLOR_0), mm."""
+    """Binary glTF scene in metres (glTF's unit; vertices = mm geometry x `GLB_SCALE`), one
+    node per mesh, with per-vertex colours (COLOR_0). The scene's extras say so."""
     import trimesh
 
     scene = trimesh.Scene()
+    scene.metadata.update(
+        {"units": GLB_UNITS, "source_units": "mm", "scale_from_source": GLB_SCALE}
+    )
     for m in meshes:
-        scene.add_geometry(_trimesh(m, colour=True), geom_name=m.name, node_name=m.name)
+        mesh = _trimesh(m, colour=True)
+        mesh.apply_scale(GLB_SCALE)
+        scene.add_geometry(mesh, geom_name=m.name, node_name=m.name)
     return scene.export(file_type="glb")
 
 
@@ -192,14 +209,10 @@ def export_files(
     angles_rad: np.ndarray | None = None,
     colours: np.ndarray | None = None,
     inputs: Sequence[tuple[str, PathLike | None]] = (),
+    kerf: str = DEFAULT_KERF_MODE,
 ) -> ExportResult:
-    """Write the requested files (the `notchtube export` flags).
-
-    Meshes are the straight as-cut tube, or with `deformed` the review assembly (bent
-    tube + gripper) through `chain`, else the chain of `angles_rad` (rad, base first), else
-    the design's own cable tensions solved with `solvers.bending.solve`. A DXF or SVG gets
-    a JSON sidecar (design and program version): `sidecar`, else the DXF's (or SVG's)
-    path with suffix ".json".
+    """Write the requested files (the `notchtube export` flags): the file set of
+    `export_payload`, written atomically.
 
     Refuses (`DesignError`, before anything is built) an output that is the same file as
     another output or as one of `inputs` ((name, path) pairs, e.g. the design file read).
@@ -208,7 +221,7 @@ def export_files(
     read-only file system, missing folder); should a final rename fail, the
     `GeometryError` names exactly the files already written.
     """
-    side = (sidecar or Path(dxf or svg).with_suffix(".json")) if (dxf or svg) else None  # type: ignore[arg-type]
+    side = sidecar_path(dxf, svg, sidecar)
     outputs = [
         ("--stl", stl),
         ("--3mf", threemf),
@@ -218,6 +231,62 @@ def export_files(
         ("--dxf sidecar" if dxf else "--svg sidecar", side),
     ]
     check_output_paths(outputs, inputs)
+    jobs = export_payload(
+        design,
+        stl=stl,
+        threemf=threemf,
+        glb=glb,
+        dxf=dxf,
+        svg=svg,
+        sidecar=sidecar,
+        deformed=deformed,
+        chain=chain,
+        angles_rad=angles_rad,
+        colours=colours,
+        kerf=kerf,
+    )
+    try:
+        atomic_write_files(jobs)
+    except FileWriteError as exc:
+        raise GeometryError(f"export: {exc.message}") from None
+    return ExportResult(files={str(path): len(data) for path, data in jobs})
+
+
+def sidecar_path(
+    dxf: PathLike | None, svg: PathLike | None, sidecar: PathLike | None = None
+) -> PathLike | None:
+    """Where the JSON sidecar of a DXF/SVG goes: `sidecar`, else the DXF's (or SVG's)
+    path with suffix ".json"; None without a DXF or SVG."""
+    if not (dxf or svg):
+        return None
+    return sidecar or Path(dxf or svg).with_suffix(".json")  # type: ignore[arg-type]
+
+
+def export_payload(
+    design: Design,
+    *,
+    stl: PathLike | None = None,
+    threemf: PathLike | None = None,
+    glb: PathLike | None = None,
+    dxf: PathLike | None = None,
+    svg: PathLike | None = None,
+    sidecar: PathLike | None = None,
+    deformed: bool = False,
+    chain: ChainLike | None = None,
+    angles_rad: np.ndarray | None = None,
+    colours: np.ndarray | None = None,
+    kerf: str = DEFAULT_KERF_MODE,
+) -> list[tuple[PathLike, bytes]]:
+    """The file set of `notchtube export` in memory: (path or file name, bytes) of every
+    requested file, in writing order. `export_files` writes it; the dashboard sends it.
+
+    Meshes are the straight as-cut tube, or with `deformed` the review assembly (bent
+    tube + gripper) through `chain`, else the chain of `angles_rad` (rad, base first), else
+    the design's own cable tensions solved with `solvers.bending.solve`. A DXF or SVG gets
+    a JSON sidecar (design and program version) at `sidecar_path`. `kerf` ("nominal" or
+    "compensated", `cutpattern.KERF_MODES`) sets the DXF/SVG paths; STL/3MF are in mm, the
+    GLB in metres (`glb_bytes`).
+    """
     jobs: list[tuple[PathLike, bytes]] = []
     if stl or threemf or glb:
         meshes = (
@@ -232,18 +301,15 @@ def export_files(
         if glb:
             jobs.append((glb, glb_bytes(meshes)))
     if dxf or svg:
-        pattern = cut_pattern(design)
+        pattern = cut_pattern(design, kerf)
         if dxf:
             jobs.append((dxf, dxf_bytes(pattern)))
         if svg:
             jobs.append((svg, svg_bytes(pattern, design.name)))
+        side = sidecar_path(dxf, svg, sidecar)
         assert side is not None
         jobs.append((side, sidecar_bytes(design, pattern)))
-    try:
-        atomic_write_files(jobs)
-    except FileWriteError as exc:
-        raise GeometryError(f"export: {exc.message}") from None
-    return ExportResult(files={str(path): len(data) for path, data in jobs})
+    return jobs
 
 
 def _chain(design: Design, chain: ChainLike | None, angles_rad: np.ndarray | None) -> ChainLike:

@@ -1,4 +1,5 @@
-"""The cut of one notch in the cross-section plane: cutter polygons, windows, material area.
+"""The cut of one notch in the cross-section plane: cutter polygons, windows, material area,
+and the stop tooth left standing in the contact-side window (`solvers.stop`).
 
 Pure numpy plane geometry shared by the mesh build and the cut pattern; no mesh, no files.
 """
@@ -11,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from notchtube.solvers.design import Design
 from notchtube.solvers.sections import beam_half_angle, cut_offset, window_half_angle
+from notchtube.solvers.stop import StopTooth, stop_teeth
 
 _TANGENT_TOL = 1e-9
 """Relative (to r_o) band in which a parallel cut counts as tangent to the bore."""
@@ -35,6 +37,8 @@ class NotchCut:
     """r_i, mm."""
     depth: float
     """d (bilateral, per side) or g (unilateral, across the diameter), mm."""
+    stop: StopTooth | None = None
+    """The stop tooth standing in the +x window from the proximal face (None: plain)."""
 
     # -- the cut as seen on the outer surface -------------------------------------------
     @property
@@ -131,12 +135,34 @@ class NotchCut:
         wedge = _wedge(half, 0.5 * r_i, far)
         return [wedge, -wedge] if self.pattern == "bilateral" else [wedge]
 
+    def stop_polygon(self) -> np.ndarray:
+        """Counter-clockwise (k, 2) polygon (mm) of the stop tooth's cross-section, reaching
+        beyond the cutter radially (the tooth is this polygon within the annulus); it spans
+        |phi| <= beta (radial walls) or |y| <= r_o sin(beta), x > 0 (parallel walls)."""
+        if self.stop is None:
+            raise ValueError("stop_polygon: this notch has no stop tooth")
+        far = 2.5 * self.outer_radius
+        if self.walls == "parallel":
+            k = self.stop.half_width
+            return np.array([[0.0, -k], [far, -k], [far, k], [0.0, k]])
+        return _wedge(self.stop.half_angle, 0.25 * self.inner_radius, far)
+
+    def in_stop(self, points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+        """(n,) bool: which section points (n, 2+) mm lie in the stop tooth's angular span."""
+        if self.stop is None:
+            return np.zeros(len(points), dtype=bool)
+        x, y = points[:, 0], points[:, 1]
+        if self.walls == "parallel":
+            return (x > 0.0) & (np.abs(y) <= self.stop.half_width + tol * self.outer_radius)
+        return (x > 0.0) & (np.abs(np.arctan2(y, x)) <= self.stop.half_angle + tol)
+
 
 def notch_cuts(design: Design) -> tuple[NotchCut, ...]:
-    """The cut of every notch of `design`, base first."""
+    """The cut of every notch of `design`, base first, with its stop tooth (if any)."""
     n, t = design.notches, design.tube
     return tuple(
-        NotchCut(n.pattern, n.walls, t.outer_radius, t.inner_radius, depth) for depth in n.depths
+        NotchCut(n.pattern, n.walls, t.outer_radius, t.inner_radius, depth, stop)
+        for depth, stop in zip(n.depths, stop_teeth(design), strict=True)
     )
 
 

@@ -38,7 +38,10 @@ class TubeMesh:
     """The straight as-cut tube, z along the axis (0 at the base), mm. Arrays are read-only.
 
     Axial pieces (base first, as in solvers/chain.py `Chain`): 0 = base, 2j-1 = notch j,
-    2j = ring after notch j (1-based j; piece 2N is the tip). A vertex exactly on a notch end belongs to the ring side.
+    2j = ring after notch j (1-based j; piece 2N is the tip). A vertex exactly on a notch end
+    belongs to the ring side. The vertices of a stop tooth (`solvers.stop`), which stands in
+    the notch from its proximal face, belong to the ring before the notch (rigid with it):
+    their `local_z` runs past that ring's length (`stop_vertices`).
     """
 
     vertices: np.ndarray
@@ -55,6 +58,9 @@ class TubeMesh:
     """(2N+1,) mm, axial length of each piece."""
     distal_vertices: np.ndarray
     """Indices of the vertices on the distal (tip) face."""
+    stop_vertices: np.ndarray
+    """Indices of the stop teeth's vertices inside their notches (empty without a stop): in
+    the piece of the ring before the notch, with `local_z` beyond that ring's length."""
     segments: int
     """Polygon vertices per ring."""
     subdivisions: int
@@ -133,7 +139,11 @@ def build_tube_mesh(
     The stitched mesh is verified as a whole: closed oriented manifold, one part, genus
     (`expected_genus`), volume within the polygon error (`_volume_budget`).
 
-    `notches.stop_gap` is not modelled: the mesh shows plain notches of the full width.
+    A notch with a stop gap keeps its stop tooth (`NotchCut.stop`): the cutter prism minus
+    the tooth's prism over [0, h - s] from the proximal face, in the same boolean, so the
+    tooth's top is the gap s below the distal face. Its vertices go to the ring before the
+    notch (`TubeMesh.stop_vertices`); the genus is unchanged (the tooth hangs from one face)
+    and its volume is part of the analytic budget.
     """
     if segments < 12 or subdivisions < 1:
         raise GeometryError(
@@ -163,6 +173,7 @@ def build_tube_mesh(
         ring.cap_faces(len(levels) - 1, top=True),
     ]
     offset = len(verts[0])
+    stop_ids = []
     for j, (cut, width) in enumerate(zip(cuts, widths, strict=True)):
         module = _MODULES.get(
             (cut, float(width), margin, subdivisions, segments),
@@ -173,6 +184,7 @@ def build_tube_mesh(
         global_levels = np.concatenate([[levels[2 * j + 1]], slice_z, [levels[2 * j + 2]]])
         verts.append(module.place(global_levels))
         faces.append(module.global_faces(2 * j + 1, 2 * j + 2, offset, ring.n))
+        stop_ids.append(offset + np.flatnonzero(module.stop_mask))
         offset += len(module.interior)
     vertices = np.concatenate(verts)
     tri = np.concatenate(faces).astype(np.int64)
@@ -183,6 +195,10 @@ def build_tube_mesh(
     piece_starts[2::2] = ends
     piece_lengths = np.diff(np.append(piece_starts, length))
     piece, local_z = _pieces(vertices[:, 2], starts, ends, piece_starts, piece_lengths)
+    stop = np.concatenate(stop_ids).astype(np.int64)
+    if len(stop):  # tooth vertices ride on the ring before their notch (piece 2j, 0-based j)
+        piece[stop] -= 1
+        local_z[stop] = vertices[stop, 2] - piece_starts[piece[stop]]
 
     genus, volume = _verify_manifold(vertices, tri)
     allowed = expected_genus(design)
@@ -206,6 +222,7 @@ def build_tube_mesh(
         piece_starts=_frozen(piece_starts),
         piece_lengths=_frozen(piece_lengths),
         distal_vertices=_frozen(distal),
+        stop_vertices=_frozen(stop),
         segments=segments,
         subdivisions=subdivisions,
         genus=genus,
@@ -295,6 +312,8 @@ class _Module:
     """(f, 3) template ids."""
     local_levels: np.ndarray
     """mm: 0, the slices through the notch, height."""
+    stop_mask: np.ndarray
+    """(p,) bool: interior vertices of the stop tooth above the notch's proximal face."""
 
     @classmethod
     def build(
@@ -307,6 +326,10 @@ class _Module:
         height = levels[-1]
         section = m3d.CrossSection(cut.cutter_polygons())
         cutter = m3d.Manifold.extrude(section, width).translate((0.0, 0.0, margin))
+        if cut.stop is not None:  # leave the tooth: [margin, margin + t], from below margin
+            tooth = m3d.CrossSection([cut.stop_polygon()])
+            rise = cut.stop.length + 0.5 * margin
+            cutter = cutter - m3d.Manifold.extrude(tooth, rise).translate((0, 0, 0.5 * margin))
         result = m3d.Manifold.batch_boolean([blank, cutter], m3d.OpType.Subtract)
         what = f"notch module (depth {cut.depth:g} mm, width {width:g} mm)"
         if result.status() != m3d.Error.NoError:
@@ -336,10 +359,15 @@ class _Module:
         )
         if cap.sum() != 4 * n:
             raise GeometryError(f"{what}: unexpected end caps ({int(cap.sum())} triangles)")
+        interior = points[inner]
+        z = interior[:, 2]
+        top = margin + (cut.stop.length if cut.stop is not None else 0.0)
+        stop = cut.in_stop(interior) & (z > margin + _Z_TOL) & (z <= top + _Z_TOL)
         return cls(
-            interior=_frozen(points[inner]),
+            interior=_frozen(interior),
             faces=_frozen(tris[~cap]),
             local_levels=_frozen(levels),
+            stop_mask=_frozen(stop),
         )
 
     def place(self, global_levels: np.ndarray) -> np.ndarray:
@@ -378,7 +406,14 @@ def _blank(
             ring.cap_faces(len(levels) - 1, top=True),
         ]
     )
-    blank = m3d.Manifold(m3d.Mesh64(ring.loops(levels), faces.astype(np.uint64)))
+    # A face id per band quad keeps manifold3d (>= 4) from merging the coplanar bands of a
+    # wall and collapsing the slice rings as colinear vertices: the beams need them to bend.
+    # band_faces lists, per surface and level pair, the n first and then the n second
+    # triangles of the quads.
+    n, bands = ring.n, len(levels) - 1
+    quads = np.tile(np.arange(n), 2)[None, :] + n * np.arange(2 * bands)[:, None]
+    ids = np.concatenate([quads.ravel(), 2 * bands * n + np.arange(4 * n)]).astype(np.uint64)
+    blank = m3d.Manifold(m3d.Mesh64(ring.loops(levels), faces.astype(np.uint64), face_id=ids))
     if blank.status() != m3d.Error.NoError:
         raise GeometryError(f"tube module blank: invalid annulus ({blank.status().name})")
     return blank, _frozen(levels)
@@ -458,7 +493,8 @@ def _volume_budget(
 ) -> tuple[float, float, float]:
     """(analytic, expected, tolerance) volumes, mm^3.
 
-    Analytic: the circular annulus times L minus every notch's removed area times its width.
+    Analytic: the circular annulus times L minus every notch's removed area times its width,
+    plus every stop tooth's section area times its length.
     Expected: the same with the uncut length taken at the exact polygon-annulus area. The
     notches' material may differ from its circular value only in the circular segments
     between the polygon edges and the circles that touch material: at most
@@ -470,15 +506,26 @@ def _volume_budget(
     polygon = 0.5 * n * math.sin(step) * (r_o**2 - r_i**2)
     segment = {r: math.pi * r * r - 0.5 * n * r * r * math.sin(step) for r in (r_o, r_i)}
     cut_length = float(np.sum(widths))
-    analytic = circle * length - sum(c.removed_area * w for c, w in zip(cuts, widths, strict=True))
-    expected = polygon * (length - cut_length) + sum(
-        c.material_area * w for c, w in zip(cuts, widths, strict=True)
+    teeth = sum(c.stop.area * c.stop.length for c in cuts if c.stop is not None)
+    analytic = (
+        circle * length - sum(c.removed_area * w for c, w in zip(cuts, widths, strict=True)) + teeth
+    )
+    expected = (
+        polygon * (length - cut_length)
+        + sum(c.material_area * w for c, w in zip(cuts, widths, strict=True))
+        + teeth
     )
     tolerance = 0.0
     for cut, width in zip(cuts, widths, strict=True):
         for r, seg in segment.items():
             fraction = max(cut.material_fraction(r), cut.material_fraction(r * math.cos(step / 2)))
             tolerance += width * seg * min(1.0, fraction + 2.0 * cut.material_arcs / n)
+            if cut.stop is not None:  # the tooth: one more arc on the circle, over its length
+                fraction = max(
+                    cut.stop.material_fraction(r),
+                    cut.stop.material_fraction(r * math.cos(step / 2)),
+                )
+                tolerance += cut.stop.length * seg * min(1.0, fraction + 2.0 / n)
     return analytic, expected, tolerance + 1e-9 * abs(expected)
 
 

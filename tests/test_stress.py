@@ -258,7 +258,7 @@ def test_plateau_and_elastic_messages() -> None:
     plateau = check(D1.with_values({"notches.depth": 1.42}))  # sin(alpha) = 5.3 %
     text = " ".join(plateau.messages)
     assert "superelastic plateau" in text and "within the recoverable strain" in text
-    elastic = check(D1.with_values({"notches.stop_gap": 0.02}))  # 0.56 % < 0.9 %
+    elastic = check(D1.with_values({"notches.stop_gap": 0.03}))  # 0.84 % < 0.9 %
     assert any("close elastically" in m for m in elastic.messages)
     bent = check(D1, bending_tension=2.0)
     assert any(m.startswith("actuation: at the current pose") for m in bent.messages)

@@ -40,11 +40,12 @@ def cmd_export(args: argparse.Namespace) -> int:
             chain=chain,
             colours=colours,
             inputs=[("design", design_file(args))],
+            kerf=args.kerf,
             **targets,
         )
     except GeometryError as exc:
         raise DesignError("export", str(exc).removeprefix("export: ")) from None
-    data = {"files": result.files, "deformed": bool(args.deformed)}
+    data = {"files": result.files, "deformed": bool(args.deformed), "kerf": args.kerf}
 
     def text() -> str:
         return "\n".join(f"wrote {path} ({size} bytes)" for path, size in result.files.items())

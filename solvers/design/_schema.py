@@ -166,6 +166,7 @@ class Tube:
 class Material:
     youngs_modulus: float = key(
         unit="MPa",
+        name="Young's modulus E1",
         help="E1, austenite (first-domain) modulus",
         lo=1000.0,
         hi=1.0e6,
@@ -174,6 +175,7 @@ class Material:
     )
     first_yield_stress: float = key(
         unit="MPa",
+        name="First yield stress",
         help="σ_y, onset of the stress-induced martensite plateau",
         lo=0.0,
         hi=1.0e7,
@@ -183,6 +185,7 @@ class Material:
     )
     plateau_modulus: float = key(
         unit="MPa",
+        name="Plateau modulus E2",
         help="E2, slope of the second linear domain (E2 = E1: linear material)",
         lo=0.0,
         hi=lambda d: d.material.youngs_modulus,
@@ -296,14 +299,27 @@ class Notches:
         help="Contact gap of a stop; 0 = plain notch closing at its width",
         lo=0.0,
         hi=lambda d: min(d.notches.widths),
-        doc="0, or (0, narrowest notches.width]",
+        doc="0, or (manufacturing.kerf, narrowest notches.width]; a tooth h − s is 0 or "
+        "≥ manufacturing.laser_resolution",
         rule=lambda d: (
             f"must be 0 (plain notch) or in (0, narrowest width {min(d.notches.widths):g}] mm"
         ),
         step=0.005,
     )
+    stop_width: float = key(
+        unit="mm",
+        help="Width of the stop tooth along the outer circumference (with a stop gap)",
+        lo=0.0,
+        hi=20.0,
+        lo_open=True,
+        doc="(0, 20]; with a stop gap ≥ manufacturing.min_beam_width, leaving slots wider than "
+        "manufacturing.kerf beside it",
+        typical=(0.05, 3.0),
+        step=0.005,
+    )
     rest_angle: float | tuple[float, ...] = key(
         unit="deg",
+        name="Rest angle",
         help="Unloaded notch angle (0 = straight initial state; calibratable)",
         lo=-45.0,
         hi=45.0,
@@ -368,6 +384,7 @@ class Cables:
         step=0.05,
     )
     friction: float = key(
+        name="Friction coefficient μ",
         help="μ, Capstan coefficient of both cables on the wall",
         lo=0.0,
         hi=2.0,
@@ -802,6 +819,7 @@ class Design:
             n.base_length,
             n.tip_length,
             n.stop_gap,
+            n.stop_width,
             self.manufacturing.fillet_radius,
         )
 

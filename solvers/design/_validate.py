@@ -142,6 +142,13 @@ def _validate_closure(d: Design) -> None:
         )
 
 
+def _validate_stop(d: Design) -> None:
+    """The stop tooth the laser must cut: gap, length, width and slots (solvers/stop.py)."""
+    from notchtube.solvers.stop import check_stop
+
+    check_stop(d)
+
+
 def _validate_linkage(d: Design) -> None:
     """The three-bar lever: lever_angle + max_jaw_angle < 180 deg, and a coupler long
     enough for loop closure a sin(gamma) = b sin(beta) over the jaw range."""
@@ -199,8 +206,10 @@ ORDER: tuple[Step, ...] = (
     "notches.base_length",
     "notches.tip_length",
     "notches.stop_gap",
+    "notches.stop_width",
     "notches.rest_angle",
     _validate_closure,
+    _validate_stop,
     "cables.bending_tension",
     "cables.gripper_tension",
     "cables.friction",

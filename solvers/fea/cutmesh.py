@@ -12,6 +12,11 @@ the windows stay sharp (a singular corner: a stress there grows without bound un
 refinement). A size field grades the tetrahedra towards the fillets (or sharp corner
 edges); the refinement level halves the sizes there.
 
+A stop tooth (`notches.stop_gap` > 0, `solvers.stop`) is left out on purpose: it hangs from
+one ring and carries no load until it touches the distal face, and the FE has no contact,
+so below closure the plain windows here are the as-cut stiffness and stresses (the tube
+mesh and the cut pattern draw the tooth).
+
 gmsh keeps one global model: `GMSH_LOCK` serialises its use, and it is initialised without
 its signal handler (``interruptible=False``), so meshing works from any thread.
 """
@@ -34,6 +39,10 @@ MAX_LEVEL = 4
 """Largest accepted refinement level of the as-cut mesh."""
 ARC_ELEMENTS = 4.0
 """Tetrahedron edges along a quarter fillet arc at level 1 (doubled every level)."""
+MIN_ARC_ELEMENTS = 2.0
+"""Fewest tetrahedron edges along a quarter fillet arc anywhere, the coarse (not refined)
+corners included: a quadratic edge bent over much more than 45 degrees of arc folds its
+cell (negative Jacobian, an indefinite stiffness)."""
 SHARP_SIZE = 0.08
 """Element size at a sharp corner edge at level 1, as a fraction of the notch width h."""
 GRADING = 0.5
@@ -235,6 +244,8 @@ def build_cut_mesh(
         corner_size = SHARP_SIZE * min(n.widths[:notches]) / scale
     corner_size = min(corner_size, notch_size)
     coarse_size = 0.5 * notch_size
+    if radius > 0.0:
+        coarse_size = min(coarse_size, 0.5 * math.pi * radius / MIN_ARC_ELEMENTS)
     fine: list[Corner] = corners
     if focus is not None and corners:
         point = np.array(focus, dtype=float)[:, None]
