@@ -6,13 +6,26 @@ itself (the session validates) and never does heavy work in a callback.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import viser
-from notchtube.solvers.design import Design, DesignError, SliderRange, excerpt, limit, limits_for
+from notchtube.solvers.design import (
+    PER_NOTCH,
+    Design,
+    DesignError,
+    SliderRange,
+    excerpt,
+    is_list,
+    limit,
+    limits_for,
+    mean_range,
+    resampled_lists,
+    shift_to_mean,
+)
 
 NUMBERS_TEXT_CHARS = 1000
 """Longest text of a list-valued input (e.g. needle diameters), characters."""
@@ -129,6 +142,47 @@ def all_controls() -> tuple[ControlSpec, ...]:
     return (*ACTUATION_CONTROLS, *design, *GRIPPER_CONTROLS, *LOAD_CONTROLS)
 
 
+@dataclass(frozen=True)
+class Edit:
+    """One input the user moved away from the design, parsed into a design value."""
+
+    key: str
+    """Dotted design key."""
+    label: str
+    """The input's label (what the status line calls it)."""
+    value: Any
+    """The design value to set (a list for a per-notch list)."""
+    entered: Any
+    """What the input shows (the slider value, the typed text)."""
+    note: str = ""
+    """What the edit did beyond setting the value (a shifted per-notch list), or ""."""
+    also: tuple[tuple[str, Any], ...] = ()
+    """Further (dotted key, value) pairs that apply with this edit or not at all (the
+    per-notch lists resampled for a new notch count)."""
+
+    def values(self) -> dict[str, Any]:
+        """Every dotted key this edit sets, with its value."""
+        return {self.key: self.value, **dict(self.also)}
+
+
+def per_notch_key(key: str) -> bool:
+    """Whether a dotted key may be a per-notch list (depth, width, spacing, rest angle)."""
+    section, _, name = key.partition(".")
+    return section == "notches" and name in PER_NOTCH
+
+
+def number(key: str, value: Any) -> float:
+    """`value` as a finite float, else a DesignError naming the input and the value (a
+    crafted client can send anything as a slider value)."""
+    try:
+        result = float(value)
+    except (TypeError, ValueError):
+        result = math.nan
+    if isinstance(value, bool) or not math.isfinite(result):
+        raise DesignError(key, f"{excerpt(value)} is not a finite number")
+    return result
+
+
 def design_value(design: Design, key: str) -> Any:
     """The value of a dotted key in a design (tuples for per-notch lists)."""
     section, _, name = key.partition(".")
@@ -188,6 +242,16 @@ def parse_numbers(key: str, text: str) -> list[float]:
     return values
 
 
+def slider_bounds(spec: ControlSpec, design: Design) -> tuple[float, float]:
+    """(lo, hi) of a slider for `design`: the key's range (`limits_for`), or for a
+    per-notch list the means a shift of the whole list can reach within it."""
+    rng = spec.slider_range(design)
+    lo, hi = rng.lo, rng.hi
+    if per_notch_key(spec.key) and is_list(design, spec.key):
+        lo, hi = mean_range(design, spec.key, lo, hi)
+    return lo, hi
+
+
 class Control:
     """A GUI handle bound to a design key: shows design values, reports user changes."""
 
@@ -212,7 +276,8 @@ class Control:
             handle = gui.add_slider(spec.label, lo, hi, int(rng.step), int(value), hint=hint)
         else:
             rng = spec.slider_range(design)
-            lo, hi = min(rng.lo, value), max(rng.hi, value)
+            lo, hi = slider_bounds(spec, design)
+            lo, hi = min(lo, value), max(hi, value)
             handle = gui.add_slider(
                 spec.label, float(lo), float(hi), float(rng.step), float(value), hint=hint
             )
@@ -234,30 +299,85 @@ class Control:
         """The value this control displays for `design` (the mean of a per-notch list)."""
         return self._shown(self.spec, design)
 
+    def slider_bounds(self, design: Design) -> tuple[float, float]:
+        """(lo, hi) of this slider for `design` (`slider_bounds`)."""
+        return slider_bounds(self.spec, design)
+
+    def _set_bounds(self, lo: float, hi: float) -> None:
+        if self.spec.kind == "int":
+            lo, hi = int(lo), int(hi)
+        order = ("max", "min") if lo > self.handle.max else ("min", "max")
+        for name in order:  # never min > max in between
+            bound = lo if name == "min" else hi
+            if getattr(self.handle, name) != bound:
+                setattr(self.handle, name, bound)
+
     def show(self, design: Design) -> None:
         """Display `design`'s value; a slider takes the range computed for `design`,
         widened when the value is outside it."""
         value = self.shown(design)
         if self.spec.kind in ("slider", "int"):
-            rng = self.spec.slider_range(design)
-            lo, hi = min(rng.lo, value), max(rng.hi, value)
-            if self.spec.kind == "int":
-                lo, hi = int(lo), int(hi)
-            order = ("max", "min") if lo > self.handle.max else ("min", "max")
-            for name in order:  # never min > max in between
-                bound = lo if name == "min" else hi
-                if getattr(self.handle, name) != bound:
-                    setattr(self.handle, name, bound)
+            lo, hi = self.slider_bounds(design)
+            self._set_bounds(min(lo, value), max(hi, value))
         self.handle.value = value
 
-    def override(self, design: Design) -> tuple[bool, Any]:
-        """(changed, design value): whether the user moved this control away from
-        `design`, and the value to set (parsed; may raise DesignError)."""
+    def show_range(self, design: Design) -> None:
+        """Give a slider the range computed for `design` (its value untouched; the range
+        is widened to hold the design's value and the value the handle shows)."""
+        if self.spec.kind not in ("slider", "int"):
+            return
+        lo, hi = self.slider_bounds(design)
+        values = [self.shown(design)]
+        with contextlib.suppress(DesignError):  # a crafted value: the next update rejects it
+            values.append(number(self.spec.key, self.handle.value))
+        self._set_bounds(min(lo, *values), max(hi, *values))
+
+    def override(self, design: Design) -> Edit | None:
+        """The edit, when the user moved this control away from `design` (None when it
+        shows `design`'s value). A slider over a per-notch list shifts the whole list by
+        the difference from its mean (within the key's limits) instead of flattening it.
+        Raises DesignError for a value that cannot be parsed."""
         current = self.handle.value
         if current == self.shown(design):
-            return False, None
-        if self.spec.kind == "numbers":
-            return True, parse_numbers(self.spec.key, str(current))
-        if self.spec.kind == "dropdown":
-            return True, offered(self.spec.key, current, self.spec.options)
-        return True, current
+            return None
+        spec = self.spec
+        if spec.kind == "numbers":
+            return Edit(spec.key, spec.label, parse_numbers(spec.key, str(current)), current)
+        if spec.kind == "dropdown":
+            return Edit(spec.key, spec.label, offered(spec.key, current, spec.options), current)
+        if per_notch_key(spec.key) and is_list(design, spec.key):
+            return self._shift(design, number(spec.key, current))
+        if spec.key == "notches.count":
+            return _count_edit(spec, design, current)
+        return Edit(spec.key, spec.label, current, current)
+
+    def _shift(self, design: Design, mean: float) -> Edit:
+        """Shift the per-notch list of this control's key so its mean becomes `mean`."""
+        shift = shift_to_mean(design, self.spec.key, mean)
+        unit = limit(self.spec.key).unit
+        name = self.spec.key.partition(".")[2].replace("_", " ")
+        note = (
+            f"Shifted all {len(shift.values)} per-notch {name} values by {shift.delta:+.4g} "
+            f"{unit} (the grading is kept)"
+        )
+        if shift.limited:
+            note += (
+                f"; {shift.requested:+.4g} {unit} would take a value past its limit, so the "
+                "shift stops there"
+            )
+        return Edit(self.spec.key, self.spec.label, list(shift.values), mean, note + ".")
+
+
+def _count_edit(spec: ControlSpec, design: Design, count: Any) -> Edit:
+    """A new notch count; the design's per-notch lists are resampled to it in the same
+    edit (linear interpolation, base and tip values kept)."""
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= 1000:
+        return Edit(spec.key, spec.label, count, count)  # validation names the limit
+    lists = resampled_lists(design, count)
+    if not lists:
+        return Edit(spec.key, spec.label, count, count)
+    names = ", ".join(key.partition(".")[2].replace("_", " ") for key in lists)
+    note = (
+        f"Resampled the per-notch {names} list{'s' if len(lists) > 1 else ''} to {count} notches."
+    )
+    return Edit(spec.key, spec.label, count, count, note, tuple(lists.items()))

@@ -7,9 +7,13 @@ Loads/saves TOML and JSON, applies dotted-key overrides, and rejects bad input w
 - `_limits.py`: the key table (`Limit` in each field's metadata), `limits_for`;
 - `_parse.py`: merge over the default preset, coerce, build;
 - `_validate.py`: the checks, in order;
-- `_files.py`: bounded reads, TOML/JSON/CSV parsing with limits, atomic writes.
+- `_files.py`: bounded reads, TOML/JSON/CSV parsing with limits, atomic writes;
+- `_draft.py`: unvalidated drafts for the bounds of a design being put together;
+- `_retube.py`: a new tube with the dependent values rescaled (`retube`);
+- `_pernotch.py`: per-notch lists: one value set, the whole list shifted.
 """
 
+from notchtube.solvers.design._draft import draft, valid_range
 from notchtube.solvers.design._files import (
     MAX_CSV_FIELD_CHARS,
     MAX_DESIGN_BYTES,
@@ -30,13 +34,27 @@ from notchtube.solvers.design._files import (
     to_toml,
 )
 from notchtube.solvers.design._limits import (
+    MAX_NAME_CHARS,
     Limit,
     SliderRange,
+    key_label,
     key_rows,
     keys_markdown,
     limit,
     limits_for,
 )
+from notchtube.solvers.design._pernotch import (
+    Shift,
+    is_list,
+    mean_range,
+    mean_value,
+    notch_values,
+    resample,
+    resampled_lists,
+    shift_to_mean,
+    with_notch_value,
+)
+from notchtube.solvers.design._retube import Rescaled, Retube, retube
 from notchtube.solvers.design._schema import (
     DEFAULT_PRESET,
     INT_KEYS,
@@ -72,6 +90,7 @@ __all__ = [
     "MAX_CSV_FIELD_CHARS",
     "MAX_DESIGN_BYTES",
     "MAX_INT_DIGITS",
+    "MAX_NAME_CHARS",
     "MAX_NESTING",
     "MAX_NOTCH_CLOSURE_DEG",
     "MAX_TENSION_N",
@@ -95,6 +114,9 @@ __all__ = [
     "Notches",
     "Optimisation",
     "PathLike",
+    "Rescaled",
+    "Retube",
+    "Shift",
     "SliderRange",
     "Tube",
     "atomic_write_bytes",
@@ -104,14 +126,26 @@ __all__ = [
     "check_output_paths",
     "check_value",
     "csv_rows",
+    "draft",
     "excerpt",
+    "is_list",
+    "key_label",
     "key_rows",
     "keys_markdown",
     "limit",
     "limits_for",
+    "mean_range",
+    "mean_value",
+    "notch_values",
     "parse_design_text",
     "preset_names",
     "read_bounded",
     "read_design_dict",
+    "resample",
+    "resampled_lists",
+    "retube",
+    "shift_to_mean",
     "to_toml",
+    "valid_range",
+    "with_notch_value",
 ]

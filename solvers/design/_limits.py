@@ -17,6 +17,9 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 if TYPE_CHECKING:
     from notchtube.solvers.design._schema import Design
 
+MAX_NAME_CHARS = 200
+"""Longest design name, characters."""
+
 Bound = float | Callable[["Design"], float]
 """A static bound, or a callable giving it for a design."""
 
@@ -27,6 +30,8 @@ class Limit:
 
     unit: str = ""
     """Unit shown after values ("mm", "MPa", "N", "deg", "rad"; "" dimensionless)."""
+    name: str = ""
+    """Human name in labels, e.g. "Young's modulus E1" (`key_label`; "" = from the key)."""
     help: str = ""
     """One line: what the key means."""
     lo: Bound = -math.inf
@@ -121,11 +126,19 @@ def limit(dotted: str) -> Limit:
     return _LIMITS[dotted]
 
 
-def limits_for(design: Design, dotted: str) -> SliderRange:
+def key_label(dotted: str) -> str:
+    """A key's human name with its unit, e.g. "Young's modulus E1 (MPa)": the `name` of
+    its `Limit` (else the key's last part with spaces) and its unit in brackets."""
+    lim = limit(dotted)
+    name = lim.name or dotted.rpartition(".")[2].replace("_", " ").capitalize()
+    return f"{name} ({lim.unit})" if lim.unit else name
+
+
+def limits_for(design: Design, dotted: str, typical: bool = True) -> SliderRange:
     """(lo, hi, step, unit, help) of a numeric key for `design`: the key's valid range
     (with the design-dependent bounds and `reach`) intersected with its typical slider
-    range; an open bound is kept one step inside. Every value in [lo, hi] passes the key's
-    own rules for this design (tests/test_limits.py)."""
+    range (not with `typical=False`); an open bound is kept one step inside. Every value
+    in [lo, hi] passes the key's own rules for this design (tests/test_limits.py)."""
     lim = limit(dotted)
     if lim.choices:
         raise ValueError(f"{dotted} is a choice of {lim.choices}, not a number")
@@ -137,7 +150,7 @@ def limits_for(design: Design, dotted: str) -> SliderRange:
             lo, lo_open = reach_lo, False
         if reach_hi < hi or (reach_hi == hi and hi_open):
             hi, hi_open = reach_hi, False
-    if lim.typical is not None:
+    if typical and lim.typical is not None:
         if lim.typical[0] > lo:
             lo, lo_open = lim.typical[0], False
         if lim.typical[1] < hi:
@@ -154,7 +167,7 @@ def limits_for(design: Design, dotted: str) -> SliderRange:
 
 def key_rows() -> list[tuple[str, str, str, str]]:
     """(key, unit, range, help) of every design key, in file order (README, CLI help)."""
-    rows = [("name", "", "text, at most 200 characters", "Name of the design")]
+    rows = [("name", "", f"text, at most {MAX_NAME_CHARS} characters", "Name of the design")]
     for dotted, lim in table_limits().items():
         rng = lim.static_text()
         if lim.per_notch is not None:

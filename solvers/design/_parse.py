@@ -11,6 +11,7 @@ from dataclasses import fields
 from typing import Any
 
 from notchtube.solvers.design._files import read_design_dict
+from notchtube.solvers.design._limits import MAX_NAME_CHARS
 from notchtube.solvers.design._schema import (
     DEFAULT_PRESET,
     INT_KEYS,
@@ -117,8 +118,8 @@ def build(data: dict[str, Any]) -> Design:
     name = data.get("name", "")
     if not isinstance(name, str):
         raise DesignError("name", f"{_show(name)} is not a string")
-    if len(name) > 200:
-        raise DesignError("name", f"is {len(name)} characters long; the limit is 200")
+    if len(name) > MAX_NAME_CHARS:
+        raise DesignError("name", f"is {len(name)} characters long; the limit is {MAX_NAME_CHARS}")
     _validate_name(name)
     parts = {}
     for table, cls in TABLES.items():
