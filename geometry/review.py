@@ -1,4 +1,5 @@
-"""Per-vertex fields and colours of the review mesh: stress utilisation, strain, sections.
+"""Per-vertex fields and colours of the review mesh: the governing criterion (default),
+stress utilisation, strain, sections.
 
 Evaluates solver results at the tube mesh's vertices (vectorised per notch); must not
 build or bend meshes itself.
@@ -8,6 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 from notchtube.geometry.colours import (
+    NEUTRAL,
+    GoverningField,
+    band_of,
+    governing_field,
+    governing_scale,
+    mesh_band_edges,
     notch_field,
     piece_colours,
     scalar_colours,
@@ -18,7 +25,9 @@ from notchtube.geometry.errors import GeometryError
 from notchtube.geometry.tube import TubeMesh
 from notchtube.solvers.bending import State
 
-COLOUR_MODES = ("utilisation", "strain", "sections")
+COLOUR_MODES = ("governing", "utilisation", "strain", "sections")
+"""Colour modes of the dashboard and the review GLB; the first is the default."""
+DEFAULT_COLOUR_MODE = COLOUR_MODES[0]
 
 
 def beam_roots(mesh: TubeMesh) -> np.ndarray:
@@ -68,9 +77,31 @@ def vertex_strain(mesh: TubeMesh, state: State) -> np.ndarray:
     return notch_field(mesh, state.strains)
 
 
-def vertex_colours(mesh: TubeMesh, state: State, mode: str = "utilisation") -> np.ndarray:
-    """(n, 4) uint8 RGBA of a colour mode ("utilisation", "strain" or "sections") on the
-    fixed, documented scales of geometry.colours."""
+def pose_governing(state: State) -> GoverningField:
+    """The governing criterion per notch at the pose of `state`: the transverse-load stress
+    utilisation (x the check's knock-down) against the strain / recoverable strain."""
+    from notchtube.solvers.stress import load_response
+
+    stress = load_response(state.design, state.angles).utilisation
+    return governing_field(state.design, stress, state.strains)
+
+
+def vertex_governing(mesh: TubeMesh, state: State) -> np.ndarray:
+    """(n,) governing utilisation for the pose of `state`, banded as the dashboard draws it:
+    every vertex of notch j and of the halves of its neighbouring rings carries notch j's
+    worse criterion; base and tip (rigid, outside every band) carry 0."""
+    value = pose_governing(state).value
+    band = band_of(mesh.vertices[:, 2], mesh_band_edges(mesh))
+    return np.where(band >= 0, value[np.maximum(band, 0)], 0.0)
+
+
+def vertex_colours(mesh: TubeMesh, state: State, mode: str = DEFAULT_COLOUR_MODE) -> np.ndarray:
+    """(n, 4) uint8 RGBA of a colour mode (one of COLOUR_MODES) on the fixed, documented
+    scales of geometry.colours."""
+    if mode == "governing":
+        rgba = scalar_colours(vertex_governing(mesh, state), governing_scale(state.design))
+        rgba[band_of(mesh.vertices[:, 2], mesh_band_edges(mesh)) < 0, :3] = NEUTRAL  # rigid
+        return rgba
     if mode == "utilisation":
         return scalar_colours(vertex_utilisation(mesh, state), utilisation_scale(state.design))
     if mode == "strain":

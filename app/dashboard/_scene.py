@@ -1,19 +1,23 @@
-"""The 3D scene of one browser tab: the bent, coloured tube, gripper, cables, load arrow,
-straight ghost, millimetre grid and camera framing.
+"""The 3D scene of one browser tab: the bent tube coloured in notch bands, gripper, cables,
+load arrow, straight ghost, a subdued millimetre floor grid, the FE skin and the camera.
 
-`prepare` turns a solved state into arrays on the worker thread (no viser calls);
-`SceneView.push` sends them, reusing nodes so a tension change only moves rings, bends
-the thin notches and recolours. Must not solve or validate designs.
+`colouring` picks each scene part's colour for a colour mode (the governing criterion by
+default; geometry.colours holds the scales); `prepare` turns a solved state into arrays on
+the worker thread (no viser calls); `SceneView.push` sends them, reusing nodes so a tension
+change only sends bent vertices and recolours. `framing_for` fits the camera to the region
+the segment can sweep, in the free part of the view beside the control panel. Must not
+solve or validate designs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import viser
 from notchtube.app.dashboard._sections import (
+    RING_GROUPS,
     BentSections,
     SectionMeshes,
     bend_sections,
@@ -32,30 +36,76 @@ from notchtube.geometry import (
     utilisation_scale,
 )
 from notchtube.geometry.cache import BuildCache
-from notchtube.solvers.bending import State, bending_cable_points, jaw_point
+from notchtube.geometry.colours import (
+    NEUTRAL,
+    ColourScale,
+    GoverningField,
+    band_colours,
+    governing_field,
+    governing_scale,
+)
+from notchtube.solvers.bending import State, bending_cable_points, jaw_point, segment_model
+from notchtube.solvers.chain import Chain
 from notchtube.solvers.design import Design
 
 BENDING_CABLE_RGB = (40, 90, 220)
 GRIPPER_CABLE_RGB = (230, 140, 20)
 GHOST_RGB = (150, 150, 160)
-RING_RGB = (205, 205, 212)
+RING_RGB = tuple(int(c) for c in NEUTRAL)
+"""Rigid base and tip in the scalar colour modes (geometry.colours.NEUTRAL)."""
 GHOST_OPACITY = 0.18
-LOAD_RGB = (200, 30, 160)
-LOAD_MM_PER_N = 2.0
-"""Length of the transverse-load arrow per newton of tip force, mm/N."""
-SCENE_NOTE = (
-    f"Magenta arrow: transverse tip load at the jaw contact point, {LOAD_MM_PER_N:g} mm per N. "
-    "Blue line: bending cable; orange: gripper cable. Grid: 1 mm cells, 10 mm sections."
-)
-"""What the non-tube scene elements mean (shown with the colour legend)."""
-GRID_OFFSET_MM = 6.0
-"""The grid plane sits this far behind the bending plane (+y, away from the camera)."""
+LOAD_RGB = (25, 25, 25)
+"""Near-black: no colour scale uses it, so the load arrow never reads as a verdict."""
+LOAD_ARROW_FRACTION = 0.3
+"""Length of the transverse-load arrow as a fraction of the segment-plus-gripper length
+(the label gives the force; any force > 0 draws the same arrow)."""
+GRID_CELL_RGB = (236, 236, 240)
+GRID_SECTION_RGB = (205, 205, 214)
+"""Subdued floor grid: 1 mm cells, 10 mm sections."""
+CAMERA_AZIMUTH_DEG = -35.0
+"""The camera turns this far about z from the -y view (negative: towards -x), so the
+transverse load (along y) shows as an arrow, not a dot."""
+CAMERA_ELEVATION_DEG = 18.0
+"""Camera height above the bending plane's horizon."""
+CAMERA_FOV_DEG = 40.0
+"""Vertical field of view set on the client camera."""
+VIEW_ASPECT = 1280.0 / 800.0
+"""Assumed canvas aspect (the 1280 x 800 window the dashboard is laid out for)."""
+PANEL_FRACTION = 400.0 / 1280.0
+"""Share of the canvas width covered by viser's control panel (right side, "large")."""
+LEGEND_FRACTION = 100.0 / 800.0
+"""Share of the canvas height the legend overlay's strip covers at the top of the view."""
+LEGEND_FEA_FRACTION = 180.0 / 800.0
+"""The same with the FE skin's legend row below it."""
+FRAME_FILL = 0.9
+"""Fraction of the free view (height, or width beside the panel) the sweep fills."""
+SWEEP_POSES = 5
+"""Poses from the unloaded to the fully closed segment that the framing covers."""
 GRIPPER_CABLE_POINTS = 96
 """The gripper-cable polyline is resampled to this many points (fixed node size)."""
 FEA_SKIN_NODE = "/fea/skin"
 """Scene node of the FE skin ("Verify with FEA")."""
-FEA_SKIN_OFFSET_OD = 2.0
-"""The FE skin sits this many outer diameters beside the tube (+y), so they never overlap."""
+FEA_LABEL_NODE = "/fea/label"
+"""Scene label naming the FE skin and what colours it."""
+FEA_SKIN_GAP_OD = 1.5
+"""The FE skin stands this many outer diameters left (-x) of the straight segment, on the
+side the segment never bends to, so it never overlaps the tube."""
+FEA_SKIN_LABEL = "FE skin: von Mises utilisation σ_vm / (σ_y / SF), transverse load"
+"""What the FE skin shows (its scene label and overlay legend)."""
+
+
+def scene_note(design: Design) -> str:
+    """What the non-tube scene elements mean (shown with the colour legend)."""
+    force = design.load.transverse_tip_force
+    load = (
+        f"Black arrow: the {force:g} N transverse tip load at the jaw contact point (along +y)."
+        if force > 0.0
+        else "No transverse tip load (load.transverse_tip_force = 0)."
+    )
+    return (
+        f"{load} Blue line: bending cable; orange: gripper cable. Floor grid: 1 mm cells, "
+        "10 mm sections. Grey ghost: the straight as-cut tube."
+    )
 
 
 @dataclass(frozen=True)
@@ -63,11 +113,18 @@ class Framing:
     """Where the camera looks for a design (independent of the tensions)."""
 
     look_at: tuple[float, float, float]
-    """mm, centre of the region the segment can sweep."""
+    """mm, the point the camera turns about (right of the sweep's centre by the panel's
+    share, so the segment sits in the middle of the free view)."""
     position: tuple[float, float, float]
     """mm, camera position."""
     reach_mm: float
     """mm, straight length of segment plus gripper (the sweep radius)."""
+    low: tuple[float, float, float]
+    """mm, lowest corner of the box the segment sweeps (gripper included)."""
+    high: tuple[float, float, float]
+    """mm, highest corner of that box."""
+    fov_deg: float = CAMERA_FOV_DEG
+    """Vertical field of view, degrees."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,36 +138,201 @@ class FeaSkin:
     rgba: np.ndarray
     """(V, 4) uint8, utilisation σ_vm / (σ_y / SF) on `utilisation_scale(design)`."""
     position: tuple[float, float, float]
-    """mm, node position: +y by FEA_SKIN_OFFSET_OD outer diameters."""
+    """mm, node position (`fea_skin_position`): left (-x) of the straight segment."""
     peak_utilisation: float
     """Largest vertex utilisation (dimensionless)."""
+    scale: ColourScale | None = None
+    """The colour scale of `rgba` (its legend goes beside the view's)."""
 
 
 def fea_skin(
     design: Design, vertices: np.ndarray, triangles: np.ndarray, von_mises: np.ndarray
 ) -> FeaSkin:
-    """Colour an FE skin (mm, MPa) by utilisation σ_vm / (σ_y / SF) (no viser calls)."""
+    """Colour an FE skin (mm, MPa) by utilisation σ_vm / (σ_y / SF) and place it beside
+    the tube (`fea_skin_position`; no viser calls)."""
     utilisation = np.asarray(von_mises, dtype=float) / design.allowable_stress
-    offset = FEA_SKIN_OFFSET_OD * design.tube.outer_diameter
+    points = np.asarray(vertices, dtype=np.float32)
     return FeaSkin(
-        vertices=np.asarray(vertices, dtype=np.float32),
+        vertices=points,
         triangles=np.asarray(triangles, dtype=np.uint32),
         rgba=scalar_colours(utilisation, utilisation_scale(design)),
-        position=(0.0, float(offset), 0.0),
+        position=fea_skin_position(design, points),
         peak_utilisation=float(np.nanmax(utilisation)) if utilisation.size else 0.0,
+        scale=utilisation_scale(design),
     )
 
 
-@dataclass(frozen=True)
-class Colouring:
-    """One colour per axial piece and what the colours mean."""
+def fea_skin_position(design: Design, vertices: np.ndarray) -> tuple[float, float, float]:
+    """mm, where the FE skin (vertices in the tube frame, mm) stands: its largest x
+    FEA_SKIN_GAP_OD outer diameters left (-x) of the straight tube's wall, on the side
+    the segment never bends to, level with the base. The camera re-frames to include it
+    (`SceneView.show_fea_skin`)."""
+    od = design.tube.outer_diameter
+    right = float(np.max(vertices[:, 0])) if len(vertices) else 0.5 * od
+    return (-0.5 * od - FEA_SKIN_GAP_OD * od - right, 0.0, 0.0)
 
+
+@dataclass(frozen=True, eq=False)
+class Colouring:
+    """One colour per scene part of a layout (`_sections.LAYOUTS`) and what they mean."""
+
+    layout: str
+    """"bands" (scalar modes: N notch bands, then the rigid base and tip) or "pieces"
+    (sections mode: N notches, then RING_GROUPS ring groups)."""
     rgb: np.ndarray
-    """(2N+1, 3) uint8, base first."""
+    """(parts, 3) uint8, in the layout's part order."""
     legend: Legend
     """PNG legend (geometry.colours)."""
     text: str
-    """What the colours mean in this view."""
+    """What the colours mean in this view (long form, for the panel)."""
+    title: str
+    """One line naming what is coloured (the overlay's heading)."""
+    caption: str
+    """One line about this pose: which criterion governs where, the worst notch."""
+    governing: GoverningField | None = None
+    """Both criteria per notch at this pose (every scalar mode computes it)."""
+
+
+def colouring(state: State, mode: str, utilisation: np.ndarray) -> Colouring:
+    """Part colours for a colour mode: "governing" (the worse of the knocked-down stress
+    utilisation and the strain / recoverable strain per notch), "utilisation" (stress at
+    this pose, as the model computes it), "strain" (peak bending strain) or "sections".
+    In the scalar modes each notch band (the notch and its neighbouring ring halves) has
+    its notch's colour; the rigid base and tip are neutral."""
+    design = state.design
+    count = len(state.angles)
+    if mode == "sections":
+        sections = _legend(None)
+        rgb = piece_colours(np.arange(2 * count + 1))[:, :3]
+        groups = rgb[0 : 2 * RING_GROUPS : 2]
+        return Colouring(
+            "pieces",
+            np.vstack([rgb[1::2], groups]),
+            sections,
+            sections.text,
+            "Sections: rings grey, notches blue / orange",
+            f"{count} notches",
+        )
+    field = governing_field(design, utilisation, state.strains)
+    scale: ColourScale
+    if mode == "governing":
+        scale, values = governing_scale(design), field.value
+        title = "Governing criterion: worse of stress and strain, % of its limit"
+        worst = int(np.argmax(values))
+        which = "strain" if field.strain_governs[worst] else "stress"
+        caption = (
+            f"{field.caption()}. Worst: notch {worst + 1}, {which} {100 * values[worst]:.0f} %"
+        )
+        what = (
+            "Each notch band (the notch and the halves of its neighbouring rings) is drawn "
+            "in the colour of its worse criterion at this pose: the stress utilisation under "
+            f"the transverse load x {field.knock_down:.3g} model knock-down (as the check "
+            "judges it), or the bending strain / recoverable strain."
+        )
+    elif mode == "utilisation":
+        scale, values = utilisation_scale(design), np.asarray(utilisation, dtype=float)
+        title = "Stress utilisation at this pose (model value, no knock-down)"
+        worst = int(np.argmax(values))
+        caption = f"Worst: notch {worst + 1}, utilisation {values[worst]:.2f}"
+        what = "Each notch band is drawn in the colour of its largest utilisation at this pose."
+    else:
+        scale, values = strain_scale(design), np.asarray(state.strains, dtype=float)
+        title = "|Bending strain| at this pose, %"
+        worst = int(np.argmax(values))
+        caption = f"Worst: notch {worst + 1}, strain {100 * values[worst]:.2f} %"
+        what = "Each notch band is drawn in the colour of its largest bending strain."
+    bands = scale.describe().replace(" Rings are rigid and show 0.", "")
+    text = f"{bands}\n\n{what} Base and tip are rigid (no strain) and drawn light grey."
+    return Colouring(
+        "bands", band_colours(values, scale), _legend(scale), text, title, caption, field
+    )
+
+
+def sweep_points(design: Design) -> np.ndarray:
+    """(P, 3) mm, outline points of the segment and gripper from the unloaded to the fully
+    closed pose (SWEEP_POSES poses): what the camera must keep in view."""
+    model = segment_model(design)
+    radius = 0.5 * design.tube.outer_diameter
+    reach = design.gripper.length
+    starts = np.asarray(model.starts)
+    z = np.concatenate([[0.0], starts, starts + model.widths, [model.length]])
+    out = []
+    for t in np.linspace(0.0, 1.0, SWEEP_POSES):
+        chain = Chain.from_design(design, model.rest + t * (model.closure - model.rest))
+        for x in (-radius, radius):
+            out.append(chain.map_points(np.column_stack([np.full_like(z, x), 0 * z, z])))
+        jaw = jaw_point(chain, reach)
+        out.append(np.array([[jaw[0] + dx, 0.0, jaw[1] + dz] for dx in (-radius, radius)
+                             for dz in (-radius, radius)]))  # fmt: skip
+    points = np.vstack(out)
+    side = np.array([0.0, radius, 0.0])
+    return np.vstack([points - side, points + side])
+
+
+def camera_axes(azimuth_deg: float, elevation_deg: float) -> tuple[np.ndarray, ...]:
+    """(towards the camera, screen right, screen up) unit vectors for a camera turned
+    `azimuth_deg` about z from the -y view and raised `elevation_deg`."""
+    a, e = np.radians(azimuth_deg), np.radians(elevation_deg)
+    back = np.array([np.sin(a) * np.cos(e), -np.cos(a) * np.cos(e), np.sin(e)])
+    right = np.cross(-back, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    return back, right, np.cross(right, -back)
+
+
+def frame_points(
+    points: np.ndarray, reach_mm: float, top_fraction: float = LEGEND_FRACTION
+) -> Framing:
+    """Camera framing that fits `points` (mm) into FRAME_FILL of the free view, centred
+    there: the canvas left of the control panel (PANEL_FRACTION of the width) and below
+    the legend overlay's strip (`top_fraction` of the height)."""
+    back, right, up = camera_axes(CAMERA_AZIMUTH_DEG, CAMERA_ELEVATION_DEG)
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre = 0.5 * (low + high)
+    rel = points - centre
+    u, v, w = rel @ right, rel @ up, rel @ back
+    half_height = np.tan(0.5 * np.radians(CAMERA_FOV_DEG))
+    half_width = half_height * VIEW_ASPECT
+    free_u, free_v = 1.0 - PANEL_FRACTION, 1.0 - top_fraction  # shares of width and height
+    u0, v0 = 0.5 * (u.max() + u.min()), 0.5 * (v.max() + v.min())
+    # each point must fit with its own depth (perspective): distance along the view axis
+    need_u = np.abs(u - u0) / (FRAME_FILL * free_u * half_width) + w
+    need_v = np.abs(v - v0) / (FRAME_FILL * free_v * half_height) + w
+    distance = float(max(need_u.max(), need_v.max()))
+    target = centre + u0 * right + v0 * up
+    # aim right of and above the target, so the target shows at the free view's centre
+    aim = target + distance * (
+        PANEL_FRACTION * half_width * right + top_fraction * half_height * up
+    )
+    position = aim + distance * back
+    return Framing(
+        look_at=tuple(float(c) for c in aim),
+        position=tuple(float(c) for c in position),
+        reach_mm=reach_mm,
+        low=tuple(float(c) for c in low),
+        high=tuple(float(c) for c in high),
+    )
+
+
+_FRAMINGS: BuildCache[Framing] = BuildCache(16)
+
+
+def framing_for(design: Design) -> Framing:
+    """Camera framing of the region the segment and gripper can sweep (unloaded to fully
+    closed), seen obliquely from -y and above, centred in the free view; cached per
+    design without its tensions (a tension change never moves the camera)."""
+
+    def build() -> Framing:
+        reach = design.notches.segment_length + design.gripper.length
+        return frame_points(sweep_points(design), reach)
+
+    return _FRAMINGS.get(design.mechanics_key(), build)
+
+
+_LEGENDS: BuildCache[Legend] = BuildCache(16)
+
+
+def _legend(scale: Any) -> Legend:
+    return _LEGENDS.get(("legend", scale), lambda: legend(scale))
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,49 +362,6 @@ class SceneFrame:
     cable_thickness_mm: float
 
 
-def framing_for(design: Design) -> Framing:
-    """Camera framing covering the straight segment plus gripper and its bent sweep, seen
-    from -y (the bending plane x-z faces the camera); the aim point sits right of the
-    sweep's centre so the segment stays clear of the control panel."""
-    length = design.notches.segment_length + design.gripper.length
-    sweep = (0.35 * length, 0.0, 0.45 * length)
-    distance = 1.0 * length + 3.0 * design.tube.outer_diameter
-    aim = (sweep[0] + 0.3 * length, 0.0, sweep[2])
-    position = (aim[0] + 0.12 * distance, -distance, aim[2] + 0.22 * distance)
-    return Framing(look_at=aim, position=position, reach_mm=length)
-
-
-_LEGENDS: BuildCache[Legend] = BuildCache(16)
-
-
-def _legend(scale: Any) -> Legend:
-    return _LEGENDS.get(("legend", scale), lambda: legend(scale))
-
-
-def colouring(state: State, mode: str, utilisation: np.ndarray) -> Colouring:
-    """Section colours for a colour mode: per-notch utilisation (stress check), per-notch
-    max strain, or the sections palette. Rings are rigid and carry no strain."""
-    design = state.design
-    count = 2 * len(state.angles) + 1
-    if mode == "sections":
-        sections = _legend(None)
-        return Colouring(piece_colours(np.arange(count))[:, :3], sections, sections.text)
-    per_piece = np.zeros(count)
-    if mode == "utilisation":
-        scale = utilisation_scale(design)
-        per_piece[1::2] = utilisation
-        what = "Each notch is drawn in the colour of its largest utilisation at this pose."
-    else:
-        scale = strain_scale(design)
-        per_piece[1::2] = state.strains
-        what = "Each notch is drawn in the colour of its largest bending strain at this pose."
-    rgb = scalar_colours(per_piece, scale)[:, :3]
-    rgb[0::2] = RING_RGB
-    bands = scale.describe().replace(" Rings are rigid and show 0.", "")
-    text = f"{bands}\n\n{what} Base, rings and tip are rigid (no strain) and drawn light grey."
-    return Colouring(rgb, _legend(scale), text)
-
-
 def _resample(polyline: np.ndarray, count: int) -> np.ndarray:
     """(count, 3) points evenly spaced by arc length along a (K, 3) polyline."""
     steps = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
@@ -197,7 +376,7 @@ def prepare(state: State, colour: Colouring) -> SceneFrame:
     """Arrays for the scene of `state` (numpy only; safe on the worker thread)."""
     design = state.design
     mesh = tube_mesh(design)
-    split = cached_split(mesh)
+    split = cached_split(mesh, colour.layout)
     chain = state.chain
     jaw_xz = jaw_point(chain, design.gripper.length)
     path = state.gripper_path
@@ -230,13 +409,26 @@ def _wxyz(matrix: np.ndarray) -> np.ndarray:
     return np.array([np.cos(half), 0.0, np.sin(half), 0.0])
 
 
+class FeaLegend(Protocol):
+    """Where the scene reports the FE skin it shows (the overlay legend)."""
+
+    def show_fea(self, skin: FeaSkin | None, legend: Legend | None) -> None:
+        """Show the FE skin's legend (None: no skin shown)."""
+
+
 class SceneView:
     """The scene nodes of one client; `push` must run inside the client's atomic()."""
 
-    def __init__(self, scene: viser.SceneApi, camera: Any) -> None:
+    def __init__(
+        self, scene: viser.SceneApi, camera: Any, fea_legend: FeaLegend | None = None
+    ) -> None:
         self.scene = scene
         self.camera = camera
+        self.fea_legend = fea_legend
         self._framing: Framing | None = None
+        """Framing of the design's sweep (last pushed frame)."""
+        self.camera_framing: Framing | None = None
+        """Framing the camera was last set to (the sweep, plus the FE skin when shown)."""
         self._split: SectionMeshes | None = None
         self._tube: dict[str, Any] = {}
         self._tube_rgb: dict[str, tuple[int, int, int]] = {}
@@ -247,20 +439,24 @@ class SceneView:
         self._gripper: GripperMesh | None = None
         self._lines: dict[str, Any] = {}
         self._load: Any = None
+        self._load_label: Any = None
         self._fea: Any = None
+        self._fea_label: Any = None
         # Software WebGL (2 cores) pays per pixel for environment lighting, shadow maps,
         # extra lights and the shader grid: one ambient and one key light, no shadows,
         # and a grid only where the segment can reach (measured ~5x cheaper per frame).
         scene.configure_environment_map(None)
         scene.configure_default_lights(enabled=False, cast_shadow=False)
         scene.add_light_ambient("/lights/ambient", intensity=1.1)
-        scene.add_light_directional("/lights/key", intensity=1.5, position=(15.0, -40.0, 40.0))
+        scene.add_light_directional("/lights/key", intensity=1.5, position=(-25.0, -40.0, 40.0))
         self._grid: Any = None
 
     @property
     def notch_nodes(self) -> int:
-        """Number of notch nodes in the scene (N once a frame is pushed)."""
-        return sum(name.startswith("/segment/tube/notch_") for name in self._tube)
+        """Number of notch (or notch band) nodes in the scene (N once a frame is pushed)."""
+        return sum(
+            name.startswith(("/segment/tube/notch_", "/segment/tube/band_")) for name in self._tube
+        )
 
     @property
     def fea_skin_shown(self) -> bool:
@@ -268,7 +464,8 @@ class SceneView:
         return self._fea is not None
 
     def show_fea_skin(self, skin: FeaSkin, visible: bool) -> None:
-        """Replace the FE skin node by `skin` (a per-vertex-coloured trimesh)."""
+        """Replace the FE skin node by `skin` (a per-vertex-coloured trimesh) with its
+        label and overlay legend, and widen the camera framing to include it."""
         import trimesh
 
         mesh = trimesh.Trimesh(
@@ -283,21 +480,45 @@ class SceneView:
             cast_shadow=False,
             receive_shadow=False,
         )
+        top = np.asarray(skin.position) + np.array([0.0, 0.0, float(np.max(skin.vertices[:, 2]))])
+        self._fea_label = self.scene.add_label(
+            FEA_LABEL_NODE,
+            f"FE skin, von Mises utilisation (peak {skin.peak_utilisation:.2f})",
+            position=tuple(float(c) for c in top),
+            anchor="bottom-left",
+            visible=visible,
+        )
+        if self._framing is not None:
+            low = np.asarray(skin.vertices.min(axis=0), dtype=float) + skin.position
+            high = np.asarray(skin.vertices.max(axis=0), dtype=float) + skin.position
+            corners = np.array([self._framing.low, self._framing.high, low, high])
+            self._frame_camera(frame_points(corners, self._framing.reach_mm, LEGEND_FEA_FRACTION))
+        if self.fea_legend is not None:
+            self.fea_legend.show_fea(skin, None if skin.scale is None else _legend(skin.scale))
 
     def set_fea_skin_visible(self, visible: bool) -> None:
-        """Show or hide the FE skin (no-op without one)."""
+        """Show or hide the FE skin and its label (no-op without one)."""
         if self._fea is not None and self._fea.visible != visible:
             self._fea.visible = visible
+            self._fea_label.visible = visible
 
     def remove_fea_skin(self) -> None:
-        """Remove the FE skin (no-op without one)."""
-        if self._fea is not None:
-            self._fea.remove()
-            self._fea = None
+        """Remove the FE skin, its label and legend, and frame the segment alone again
+        (no-op without one)."""
+        if self._fea is None:
+            return
+        self._fea.remove()
+        self._fea_label.remove()
+        self._fea = self._fea_label = None
+        if self._framing is not None and self.camera_framing != self._framing:
+            self._frame_camera(self._framing)
+        if self.fea_legend is not None:
+            self.fea_legend.show_fea(None, None)
 
     def push(self, frame: SceneFrame, *, show_ghost: bool, show_cables: bool) -> None:
         """Send a frame (node reuse: poses, vertices and colours are updated in place)."""
-        if frame.framing != self._framing:
+        reframe = frame.framing != self._framing
+        if reframe:
             self._push_grid(frame.framing)
         self._push_tube(frame)
         self._push_ghost(frame.mesh, show_ghost)
@@ -317,26 +538,23 @@ class SceneView:
         elif "/segment/gripper_cable" in self._lines:
             self._lines["/segment/gripper_cable"].visible = False
         self._push_load(frame)
-        if frame.framing != self._framing:
+        if reframe:
+            self._framing = frame.framing
             self._frame_camera(frame.framing)
 
     # -- tube ---------------------------------------------------------------------------
     def _push_tube(self, frame: SceneFrame) -> None:
-        """Notch parts (own colour each) and the merged ring groups, bent in place."""
-        split, bent, rgb = frame.split, frame.bent, frame.colouring.rgb
+        """One node per part of the frame's layout (notch bands and the rigid ends, or
+        notches and ring groups), bent in place and coloured per part."""
+        split, parts, rgb = frame.split, frame.bent.parts, frame.colouring.rgb
         rebuild = split is not self._split
-        parts = [
-            (f"/segment/tube/ring_{g}", part, bent.rings[g], rgb[2 * g])
-            for g, part in enumerate(split.rings)
-        ] + [
-            (f"/segment/tube/notch_{j + 1:03d}", part, bent.notches[j], rgb[2 * j + 1])
-            for j, part in enumerate(split.notches)
-        ]
-        for name, part, vertices, colour in parts:
+        names = [f"/segment/tube/{name}" for name in split.names]
+        if rebuild:
+            for name in set(self._tube) - set(names):
+                self._tube.pop(name).remove()
+                self._tube_rgb.pop(name)
+        for name, part, vertices, colour in zip(names, split.parts, parts, rgb, strict=True):
             self._mesh_node(name, vertices, part.faces, tuple(int(c) for c in colour), rebuild)
-        for name in set(self._tube) - {name for name, *_ in parts}:
-            self._tube.pop(name).remove()
-            self._tube_rgb.pop(name)
         self._split = split
 
     def _mesh_node(
@@ -431,15 +649,19 @@ class SceneView:
             handle.visible = visible
 
     def _push_load(self, frame: SceneFrame) -> None:
-        length = frame.load_n * LOAD_MM_PER_N
-        if length <= 0.0:
-            if self._load is not None:
-                self._load.visible = False
+        """The transverse load as an arrow onto the jaw contact point along +y, with a
+        label giving the force (hidden when there is no load)."""
+        if frame.load_n <= 0.0:
+            for handle in (self._load, self._load_label):
+                if handle is not None and handle.visible:
+                    handle.visible = False
             return
+        length = LOAD_ARROW_FRACTION * frame.framing.reach_mm
         start = frame.jaw - np.array([0.0, length, 0.0])
         points = np.array([[start, frame.jaw]], dtype=np.float32)
+        text = f"{frame.load_n:g} N transverse load"
         if self._load is None:
-            radius = 0.08
+            radius = 0.012 * frame.framing.reach_mm
             self._load = self.scene.add_arrows(
                 "/segment/load",
                 points,
@@ -448,32 +670,43 @@ class SceneView:
                 head_radius=2.5 * radius,
                 head_length=6.0 * radius,
             )
-        else:
-            self._load.points = points
-            self._load.visible = True
+            self._load_label = self.scene.add_label(
+                "/segment/load_label", text, position=tuple(start), anchor="top-center"
+            )
+            return
+        self._load.points = points
+        self._load_label.position = tuple(float(c) for c in start)
+        if self._load_label.text != text:
+            self._load_label.text = text
+        for handle in (self._load, self._load_label):
+            if not handle.visible:
+                handle.visible = True
 
     def _push_grid(self, framing: Framing) -> None:
-        """A millimetre grid behind the bending plane, sized to the reachable region."""
-        size = float(np.ceil(framing.reach_mm / 10.0) * 10.0 + 10.0)
-        centre = (framing.look_at[0], GRID_OFFSET_MM, framing.look_at[2])
+        """A subdued millimetre floor grid under the region the segment can sweep."""
+        low, high = np.asarray(framing.low), np.asarray(framing.high)
+        width = float(np.ceil((high[0] - low[0]) / 10.0) * 10.0 + 10.0)
+        depth = float(max(10.0, np.ceil(0.4 * width / 10.0) * 10.0))
+        centre = (0.5 * (low[0] + high[0]), 0.0, min(float(low[2]), 0.0))
         if self._grid is not None:
             self._grid.remove()
         self._grid = self.scene.add_grid(
             "/grid",
-            width=size,
-            height=size,
-            plane="xz",
+            width=width,
+            height=depth,
+            plane="xy",
             cell_size=1.0,
             section_size=10.0,
             position=centre,
-            cell_color=(222, 222, 228),
-            section_color=(170, 170, 180),
+            cell_color=GRID_CELL_RGB,
+            section_color=GRID_SECTION_RGB,
             shadow_opacity=0.0,
         )
 
     def _frame_camera(self, framing: Framing) -> None:
-        self._framing = framing
+        self.camera_framing = framing
         camera = self.camera
         camera.up_direction = (0.0, 0.0, 1.0)
+        camera.fov = float(np.radians(framing.fov_deg))
         camera.position = framing.position
         camera.look_at = framing.look_at
