@@ -16,6 +16,7 @@ import pytest
 import viser
 import websockets.sync.client
 from notchtube.app.dashboard import FEA_LOCK, OriginPolicy, normalise_origins, start
+from notchtube.app.dashboard._tools import FEA_REFINEMENT_LABEL
 from notchtube.app.dashboard.text import EXCERPT_CHARS, quoted, safe
 from notchtube.solvers.design import Design, DesignError
 from websockets.exceptions import InvalidStatus
@@ -32,7 +33,7 @@ HOSTILE = (IFRAME, "<style>body{display:none}</style>", '<meta http-equiv="refre
 def _load_paper_optimum(tab: Tab) -> None:
     """A design whose check passes: the optimised preset on the paper's model (the
     FEA-corrected model does not validate its 0.1 mm notches on 0.2 mm rings)."""
-    paper = Design.preset("optimised").with_values({"model.correction": "none"})
+    paper = Design.preset("paper-optimised").with_values({"model.correction": "none"})
     tab.session.upload_design("optimised-paper.json", json.dumps(paper.to_dict()).encode())
     assert tab.session.wait_idle(60)
 
@@ -187,7 +188,7 @@ def test_forged_preset_path_is_refused(tab: Tab) -> None:
 
 def test_forged_dropdown_values_are_refused(tab: Tab) -> None:
     tools = tab.session.tools
-    tab.probe.set_value("Refinement (default 1 for speed, ~3 s; 2: 10–20 s, ~2 GB)", "3")
+    tab.probe.set_value(FEA_REFINEMENT_LABEL, "3")
     assert tab.probe.wait_for(lambda p: tools.fea_refinement.value == "3")
     _click(tab.probe, "Run FEA")
     assert tab.probe.wait_for(lambda p: "Refinement" in _raw(tools.fea_text))

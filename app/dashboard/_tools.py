@@ -5,6 +5,12 @@ bar, result beside the current design, one click to apply) and verify with FEA
 
 Callbacks only start background tasks; results are applied through the session's load
 path so validation and the latest-wins worker stay in charge of the design.
+
+Each result remembers the design it was computed for. The session calls `design_changed`
+after every pushed update: a result whose design differs (other than in its name and cable
+tensions, i.e. its mechanics key) is marked stale, greyed, and cannot be applied; back on
+that design (undo) it is fresh again. An applied optimum or calibration renames the design
+"<name> (optimised)" / "<name> (calibrated)", so its files no longer carry the old name.
 """
 
 from __future__ import annotations
@@ -14,23 +20,28 @@ import math
 import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
 import viser
 from notchtube.app.dashboard._controls import bounded, offered
 from notchtube.app.dashboard._plots import add_xy_plot
-from notchtube.app.dashboard._scene import SceneView, fea_skin
+from notchtube.app.dashboard._scene import FeaSkin, SceneView, fea_skin
 from notchtube.app.dashboard._tasks import Task, TaskRunner, TaskStopped
 from notchtube.app.dashboard.text import error_text, quoted, safe
 from notchtube.app.present import (
+    applied_markdown,
     calibrate_markdown,
     compensate_markdown,
-    fea_markdown,
+    fea_report_markdown,
+    fitted_label,
     optimise_markdown,
+    stale_markdown,
 )
 from notchtube.solvers.calibrate import MAX_CSV_BYTES
-from notchtube.solvers.design import MAX_TENSION_N, Design, DesignError
+from notchtube.solvers.design import MAX_NAME_CHARS, MAX_TENSION_N, Design, DesignError
+from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT
 
 log = logging.getLogger(__name__)
 
@@ -45,8 +56,12 @@ FEA_LOCK = threading.Lock()
 FEA_MAX_NOTCHES = 5
 """Most proximal notches the dashboard models (the FE cost grows with each)."""
 FEA_BUSY = "**Busy:** another tab is running an FEA; try again when it is done."
-FEA_REFINEMENTS = ("1", "2")
-"""Mesh refinements offered (2 holds ~2 GB; nothing finer is accepted)."""
+FEA_REFINEMENTS = tuple(str(r) for r in range(1, max(2, DEFAULT_REFINEMENT) + 1))
+"""Mesh refinements offered: 1 up to the default of `notchtube fea` (solvers.fea's
+DEFAULT_REFINEMENT, 2: D1 with 3 notches ~16 s and ~1.9 GB on 2 cores; 1: ~3 s and
+0.4 GB, corner stresses far from converged); nothing finer is accepted (3: ~7 GB)."""
+FEA_REFINEMENT_LABEL = f"Mesh refinement (default {DEFAULT_REFINEMENT}, as notchtube fea)"
+"""Label of the refinement dropdown."""
 STOCK_CHOICES = ("design tube", "stock catalogue")
 """Tube sources of the optimiser."""
 TARGET_RANGE_DEG = (0.1, 359.0)
@@ -59,6 +74,47 @@ OPTIMISE_TIME_LIMIT_S = 600.0
 """Time limit of an optimisation, s."""
 FEA_TIME_LIMIT_S = 300.0
 """Time limit of an FEA (refinement 2 takes 10–20 s alone), s."""
+
+
+def renamed(name: str, suffix: str) -> str:
+    """`name` marked as changed by a tool: "<name> (<suffix>)", once (applying twice does
+    not repeat it), within the MAX_NAME_CHARS characters of a design name."""
+    tag = f" ({suffix})"
+    if name.endswith(tag):
+        return name
+    return name[: MAX_NAME_CHARS - len(tag)].rstrip() + tag
+
+
+@dataclass
+class ToolResult:
+    """A tool's last result and the design it belongs to."""
+
+    basis: Design
+    """The design it was computed for."""
+    text: str
+    """Its markdown as computed (shown under a stale/applied header when those apply)."""
+    values: dict[str, Any] | None
+    """Dotted-key changes "Apply" sets on the current design (None: nothing to apply)."""
+    suffix: str = ""
+    """Name suffix of the applied design ("optimised"); "" keeps the name."""
+    applied: tuple[Any, ...] | None = None
+    """Mechanics key of the design its Apply produced (None: not applied)."""
+    status: str = ""
+    """What is shown: "fresh", "stale" or "applied" ("" before it is first shown)."""
+
+
+def fea_skin_caption(skin: FeaSkin, design: Design, notches: int) -> str:
+    """The panel line saying where the FE skin is and what colours it."""
+    force = design.load.transverse_tip_force
+    return (
+        f"FE skin left of the tube (−x, undeformed, the {notches} modelled notch(es)), "
+        f"coloured by utilisation σ_vm / (σ_y / SF) under the {force:g} N transverse load; "
+        f"peak {skin.peak_utilisation:.2f}."
+    )
+
+
+RESULT_CHANGES_IGNORED = ("name", "cables.bending_tension", "cables.gripper_tension")
+"""Keys whose change leaves a result current (the name; tensions are the pose)."""
 
 
 class ToolHost(Protocol):
@@ -103,8 +159,11 @@ class ToolsPanel:
         """The FEA verification (long; also limited to one in the process by FEA_LOCK)."""
         self._texts: dict[str, Any] = {}
         """Task label (its first word) -> markdown handle its failures are shown in."""
-        self._results: dict[str, dict[str, Any]] = {}
-        """Tool name -> dotted-key changes its result would apply to the current design."""
+        self._results: dict[str, ToolResult] = {}
+        """Result name ("compensated", "calibrated", "optimum", "fea") -> its last result."""
+        self._results_lock = threading.Lock()
+        self.fea_report: dict[str, Any] | None = None
+        """`FeaResult.to_dict()` of the last FEA of this tab (see `fea_report_for`)."""
         self._fit_plot: Any = None
         design = host.design
         with folder:
@@ -131,7 +190,11 @@ class ToolsPanel:
                 self.apply_compensation.on_click(lambda _e: self._apply("compensated"))
             with gui.add_folder("Calibrate", expand_by_default=False):
                 self.fit = {
-                    key: gui.add_checkbox(f"Fit {key}", key in ("youngs_modulus", "friction"))
+                    key: gui.add_checkbox(
+                        f"Fit {fitted_label(key)}",
+                        key in ("youngs_modulus", "friction"),
+                        hint=f"calibrate --fit name: {key}",
+                    )
                     for key in FIT_CHOICES
                 }
                 self.csv = gui.add_upload_button(
@@ -164,9 +227,11 @@ class ToolsPanel:
                     step=1,
                 )
                 self.fea_refinement = gui.add_dropdown(
-                    "Refinement (default 1 for speed, ~3 s; 2: 10–20 s, ~2 GB)",
+                    FEA_REFINEMENT_LABEL,
                     FEA_REFINEMENTS,
-                    initial_value="1",
+                    initial_value=str(DEFAULT_REFINEMENT),
+                    hint="2: D1, 3 notches ~16 s, ~2 GB (one FEA at a time on the server); "
+                    "1: ~3 s, coarse (corner stresses not converged)",
                 )
                 self.fea_show = gui.add_checkbox("Show FE skin (von Mises)", True)
                 self.fea_show.on_update(
@@ -193,6 +258,7 @@ class ToolsPanel:
         def job(task: Task) -> None:
             from notchtube.solvers.compensation import compensate
 
+            self._forget("compensated")
             self.compensate_text.content = "Computing…"
             try:
                 result = compensate(design, target, grip)
@@ -200,12 +266,11 @@ class ToolsPanel:
                 self.compensate_text.content = f"**Error:** {error_text(exc)}"
                 return
             task.check()
-            self._results["compensated"] = {
+            values = {
                 "cables.bending_tension": result.bending_tension,
                 "cables.gripper_tension": grip,
             }
-            self.compensate_text.content = compensate_markdown(result)
-            self.apply_compensation.disabled = False
+            self._store("compensated", ToolResult(design, compensate_markdown(result), values))
 
         self._start(self.tasks, "compensate", job, self.compensate_text)
 
@@ -224,6 +289,7 @@ class ToolsPanel:
         def job(task: Task) -> None:
             from notchtube.solvers.calibrate import calibrate, parse_measurements
 
+            self._forget("calibrated")
             self.calibrate_text.content = f"Reading {quoted(filename)}…"
             try:  # the parser bounds and checks the file before any fitting starts
                 data = parse_measurements(content, design.notches.count)
@@ -236,10 +302,10 @@ class ToolsPanel:
                 )
                 return
             task.check()
-            self._results["calibrated"] = changes(design, result.design)
-            self.calibrate_text.content = calibrate_markdown(result)
             self._draw_fit(result.to_dict())
-            self.apply_calibration.disabled = False
+            values = changes(design, result.design)
+            text = calibrate_markdown(result)
+            self._store("calibrated", ToolResult(design, text, values, "calibrated"))
 
         self._start(self.tasks, "calibrate", job, self.calibrate_text)
 
@@ -292,6 +358,7 @@ class ToolsPanel:
             from notchtube.solvers.optimise import optimise
             from notchtube.solvers.stress import check
 
+            self._forget("optimum")
             progress = self._reporter(self.progress, self.optimise_text, "Optimising", task)
             with self._busy(self.optimise_button, self.progress):
                 try:
@@ -301,10 +368,10 @@ class ToolsPanel:
                     return
             current = math.degrees(check(design).bending_angle_max)
             task.check()
-            self._results["optimum"] = changes(design, result.design)
             self.progress.value = 100.0
-            self.optimise_text.content = optimise_markdown(design, result, current)
-            self.apply_optimum.disabled = False
+            text = optimise_markdown(design, result, current)
+            values = changes(design, result.design)
+            self._store("optimum", ToolResult(design, text, values, "optimised"))
 
         self._start(self.optimiser, "optimise", job, self.optimise_text)
 
@@ -313,8 +380,12 @@ class ToolsPanel:
     def _fea_notch_limit(design: Design) -> int:
         return max(1, min(FEA_MAX_NOTCHES, design.notches.count))
 
-    def design_changed(self, design: Design) -> None:
-        """The as-cut geometry changed: drop the stale FE skin, re-limit the notch slider."""
+    def design_changed(self, design: Design, geometry: bool = True) -> None:
+        """A new design is shown: mark the results of another design stale (or fresh again);
+        when its as-cut `geometry` changed, drop the FE skin and re-limit the notch slider."""
+        self.show_results(design)
+        if not geometry:
+            return
         self.host.scene.remove_fea_skin()
         limit = self._fea_notch_limit(design)
         self.fea_notches.max = limit
@@ -347,6 +418,7 @@ class ToolsPanel:
             from notchtube.solvers.fea import verify
 
             try:
+                self._forget("fea")
                 progress = self._reporter(self.fea_progress, self.fea_text, "Running FEA", task)
                 with self._busy(self.fea_button, self.fea_progress):
                     try:
@@ -356,7 +428,7 @@ class ToolsPanel:
                         self.fea_text.content = f"**Error:** {error_text(exc)}"
                         return
                     task.check()
-                    text = fea_markdown(result)
+                    report = result.to_dict()
                     surface = result.surface("transverse")
                     skin = fea_skin(design, surface.vertices, surface.triangles, surface.von_mises)
                     del result, surface  # the factorisation is the bulk of the memory
@@ -364,17 +436,15 @@ class ToolsPanel:
                 FEA_LOCK.release()
             task.check()
             self.fea_progress.value = 100.0
+            text = fea_report_markdown(report)
             current = self.host.design
             if current.geometry_key() != design.geometry_key():
-                self.fea_text.content = (
-                    text + "\n\n*The geometry changed while the FEA ran: skin not shown.*"
-                )
-                return
-            self.host.scene.show_fea_skin(skin, bool(self.fea_show.value))
-            self.fea_text.content = (
-                text + f"\n\nFE skin beside the tube (+y), coloured by utilisation "
-                f"σ_vm / (σ_y / SF) under the transverse load (peak {skin.peak_utilisation:.2f})."
-            )
+                text += "\n\n*The geometry changed while the FEA ran: skin not shown.*"
+            else:
+                self.host.scene.show_fea_skin(skin, bool(self.fea_show.value))
+                text += "\n\n" + fea_skin_caption(skin, design, notches)
+            self.fea_report = report
+            self._store("fea", ToolResult(design, text, None))
 
         if not self._start(self.fea, "FEA", job, self.fea_text):
             FEA_LOCK.release()
@@ -416,11 +486,95 @@ class ToolsPanel:
             bar.animated = False
 
     def _apply(self, which: str) -> None:
-        """Apply a tool's result to the current design (other edits are kept)."""
-        values = self._results.get(which)
-        if values:
-            host = self.host
-            self.host.load(lambda: host.design.with_values(values), f"the {which} values")
+        """Apply a tool's result to the current design (other edits are kept), renamed
+        "<name> (<suffix>)" when the tool changes the design itself. A stale result (of
+        another design) is not applied."""
+        with self._results_lock:
+            result = self._results.get(which)
+        if result is None or not result.values or result.status == "stale":
+            return
+        host, values = self.host, dict(result.values)
+
+        def make() -> Design:
+            design = host.design
+            name = renamed(design.name, result.suffix) if result.suffix else design.name
+            applied = design.with_values({**values, "name": name})
+            result.applied = applied.mechanics_key()
+            return applied
+
+        self.host.load(make, f"the {which} values")
+
+    # -- results and their design -------------------------------------------------------
+    def _parts(self, which: str) -> tuple[Any, Any]:
+        """(markdown handle, Apply button or None) of a result."""
+        return {
+            "compensated": (self.compensate_text, self.apply_compensation),
+            "calibrated": (self.calibrate_text, self.apply_calibration),
+            "optimum": (self.optimise_text, self.apply_optimum),
+            "fea": (self.fea_text, None),
+        }[which]
+
+    def _forget(self, which: str) -> None:
+        """Drop a result (its tool runs again) and disable its Apply button."""
+        with self._results_lock:
+            self._results.pop(which, None)
+        button = self._parts(which)[1]
+        if button is not None:
+            button.disabled = True
+
+    def _store(self, which: str, result: ToolResult) -> None:
+        """Keep a finished result and show it as it stands against the current design."""
+        with self._results_lock:
+            self._results[which] = result
+        self.show_results(self.host.design)
+
+    def result_status(self, which: str) -> str:
+        """ "fresh", "stale", "applied" or "" (no result) of a result (tests, report)."""
+        with self._results_lock:
+            result = self._results.get(which)
+        return "" if result is None else result.status
+
+    def fea_report_for(self, design: Design) -> dict[str, Any] | None:
+        """The last FEA report (`FeaResult.to_dict()`) if it was computed for `design`
+        (same mechanics key), else None."""
+        with self._results_lock:
+            result = self._results.get("fea")
+        if result is None or result.basis.mechanics_key() != design.mechanics_key():
+            return None
+        return self.fea_report
+
+    def show_results(self, design: Design) -> None:
+        """Show each result as fresh (computed for `design`), applied (its Apply made
+        `design`) or stale (computed for another design: greyed, with what changed, and
+        its Apply disabled). Sends only the results whose status changed."""
+        key = design.mechanics_key()
+        with self._results_lock:  # the live worker and the task threads both call this
+            for which, result in self._results.items():
+                self._show_result(which, result, key, design)
+
+    def _show_result(
+        self, which: str, result: ToolResult, key: tuple[Any, ...], design: Design
+    ) -> None:
+        """`show_results` of one result (under the results lock)."""
+        if result.basis.mechanics_key() == key:
+            status = "fresh"
+        elif result.applied == key:
+            status = "applied"
+        else:
+            status = "stale"
+        if status == result.status:
+            return
+        result.status = status
+        text, button = self._parts(which)
+        if status == "fresh":
+            text.content = result.text
+        elif status == "applied":
+            text.content = applied_markdown(result.text, design.name)
+        else:
+            changed = [k for k in changes(result.basis, design) if k not in RESULT_CHANGES_IGNORED]
+            text.content = stale_markdown(result.text, result.basis.name, changed)
+        if button is not None:
+            button.disabled = status != "fresh" or not result.values
 
     def report_to(self, label: str, text: Any) -> None:
         """Show failures of tasks whose label starts with `label` in `text` (a markdown

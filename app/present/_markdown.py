@@ -11,10 +11,13 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from notchtube.app.dashboard.text import safe
+from notchtube.app.dashboard.text import quoted, safe
+from notchtube.app.present._badge import criterion_values
 from notchtube.app.present._rows import (
     criterion_rows,
     fea_notch_rows,
+    fitted_label,
+    fitted_rows,
     knock_down_note,
     needle_rows,
     notch_rows,
@@ -88,12 +91,9 @@ def check_markdown(result: CheckResult) -> str:
         f"- Reachable Θ: {check['bending_angle_max_deg']:.1f}° (all notches closed)",
     ]
     for row in criterion_rows(check):
-        shown = "unreachable" if row.value is None else f"{row.value:.4g}"
+        shown, limit = criterion_values(row)  # units on every value (% for strains)
         mark = "ok" if row.ok else "**fails**"
-        lines.append(
-            f"- {row.name}: {shown} (limit {row.limit:.4g}"
-            f"{' ' + row.unit if row.unit else ''}) {mark}"
-        )
+        lines.append(f"- {row.name}: {shown} (limit {limit}) {mark}")
     lines += ["", "**Check messages:**"]
     lines.extend(f"- {safe(message)}" for message in check["messages"])
     return "\n".join(lines)
@@ -141,16 +141,52 @@ def compensate_markdown(result: Compensation) -> str:
     )
 
 
+def number_text(value: float) -> str:
+    """A fitted or design value as a person reads it: whole numbers from 1000 up
+    (41235, not 4.124e+04), else 4 significant digits."""
+    return f"{value:.0f}" if abs(value) >= 1000.0 else f"{value:.4g}"
+
+
+def _fitted_cell(value: float | list[float]) -> str:
+    if isinstance(value, list):
+        mean = sum(value) / len(value) if value else 0.0
+        return f"{len(value)} values, mean {mean:.3g}"
+    return number_text(float(value))
+
+
 def calibrate_markdown(result: Calibration) -> str:
-    """Fitted values, RMSE, model error and convergence of a calibration."""
-    fitted = ", ".join(
-        f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in result.fitted.items()
-    )
+    """Fit quality, then each fitted constant by its human name and unit (from the
+    design-key table) with its starting value."""
     state = "converged" if result.success else "not converged: " + safe(result.message)
+    rows = ["| constant | fitted | was |", "|---|---:|---:|"]
+    for row in fitted_rows(result):
+        rows.append(
+            f"| {fitted_label(row.name)} | {_fitted_cell(row.value)} "
+            f"| {_fitted_cell(row.initial)} |"
+        )
     return (
-        f"**Fitted** {fitted}\n\nRMSE {result.rmse_deg:.3f}° over {result.points} "
-        f"points; model error {100 * result.model_error:.1f} % ({state})"
+        f"**Fitted** over {result.points} points: RMSE {result.rmse_deg:.3f}°, model error "
+        f"{100 * result.model_error:.1f} % ({state})\n\n" + "\n".join(rows)
     )
+
+
+def stale_markdown(text: str, name: str, changed: list[str]) -> str:
+    """A tool's result `text` marked as computed for an earlier design: a header naming
+    that design (`name`, untrusted) and the dotted keys that changed since, the result
+    greyed below it."""
+    shown = ", ".join(changed[:3]) or "the design"
+    if len(changed) > 3:
+        shown += f" and {len(changed) - 3} more"
+    head = (
+        f"**Stale:** computed for {quoted(name)}, before {shown} changed; run it again "
+        "for the design shown."
+    )
+    return f'{head}\n\n<div style="opacity:0.45">\n\n{text}\n\n</div>'
+
+
+def applied_markdown(text: str, name: str) -> str:
+    """A tool's result `text` after it was applied: the design it produced (`name`)."""
+    return f"**Applied:** the design is now {quoted(name)}.\n\n{text}"
 
 
 def _value(design: Design, key: str) -> Any:
@@ -188,33 +224,78 @@ def _fmt(value: float | None, spec: str) -> str:
     return "—" if value is None else format(value, spec)
 
 
-def fea_markdown(result: FeaResult) -> str:
-    """Per-notch analytic vs FEA table, plain-tube errors and findings of an FEA
-    verification (rotations in degrees, stresses in MPa)."""
-    report = result.to_dict()
-    rows = [
-        "| notch | Δθ analytic (°) | Δθ FEA (°) | ratio | σ analytic (MPa) | σ FEA (MPa) | ratio "
-        "| σ FEA peak (MPa) |",
-        "|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for n in fea_notch_rows(report):
-        rows.append(
-            f"| {n['notch']} | {n['rotation_analytic_deg']:.4g} | {n['rotation_fea_deg']:.4g} "
-            f"| {_fmt(n['rotation_ratio'], '.3f')} | {n['stress_analytic_mpa']:.0f} "
-            f"| {n['stress_fea_mpa']:.0f} | {_fmt(n['stress_ratio'], '.2f')} "
-            f"| {n['stress_fea_peak_mpa']:.0f} |"
+def _ratio_table(caption: str, rows: list[dict[str, Any]], key: str, spec: str) -> str:
+    """One quantity of the FEA comparison: a caption with the unit, then one row per
+    notch: notch | analytic | FEA | FEA / analytic."""
+    lines = [caption, "", "| notch | analytic | FEA | FEA / analytic |", "|---:|---:|---:|---:|"]
+    unit = UNITS[key]
+    for n in rows:
+        lines.append(
+            f"| {n['notch']} | {n[f'{key}_analytic_{unit}']:{spec}} "
+            f"| {n[f'{key}_fea_{unit}']:{spec}} | {_fmt(n[f'{key}_ratio'], '.2f')} |"
         )
-    plain = report["plain_tube"]
-    head = (
-        f"**FEA of {report['notches_modelled']} proximal notch(es)**, refinement "
-        f"{report['refinement']}: {report['elements']} hexahedra, {report['solve_s']:.1f} s. "
-        f"Rotation under the bending cable (F_b {report['bending_tension_n']:.3g} N, "
-        f"{report['bending_tension_source']}); stress at the governing corner under the "
-        "transverse tip load."
+    return "\n".join(lines)
+
+
+def corners_line(rows: list[dict[str, Any]]) -> str:
+    """Which corner governs each notch's stress row (one phrase when they all agree)."""
+    where = [f"{n['corner']} ({n['beam']} beam, {n['face']} face)" for n in rows]
+    if len(set(where)) == 1:
+        return f"Governing corner: {where[0]} in every notch compared."
+    return (
+        "Governing corners: "
+        + "; ".join(f"notch {n['notch']} {w}" for n, w in zip(rows, where, strict=True))
+        + "."
     )
+
+
+UNITS = {"rotation": "deg", "twist": "deg", "stress": "mpa"}
+"""Unit suffix of each compared quantity's keys in `fea_notch_rows`."""
+
+
+def fea_markdown(result: FeaResult) -> str:
+    """`fea_report_markdown` of an FEA verification."""
+    return fea_report_markdown(result.to_dict())
+
+
+def fea_report_markdown(report: dict[str, Any]) -> str:
+    """The FEA verification (`FeaResult.to_dict()`) for the narrow panel: a heading, then
+    one small table per quantity (rows per notch, units in the captions) — rotation under
+    the bending cable (°), twist and governing corner stress under the transverse load
+    (°, MPa) — the FE peak stresses, the plain-tube check and the findings."""
+    rows = fea_notch_rows(report)
+    g = report["governing"]
+    head = (
+        f"**FEA of {report['notches_modelled']} proximal notch(es)**: refinement "
+        f"{report['refinement']}, {report['elements']} hexahedra, {report['solve_s']:.1f} s."
+    )
+    rotation = _ratio_table(
+        f"*Notch rotation under the bending cable, °* (F_b {report['bending_tension_n']:.3g} "
+        f"N, {safe(report['bending_tension_source'])})",
+        rows,
+        "rotation",
+        ".3g",
+    )
+    load = f"at Θ {g['bending_angle_deg']:.1f}° ({safe(g['branch'])})"
+    twist = _ratio_table(
+        f"*Notch twist under the transverse load, °* ({load})", rows, "twist", ".3g"
+    )
+    stress = _ratio_table(
+        f"*Governing corner stress under the transverse load, MPa* ({load})",
+        rows,
+        "stress",
+        ".0f",
+    )
+    peaks = ", ".join(f"{n['stress_fea_peak_mpa']:.0f}" for n in rows)
+    peak = (
+        f"FE peak von Mises per notch: {peaks} MPa (at the sharp re-entrant corners; grows "
+        "with refinement)."
+    )
+    plain = report["plain_tube"]
     tube = (
         f"Plain tube vs beam theory: bending error {100 * plain['bending_error']:+.3f} %, "
         f"torsion error {100 * plain['torsion_error']:+.3f} %."
     )
     findings = "\n".join(f"- {safe(m)}" for m in report["messages"])
-    return "\n\n".join(part for part in (head, "\n".join(rows), tube, findings) if part)
+    parts = (head, rotation, twist, stress, corners_line(rows), peak, tube, findings)
+    return "\n\n".join(part for part in parts if part)

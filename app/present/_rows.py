@@ -48,6 +48,14 @@ class CriterionRow(NamedTuple):
     unit: str
     ok: bool
 
+    @property
+    def margin(self) -> float | None:
+        """1 - value / limit (every criterion is an upper limit): the share of the limit
+        left, negative when it is exceeded; None when unreachable or the limit is 0."""
+        if self.value is None or self.limit == 0.0:
+            return None
+        return 1.0 - self.value / self.limit
+
 
 class FittedRow(NamedTuple):
     """One fitted constant of a `Calibration`."""
@@ -112,6 +120,16 @@ def fitted_rows(result: Calibration) -> list[FittedRow]:
     return [FittedRow(k, v, result.initial[k]) for k, v in result.fitted.items()]
 
 
+def fitted_label(name: str) -> str:
+    """Human name and unit of a calibration parameter (`notchtube calibrate --fit` name),
+    e.g. "Young's modulus E1 (MPa)", from the design-key table; the name itself when it
+    is not a parameter."""
+    from notchtube.solvers.calibrate import PARAMETERS
+    from notchtube.solvers.design import key_label
+
+    return key_label(PARAMETERS[name][0]) if name in PARAMETERS else name
+
+
 def fea_notch_rows(report: dict[str, Any]) -> list[dict[str, Any]]:
     """Per-notch analytic vs FE rows of `FeaResult.to_dict()` (ratios None when
     undefined)."""
@@ -125,6 +143,12 @@ def fea_notch_rows(report: dict[str, Any]) -> list[dict[str, Any]]:
             "stress_fea_mpa": n["stress_fea_mpa"],
             "stress_ratio": n.get("stress_ratio"),
             "stress_fea_peak_mpa": n["stress_fea_peak_mpa"],
+            "twist_analytic_deg": n["twist_analytic_deg"],
+            "twist_fea_deg": n["twist_fea_deg"],
+            "twist_ratio": n.get("twist_ratio"),
+            "corner": n["corner"],
+            "beam": n["beam"],
+            "face": n["face"],
         }
         for n in report["notches"]
     ]

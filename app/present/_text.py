@@ -6,7 +6,13 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-from notchtube.app.present._rows import fitted_rows, knock_down_note, needle_rows, notch_rows
+from notchtube.app.present._rows import (
+    fitted_label,
+    fitted_rows,
+    knock_down_note,
+    needle_rows,
+    notch_rows,
+)
 
 if TYPE_CHECKING:
     from notchtube.solvers.bending import State
@@ -94,10 +100,11 @@ def calibrate_text(result: Calibration, out: str | None = None) -> str:
         f"model error {100 * result.model_error:.2f} % ({'converged' if result.success else result.message})"
     ]
     for row in fitted_rows(result):
+        label = f"{fitted_label(row.name)} [{row.name}]"
         if isinstance(row.value, list):
-            lines.append(f"  {row.name}: " + ", ".join(f"{v:.3f}" for v in row.value))
+            lines.append(f"  {label}: " + ", ".join(f"{v:.3f}" for v in row.value))
         else:
-            lines.append(f"  {row.name}: {row.value:.6g} (was {row.initial:.6g})")
+            lines.append(f"  {label}: {row.value:.6g} (was {row.initial:.6g})")
     if out:
         lines.append(f"calibrated design written to {out}")
     return "\n".join(lines)
