@@ -10,7 +10,10 @@ viser 1.1 has no option for either, so `viser_server` adds two narrow hooks:
   viser's server thread calls ``websockets.asyncio.server.serve`` (its only call);
 - every received frame is checked before viser decodes it: a frame that is not a viser
   message, or a GUI update that changes anything but an input's value, is dropped with
-  one log line, and the tab and the server carry on.
+  one log line, and the tab and the server carry on;
+- a page request for a share link (``GET /d/<token>``, `_share.is_share_path`) is served
+  viser's page, as ``/`` is; the page's websocket then connects to the same path, which
+  `handshake` reads back for the session.
 
 Knows nothing about designs or sessions.
 """
@@ -18,6 +21,7 @@ Knows nothing about designs or sessions.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import http
 import ipaddress
 import logging
@@ -30,6 +34,7 @@ from urllib.parse import urlsplit
 
 import viser
 import websockets.asyncio.server
+from notchtube.app.dashboard._share import is_share_path
 from notchtube.app.dashboard.text import one_line
 from notchtube.solvers.design import DesignError, excerpt
 
@@ -163,9 +168,49 @@ class OriginPolicy:
             if reason is not None:
                 log.warning("refused a request from %s: %s", connection.remote_address, reason)
                 return connection.respond(http.HTTPStatus.FORBIDDEN, f"Forbidden: {reason}\n")
-            return None if inner is None else inner(connection, request)
+            return None if inner is None else inner(connection, page_request(request))
 
         return process_request
+
+
+def page_request(request: Any) -> Any:
+    """`request`, or for a page request of a share link (not a websocket upgrade) the
+    same request for ``/``, so that viser's file handler serves its page."""
+    if request.headers.get("Upgrade", "").lower() == "websocket":
+        return request
+    if not is_share_path(request.path):
+        return request
+    return dataclasses.replace(request, path="/")
+
+
+@dataclass(frozen=True)
+class Handshake:
+    """What a tab's websocket handshake said."""
+
+    path: str
+    """Request path, e.g. ``/`` or ``/d/<token>`` (the page's path: viser's client
+    connects to its page URL without the query)."""
+    origin: str
+    """The page's origin (``http://host:port``): the Origin header, else from Host."""
+
+
+def handshake(server: viser.ViserServer, client_id: int) -> Handshake | None:
+    """The websocket handshake of a connected client, or None (logged) when this viser
+    version does not expose it (read from viser's private connection table)."""
+    try:
+        request = server._websock_server._live_connections[client_id].request
+        path, headers = str(request.path), request.headers
+        origin = headers.get("Origin") or f"http://{headers['Host']}"
+    except (AttributeError, KeyError, TypeError) as exc:
+        log.warning(
+            "viser %s: cannot read the handshake of client %s (%s); share links and "
+            "reloads open the default design",
+            viser.__version__,
+            client_id,
+            type(exc).__name__,
+        )
+        return None
+    return Handshake(path=path, origin=str(origin))
 
 
 @contextmanager

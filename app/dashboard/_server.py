@@ -15,8 +15,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import viser
-from notchtube.app.dashboard._guard import LOOPBACK_HOSTS, viser_server
-from notchtube.app.dashboard._session import Session, opening_design
+from notchtube.app.dashboard._guard import LOOPBACK_HOSTS, handshake, viser_server
+from notchtube.app.dashboard._session import Session
+from notchtube.app.dashboard._share import opening
 from notchtube.solvers.design import Design
 
 log = logging.getLogger(__name__)
@@ -52,8 +53,11 @@ class Dashboard:
         return f"http://{host}:{self.port}"
 
     def connect(self, client: viser.ClientHandle) -> None:
-        """viser connect callback: build the tab's session."""
-        session = Session(client, self.design)
+        """viser connect callback: build the tab's session, on the design of the page's
+        share link (``/d/<token>``, also what a reload opens) or the default one."""
+        shake = handshake(self.server, client.client_id)
+        path, origin = (None, self.url) if shake is None else (shake.path, shake.origin)
+        session = Session(client, self.design, opening(path, origin, self.design))
         with self._changed:
             self.sessions[client.client_id] = session
             self._changed.notify_all()
@@ -97,7 +101,7 @@ def start(
     other origins than the dashboard's own and `allowed_origins` (e.g.
     ``https://proxy.example:443``) are refused (`notchtube.app.dashboard._guard`)."""
     server = viser_server(host, port, allowed_origins)
-    dashboard = Dashboard(server=server, design=opening_design(design), host=host)
+    dashboard = Dashboard(server=server, design=design, host=host)
     server.on_client_connect(dashboard.connect)
     server.on_client_disconnect(dashboard.disconnect)
     return dashboard

@@ -1,0 +1,257 @@
+"""Compare two designs: a pinned baseline beside the current design.
+
+- `Snapshot`, `snapshot`, `comparison_markdown` (pure): the headline numbers of a design
+  at its pose (Θ, tip deflection under the transverse load, utilisation at the pose) and
+  of its check (governing criterion as value / limit, verdict), side by side with the
+  difference;
+- `BaselineView`: the pinned baseline of one tab, its comparison readout and its ghost in
+  the 3D view (scene node ``/baseline``, translucent, over the current tube).
+
+Pin, swap and clear are one call each; what needs computing (the baseline's check, its
+plot overlay (`_plots.plot_baseline`, drawn by `Plots.set_baseline`) and its bent mesh)
+runs on the session's analysis worker (`refresh`).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import viser
+from notchtube.app.dashboard.text import quoted
+from notchtube.geometry import bend_tube, tube_mesh
+from notchtube.solvers.bending import State
+from notchtube.solvers.design import Design
+from notchtube.solvers.stress import LoadResponse
+
+BASELINE_NODE = "/baseline"
+"""Scene node of the baseline ghost."""
+BASELINE_RGB = (40, 110, 230)
+BASELINE_OPACITY = 0.35
+BASELINE_LABEL = "baseline"
+"""Legend prefix of the baseline's curves in the plots."""
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The compared numbers of one design at its pose."""
+
+    name: str
+    theta_deg: float
+    """Bending angle Θ at the pose, deg."""
+    tip_deflection_mm: float
+    """Tip deflection under the transverse load at the pose, mm."""
+    pose_utilisation: float
+    """Largest notch utilisation σ_vm / (σ_y / SF) at the pose."""
+    governing: tuple[str, float] | None = None
+    """(criterion, value / limit) of the check's criterion closest to or beyond its limit;
+    None while the check runs or when it is not available."""
+    passes: bool | None = None
+    """The check's verdict (None while it runs)."""
+
+
+def governing_criterion(check: dict[str, Any]) -> tuple[str, float] | None:
+    """(name, value / limit) of the check criterion with the largest ratio (≥ 1 fails)."""
+    best: tuple[str, float] | None = None
+    for row in check.get("criteria", ()):
+        value, limit = row.get("value"), row.get("limit")
+        if value is None or not limit:
+            continue
+        ratio = float(value) / float(limit)
+        if best is None or ratio > best[1]:
+            best = (str(row["name"]), ratio)
+    return best
+
+
+def snapshot(state: State, pose: LoadResponse, check: dict[str, Any] | None) -> Snapshot:
+    """The `Snapshot` of a solved state, its pose response and (when done) its check's
+    ``to_dict()``."""
+    return Snapshot(
+        name=state.design.name,
+        theta_deg=math.degrees(state.bending_angle),
+        tip_deflection_mm=float(pose.tip_deflection),
+        pose_utilisation=float(np.max(pose.utilisation)),
+        governing=None if check is None else governing_criterion(check),
+        passes=None if check is None else bool(check["passes"]),
+    )
+
+
+def _verdict(passes: bool | None) -> str:
+    return "…" if passes is None else ("PASS" if passes else "**FAIL**")
+
+
+def comparison_markdown(baseline: Snapshot, current: Snapshot) -> str:
+    """Both designs' numbers and the difference (current − baseline) as a Markdown table."""
+    rows = [
+        f"**Compared with the baseline** {quoted(baseline.name)}",
+        "",
+        "| | baseline | current | Δ |",
+        "|---|---:|---:|---:|",
+    ]
+
+    def number(label: str, a: float, b: float, spec: str) -> None:
+        rows.append(f"| {label} | {a:{spec}} | {b:{spec}} | {b - a:+{spec}} |")
+
+    number("Θ (°)", baseline.theta_deg, current.theta_deg, ".2f")
+    number("Tip deflection (mm)", baseline.tip_deflection_mm, current.tip_deflection_mm, ".3f")
+    number("Utilisation at pose", baseline.pose_utilisation, current.pose_utilisation, ".2f")
+    a, b = baseline.governing, current.governing
+    if a is None or b is None:
+        shown_a = "…" if a is None else f"{a[1]:.2f} ({a[0]})"
+        shown_b = "…" if b is None else f"{b[1]:.2f} ({b[0]})"
+        rows.append(f"| Governing value / limit | {shown_a} | {shown_b} | |")
+    else:
+        rows.append(
+            f"| Governing value / limit | {a[1]:.2f} ({a[0]}) | {b[1]:.2f} ({b[0]}) "
+            f"| {b[1] - a[1]:+.2f} |"
+        )
+    if baseline.passes is None or current.passes is None:
+        change = ""
+    else:
+        change = "same" if baseline.passes == current.passes else "changed"
+    rows.append(f"| Check | {_verdict(baseline.passes)} | {_verdict(current.passes)} | {change} |")
+    return "\n".join(rows)
+
+
+@dataclass(frozen=True, eq=False)
+class Pinned:
+    """A pinned baseline: the design at the pose it was pinned in."""
+
+    state: State
+    pose: LoadResponse
+    check: dict[str, Any] | None = None
+    """The check's ``to_dict()`` once known."""
+    overlay: Any = None
+    """Its plot overlay (`_plots.PlotBaseline`) once computed."""
+
+    @property
+    def design(self) -> Design:
+        return self.state.design
+
+
+class BaselineView:
+    """The baseline of one tab: what is pinned, the comparison readout and the ghost.
+
+    `pin`, `clear` and `show_current` are cheap (callback or live-worker threads);
+    `refresh` computes on the analysis worker."""
+
+    def __init__(self, gui: viser.GuiApi, scene: viser.SceneApi) -> None:
+        self.scene = scene
+        self.readout = gui.add_markdown("")
+        self._lock = threading.Lock()
+        self._pinned: Pinned | None = None
+        self._current: Snapshot | None = None
+        self._current_check: tuple[Design, dict[str, Any]] | None = None
+        self._ghost: Any = None
+        self._ghost_for: Pinned | None = None
+
+    @property
+    def pinned(self) -> Pinned | None:
+        """The pinned baseline, or None."""
+        return self._pinned
+
+    def pin(self, state: State, pose: LoadResponse) -> None:
+        """Pin a solved design (its check is reused when already known)."""
+        with self._lock:
+            known = self._current_check
+            check = known[1] if known is not None and known[0] == state.design else None
+            self._pinned = Pinned(state, pose, check)
+        self._show()
+
+    def clear(self) -> None:
+        """Drop the baseline, its readout and its ghost."""
+        with self._lock:
+            self._pinned = None
+            ghost, self._ghost, self._ghost_for = self._ghost, None, None
+        if ghost is not None:
+            ghost.remove()
+        self.readout.content = ""
+
+    def show_current(self, state: State, pose: LoadResponse) -> None:
+        """The current design's live numbers (after each live update)."""
+        with self._lock:
+            known = self._current_check
+            check = known[1] if known is not None and known[0] == state.design else None
+            self._current = snapshot(state, pose, check)
+        self._show()
+
+    def current_checked(self, design: Design, check: dict[str, Any] | None) -> None:
+        """The analysis worker finished the current design's check (None: not available)."""
+        with self._lock:
+            self._current_check = None if check is None else (design, check)
+            current = self._current
+            if current is not None and check is not None:
+                self._current = Snapshot(
+                    current.name,
+                    current.theta_deg,
+                    current.tip_deflection_mm,
+                    current.pose_utilisation,
+                    governing_criterion(check),
+                    bool(check["passes"]),
+                )
+        self._show()
+
+    def refresh(
+        self,
+        check: Callable[[Design], Any],
+        overlay: Callable[[State, dict[str, Any] | None, str], Any],
+    ) -> Any:
+        """On the analysis worker: the baseline's check (``check(design).to_dict()``) and
+        plot overlay (``overlay(state, check, label)``) when missing, and its ghost when
+        not drawn yet. Returns the overlay for `Plots.set_baseline` (None: no baseline)."""
+        pinned = self._pinned
+        if pinned is None:
+            return None
+        if pinned.check is None or pinned.overlay is None:
+            result = pinned.check if pinned.check is not None else check(pinned.design).to_dict()
+            drawn = pinned.overlay
+            if drawn is None:
+                drawn = overlay(pinned.state, result, BASELINE_LABEL)
+            updated = Pinned(pinned.state, pinned.pose, result, drawn)
+            with self._lock:
+                if self._pinned is not pinned:
+                    return None  # swapped or cleared meanwhile: the next run draws it
+                self._pinned = pinned = updated
+        if self._ghost_for is not pinned:
+            self._push_ghost(pinned)
+        self._show()
+        return pinned.overlay
+
+    def _push_ghost(self, pinned: Pinned) -> None:
+        bent = bend_tube(tube_mesh(pinned.design), pinned.state.chain)
+        vertices = bent.vertices.astype(np.float32)
+        faces = bent.faces.astype(np.uint32)
+        with self._lock:
+            if self._pinned is not pinned:
+                return
+            self._ghost_for = pinned  # the same name replaces an earlier ghost node
+            self._ghost = self.scene.add_mesh_simple(
+                BASELINE_NODE,
+                vertices,
+                faces,
+                color=BASELINE_RGB,
+                opacity=BASELINE_OPACITY,
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+
+    def _show(self) -> None:
+        with self._lock:
+            pinned, current = self._pinned, self._current
+        if pinned is None or current is None:
+            if pinned is None:
+                self.readout.content = ""
+            return
+        base = snapshot(pinned.state, pinned.pose, pinned.check)
+        text = comparison_markdown(base, current)
+        if self.readout.content != text:
+            self.readout.content = text
+
+    @property
+    def ghost_shown(self) -> bool:
+        """True while the ghost node exists (tests)."""
+        return self._ghost is not None

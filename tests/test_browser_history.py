@@ -1,0 +1,198 @@
+"""Undo/redo, reload, share links and the baseline in a real browser (Debian chromium via
+Playwright, tests/support/browser.py)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+from notchtube.app.dashboard import Dashboard
+
+from tests.support.browser import chromium, open_tab
+
+pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning")]
+
+READOUT_JS = """() => {
+  let node = [...document.querySelectorAll('strong')]
+    .find((e) => e.textContent.includes('Bending angle'));
+  while (node && !node.innerText.includes('Solver:')) node = node.parentElement;
+  return node ? node.innerText : '';
+}"""
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    with chromium() as launched:
+        yield launched
+
+
+@pytest.fixture
+def page(browser: Any, dashboard: Dashboard) -> Iterator[Any]:
+    tab = open_tab(browser, dashboard.url)
+    yield tab
+    tab.context.close()
+
+
+def number_box(page: Any, label: str) -> Any:
+    """The input of the control labelled `label` (a slider's typed-entry box)."""
+    return page.locator(
+        f"xpath=//label[normalize-space()='{label}']"
+        "/ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
+    ).first
+
+
+def tension(page: Any) -> str:
+    """The bending tension the readout shows, e.g. "2.00"."""
+    match = re.search(r"F_b (\d+\.\d\d) N", page.evaluate(READOUT_JS))
+    assert match, page.evaluate(READOUT_JS)
+    return match.group(1)
+
+
+def wait_text(page: Any, text: str, timeout: int = 15_000) -> None:
+    page.wait_for_function("(t) => document.body.innerText.includes(t)", arg=text, timeout=timeout)
+
+
+def wait_tension(page: Any, value: str) -> None:
+    wait_text(page, f"F_b {value} N")
+    assert tension(page) == value
+
+
+def type_value(page: Any, label: str, value: str) -> None:
+    box = number_box(page, label)
+    box.fill(value)
+    box.press("Enter")
+
+
+def button(page: Any, name: str) -> Any:
+    return page.get_by_role("button", name=name, exact=True)
+
+
+def test_undo_and_redo_with_buttons_and_keys(page: Any) -> None:
+    before = tension(page)
+    type_value(page, "Bending tension (N)", "3.3")
+    wait_tension(page, "3.30")
+    button(page, "Undo").click()
+    wait_tension(page, before)
+    assert float(number_box(page, "Bending tension (N)").input_value()) == float(before)
+    button(page, "Redo").click()
+    wait_tension(page, "3.30")
+
+    page.evaluate("document.activeElement.blur()")  # focus off the inputs
+    page.keyboard.press("Control+z")
+    wait_tension(page, before)
+    page.keyboard.press("Control+Shift+z")
+    wait_tension(page, "3.30")
+    page.keyboard.press("Control+z")
+    wait_tension(page, before)
+    page.keyboard.press("Control+y")
+    wait_tension(page, "3.30")
+
+    number_box(page, "Notch count").focus()  # typing: Ctrl+Z belongs to the input
+    page.keyboard.press("Control+z")
+    page.wait_for_timeout(1500)
+    assert tension(page) == "3.30"
+
+
+def test_reload_opens_the_newest_design(page: Any) -> None:
+    type_value(page, "Notch count", "9")
+    wait_text(page, "of 9")
+    page.wait_for_function("() => location.pathname.startsWith('/d/1.')", timeout=15_000)
+    first = page.evaluate("location.pathname")
+    page.reload()
+    page.get_by_text("Bending angle Θ").first.wait_for(timeout=30_000)
+    wait_text(page, "of 9")
+    assert number_box(page, "Notch count").input_value() == "9"
+    type_value(page, "Notch count", "8")  # after a reload, viser rewrites the URL too
+    wait_text(page, "of 8")
+    page.wait_for_function("(p) => location.pathname !== p", arg=first, timeout=15_000)
+    page.wait_for_timeout(500)
+    assert "websocket=" not in page.url
+    page.reload()
+    page.get_by_text("Bending angle Θ").first.wait_for(timeout=30_000)
+    wait_text(page, "of 8")
+    assert number_box(page, "Notch count").input_value() == "8"
+
+
+def test_share_link_round_trip_in_a_fresh_context(
+    browser: Any, dashboard: Dashboard, page: Any
+) -> None:
+    type_value(page, "Notch count", "10")
+    wait_text(page, "of 10")
+    type_value(page, "Bending tension (N)", "2.7")
+    wait_tension(page, "2.70")
+    field = number_box(page, "Share link")
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('input')].some((i) => i.value.includes('/d/1.'))"
+        " && location.pathname.startsWith('/d/1.')",
+        timeout=15_000,
+    )
+    page.wait_for_timeout(300)
+    link = field.input_value()
+    assert link.startswith(dashboard.url + "/d/1.")
+    assert link.endswith(page.evaluate("location.pathname"))
+    other = open_tab(browser, link)  # a new context: no shared state but the link
+    try:
+        wait_text(other, "of 10")
+        wait_tension(other, "2.70")
+        assert number_box(other, "Notch count").input_value() == "10"
+        wait_text(other, "Opened the shared design")
+    finally:
+        other.context.close()
+
+
+def test_a_tampered_link_shows_one_line_and_opens_the_default(
+    browser: Any, dashboard: Dashboard
+) -> None:
+    tab = open_tab(browser, f"{dashboard.url}/d/1.eJyrVkrOzy0oSi0uTk1RslIqS8wpTVWqBQBpGgn%3C")
+    try:
+        wait_text(tab, "share link: the data is not base64url")
+        wait_text(tab, "Opened the default design instead.")
+        assert f"of {dashboard.design.notches.count}" in tab.evaluate(READOUT_JS)
+        assert tab.evaluate("document.querySelectorAll('script[src]').length") == 0
+    finally:
+        tab.context.close()
+
+
+def test_baseline_pin_swap_and_clear_show_both_designs(page: Any) -> None:
+    pinned = tension(page)
+    button(page, "Pin as baseline").click()
+    wait_text(page, "Compared with the baseline")
+    moved = "1.10" if pinned != "1.10" else "2.20"
+    type_value(page, "Bending tension (N)", moved)
+    wait_tension(page, moved)
+    wait_text(page, "Θ (°)")
+
+    def theta_row() -> list[str]:
+        text = page.evaluate(
+            "() => [...document.querySelectorAll('tr')].map((r) => r.innerText)"
+            ".find((t) => t.startsWith('Θ')) || ''"
+        )
+        return [cell.strip() for cell in text.split("\t")]
+
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('tr')].some((r) => r.innerText.startsWith('Check')"
+        " && /(PASS|FAIL)\\s+(PASS|FAIL)/.test(r.innerText))",
+        timeout=60_000,
+    )
+    row = theta_row()
+    base, current, delta = (float(v) for v in row[1:4])
+    assert base != current and delta == pytest.approx(current - base, abs=0.011)
+    shown = re.search(r"Bending angle Θ: (\d+\.\d\d)°", page.evaluate(READOUT_JS))
+    assert shown and float(shown.group(1)) == pytest.approx(current, abs=0.006)
+
+    button(page, "Swap").click()
+    wait_tension(page, pinned)
+    page.wait_for_function(
+        "(c) => [...document.querySelectorAll('tr')].some((r) => r.innerText.startsWith('Θ')"
+        " && r.innerText.split('\\t')[1].trim() === c)",
+        arg=f"{current:.2f}",
+        timeout=15_000,
+    )  # the old current design is now the baseline
+    button(page, "Clear baseline").click()
+    page.wait_for_function(
+        "() => !document.body.innerText.includes('Compared with the baseline')",
+        timeout=15_000,
+    )
+    wait_text(page, "Cleared the baseline.")
