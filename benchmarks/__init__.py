@@ -20,6 +20,7 @@ MODULES = (
     "benchmarks.dashboard",
     "benchmarks.fea",
     "benchmarks.sweep",
+    "benchmarks.report",
 )
 """The benchmark modules, in the order of the report."""
 
