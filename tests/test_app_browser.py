@@ -143,9 +143,9 @@ def test_tension_slider_changes_readout_and_rendered_image(page: Any) -> None:
     box = number_box(page, "Bending tension (N)")
     box.focus()
     started = time.perf_counter()
-    for _ in range(10):  # 10 steps of 0.05 N, as fast as the keyboard repeats
+    for _ in range(10):  # 10 steps of 0.05 N from D1's 0 N, as fast as the keyboard repeats
         page.keyboard.press("ArrowUp")
-    page.wait_for_function("() => document.body.innerText.includes('F_b 2.50 N')", timeout=10_000)
+    page.wait_for_function("() => document.body.innerText.includes('F_b 0.50 N')", timeout=10_000)
     elapsed = time.perf_counter() - started
     after_text = readout(page)
     assert after_text != before_text

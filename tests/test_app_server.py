@@ -7,7 +7,7 @@ import html
 import math
 
 import pytest
-from notchtube.app.dashboard import DEFAULT_BENDING_TENSION_N, Dashboard
+from notchtube.app.dashboard import Dashboard
 from notchtube.solvers.design import Design
 
 from tests.support.tabs import Tab
@@ -15,11 +15,16 @@ from tests.support.tabs import Tab
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
 
-def test_opens_bent_under_the_default_tension(tab: Tab) -> None:
+def test_opens_at_the_designs_own_pose_as_the_cli_solves_it(tab: Tab, d1: Design) -> None:
+    """Nothing is injected: the tab shows D1 at its file's tensions, the pose `notchtube
+    solve` computes, and a downloaded design carries the same tensions."""
+    from notchtube.solvers.bending import solve
+
     state = tab.session.state
     assert state is not None and state.converged
-    assert state.bending_tension == DEFAULT_BENDING_TENSION_N
-    assert state.bending_angle > 0.1
+    assert tab.session.design == d1
+    assert state.bending_tension == d1.cables.bending_tension
+    assert state.bending_angle == pytest.approx(solve(d1).bending_angle, abs=1e-12)
     assert "Bending angle Θ" in tab.results
     assert tab.probe.wait_for(lambda p: p.markdown_containing("Bending angle Θ") is not None)
 
@@ -180,7 +185,11 @@ def test_design_download_round_trips(tab: Tab) -> None:
 def _download(tab: Tab, fmt: str) -> bytes:
     tab.session.export(fmt)
     assert tab.session.tools.tasks.join(60)
-    name = f"D1-reference-segment.{fmt}"
+    name = (
+        f"D1-reference-segment-{fmt}.zip"
+        if fmt in ("dxf", "svg")
+        else f"D1-reference-segment.{fmt}"
+    )
     assert tab.probe.wait_for(lambda p: name in p.downloads, 30), (
         tab.session.panels.files_status.content
     )
@@ -204,9 +213,14 @@ def test_exports_are_valid_files(tab: Tab) -> None:
     assert glb.is_watertight
     with zipfile.ZipFile(io.BytesIO(_download(tab, "3mf"))) as archive:
         assert "3D/3dmodel.model" in archive.namelist()
-    doc = ezdxf.read(io.StringIO(_download(tab, "dxf").decode()))
+    # DXF and SVG come zipped with the JSON sidecar, as `notchtube export` writes them.
+    with zipfile.ZipFile(io.BytesIO(_download(tab, "dxf"))) as archive:
+        assert archive.namelist() == ["D1-reference-segment.dxf", "D1-reference-segment.json"]
+        doc = ezdxf.read(io.StringIO(archive.read("D1-reference-segment.dxf").decode()))
     assert len(doc.modelspace()) > 0
-    assert ElementTree.fromstring(_download(tab, "svg")).tag.endswith("svg")
+    with zipfile.ZipFile(io.BytesIO(_download(tab, "svg"))) as archive:
+        assert archive.namelist() == ["D1-reference-segment.svg", "D1-reference-segment.json"]
+        assert ElementTree.fromstring(archive.read("D1-reference-segment.svg")).tag.endswith("svg")
 
 
 def test_compensate_and_calibrate_tools(tab: Tab) -> None:
@@ -347,12 +361,13 @@ def test_review_glb_is_the_bent_coloured_assembly(tab: Tab, tmp_path) -> None:
     )
     data = tab.probe.downloads[name]
     path = tmp_path / "cli.glb"
-    colours = vertex_colours(tube_mesh(state.design), state, "utilisation")
+    mode = tab.session.options_shown().colour_mode  # the View folder's (default: governing)
+    colours = vertex_colours(tube_mesh(state.design), state, mode)
     export_files(state.design, glb=path, deformed=True, chain=state.chain, colours=colours)
     assert data == path.read_bytes()  # exactly what `notchtube export --deformed --glb` writes
     scene = trimesh.load(io.BytesIO(data), file_type="glb")
     assert {"tube", "body", "moving_jaw"} <= set(scene.geometry)
-    assert scene.bounds[1][0] > 2.0  # bent towards +x
+    assert scene.bounds[1][0] > 2.0e-3  # bent towards +x (the GLB is in metres)
 
 
 def test_scene_gripper_quaternion_matches_the_tip_frame() -> None:

@@ -10,7 +10,7 @@ import re
 from collections.abc import Callable
 from typing import NoReturn
 
-from notchtube.app.cli import _batch, _export, _fea, _mechanics, _serve
+from notchtube.app.cli import _batch, _export, _fea, _mechanics, _report, _serve
 from notchtube.app.cli._inputs import UsageError
 
 DESCRIPTION = "The `notchtube` command line: one subcommand per job, JSON or human output."
@@ -235,10 +235,52 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gripper-tension", type=number("--gripper-tension"), metavar="N")
     p.add_argument(
         "--colour",
-        choices=("utilisation", "strain", "sections"),
-        help="vertex colours of the tube (default: utilisation when --deformed, else sections)",
+        choices=("governing", "utilisation", "strain", "sections"),
+        help="vertex colours of the tube (governing: the worse of stress and strain per notch "
+        "band, as the dashboard's default; default: utilisation when --deformed, else sections)",
+    )
+    p.add_argument(
+        "--kerf",
+        choices=("nominal", "compensated"),
+        default="nominal",
+        help="DXF/SVG cut paths: nominal = the part's outline, for a laser that applies the "
+        "kerf itself (default); compensated = the beam's centre line, offset half of "
+        "manufacturing.kerf into every window. The DXF header, the SVG and the sidecar say "
+        "which. (STL/3MF are in mm; the GLB is in metres, glTF's unit.)",
     )
     p.set_defaults(func=_export.cmd_export)
+
+    p = sub.add_parser("report", help="design-review report: self-contained HTML and/or PDF")
+    common(p)
+    p.add_argument("--html", metavar="FILE", help="self-contained HTML report (opens offline)")
+    p.add_argument("--pdf", metavar="FILE", help="PDF report (WeasyPrint)")
+    p.add_argument(
+        "--bending-tension",
+        type=number("--bending-tension"),
+        metavar="N",
+        help="pose shown (default: the design's cables.bending_tension)",
+    )
+    p.add_argument("--gripper-tension", type=number("--gripper-tension"), metavar="N")
+    p.add_argument("--unloading", action="store_true", help="pose on the unloading branch")
+    p.add_argument(
+        "--colour",
+        metavar="MODE",
+        help="colours of the rendered tube, a colour mode of the dashboard's View folder "
+        "(governing, utilisation, strain, sections; default: the dashboard's default)",
+    )
+    p.add_argument(
+        "--baseline", metavar="DESIGN", help="compare with this design (file or preset name)"
+    )
+    p.add_argument(
+        "--fea",
+        metavar="R|FILE",
+        help="FEA comparison: run one at refinement R (1, 2 or 3; minutes), or a saved "
+        "`notchtube fea --out FILE` report",
+    )
+    p.add_argument(
+        "--fea-notches", type=int, metavar="K", help="with --fea R: proximal notches (default 3)"
+    )
+    p.set_defaults(func=_report.cmd_report)
 
     p = sub.add_parser("sweep", help="a task over a grid or Latin hypercube of designs (dask)")
     p.add_argument("spec", help="sweep spec (TOML; see README.md, examples/sweep-*.toml)")

@@ -7,9 +7,15 @@
 - `_guard.py`: own-origin websocket and frame guard (`OriginPolicy`, `normalise_origins`);
 - `_analysis.py`: pose stress and the cached full check;
 - `_panels.py`, `_controls.py`: GUI folders; control specs bound to dotted design keys;
-- `_scene.py`, `_sections.py`: scene frame preparation and push; per-notch mesh parts;
+- `_scene.py`, `_sections.py`: part colours, scene frame preparation and push, camera
+  framing; the tube cut into notch bands (or pieces);
+- `_overlay.py`: the colour legend over the 3D view and the PASS/FAIL badge;
 - `_plots.py`: uPlot curves (cached); `_tools.py`, `_tasks.py`: compensate, calibrate,
   optimise and FEA tools on background tasks; `_downloads.py`: files for download;
+- `_history.py`: the bounded undo/redo history (pure); `_share.py`: share-link tokens
+  (pure codec, untrusted input); `_baseline.py`: the pinned baseline, its comparison and
+  ghost; `_history_bar.py`: the History/Baseline rows, keyboard shortcuts, share link and
+  page URL (`_page.py` page scripts);
 - `text.py`: untrusted text made safe for markdown (public: the presentation uses it).
 
 The readouts' markdown comes from `notchtube.app.present`. Names are exported lazily, so
@@ -25,11 +31,10 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from notchtube.app.dashboard._guard import OriginPolicy, normalise_origins
     from notchtube.app.dashboard._server import Dashboard, serve, start
-    from notchtube.app.dashboard._session import DEFAULT_BENDING_TENSION_N, Session, Timing
+    from notchtube.app.dashboard._session import Session, Timing
     from notchtube.app.dashboard._tools import FEA_LOCK
 
 _EXPORTS = {
-    "DEFAULT_BENDING_TENSION_N": "_session",
     "FEA_LOCK": "_tools",
     "Dashboard": "_server",
     "OriginPolicy": "_guard",
@@ -41,7 +46,6 @@ _EXPORTS = {
 }
 
 __all__ = [
-    "DEFAULT_BENDING_TENSION_N",
     "FEA_LOCK",
     "Dashboard",
     "OriginPolicy",

@@ -8,7 +8,6 @@ callback threads, and a failed update never replaces the last good design.
 
 from __future__ import annotations
 
-import io
 import logging
 import threading
 import time
@@ -17,27 +16,40 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 import viser
 from notchtube.app.dashboard._analysis import pose_stress, stress_check
-from notchtube.app.dashboard._controls import offered
+from notchtube.app.dashboard._baseline import BaselineView
+from notchtube.app.dashboard._controls import number, offered
 from notchtube.app.dashboard._downloads import design_file, export_file, review_file
+from notchtube.app.dashboard._edits import apply_edits, rejection_notice
+from notchtube.app.dashboard._history_bar import HistoryBar, show_view_options
+from notchtube.app.dashboard._overlay import LegendOverlay, VerdictBadge
 from notchtube.app.dashboard._panels import Panels, ViewOptions
-from notchtube.app.dashboard._plots import Plots, cached_theta_curves
-from notchtube.app.dashboard._scene import SCENE_NOTE, SceneFrame, SceneView, colouring, prepare
+from notchtube.app.dashboard._plots import Plots, cached_theta_curves, plot_baseline
+from notchtube.app.dashboard._scene import SceneFrame, SceneView, colouring, prepare, scene_note
+from notchtube.app.dashboard._share import Opening
 from notchtube.app.dashboard._tasks import Task, TaskStopped
 from notchtube.app.dashboard._tools import ToolsPanel
 from notchtube.app.dashboard._transport import wait_until_sent
 from notchtube.app.dashboard._worker import ActivityGate, FairLock, LatestWinsWorker, Wake
-from notchtube.app.dashboard.text import error_text, quoted
+from notchtube.app.dashboard.text import error_text, one_line, quoted, safe
 from notchtube.app.present import (
     check_markdown,
     gripper_markdown,
     notch_table_markdown,
     summary_markdown,
 )
+from notchtube.app.report import REPORT_DOWNLOADS, report_download
+from notchtube.geometry.review import DEFAULT_COLOUR_MODE
 from notchtube.solvers.bending import State, solve
-from notchtube.solvers.design import MAX_DESIGN_BYTES, Design, DesignError, parse_design_text
+from notchtube.solvers.design import (
+    MAX_DESIGN_BYTES,
+    Design,
+    DesignError,
+    Retube,
+    parse_design_text,
+    retube,
+)
 from notchtube.solvers.gripper import gripper_report
 from notchtube.solvers.stress import LoadResponse
 
@@ -45,8 +57,6 @@ log = logging.getLogger(__name__)
 
 DESIGN_UPLOAD_LIMIT = MAX_DESIGN_BYTES
 """Largest accepted design upload, bytes: the design-file limit (1 MB)."""
-DEFAULT_BENDING_TENSION_N = 2.0
-"""N, tension a design without one opens with, so a new tab shows a bent segment."""
 
 
 ANALYSIS_INTERVAL_S = 0.3
@@ -67,12 +77,18 @@ ANALYSIS_LOCK = FairLock()
 """One tab's check/plots run at a time in this process (they yield to live updates)."""
 
 
-def opening_design(design: Design) -> Design:
-    """The design a new tab shows: `design`, bent under the default tension when its
-    bending tension is 0."""
-    if design.cables.bending_tension > 0.0:
-        return design
-    return design.with_values({"cables.bending_tension": DEFAULT_BENDING_TENSION_N})
+@dataclass(frozen=True)
+class _Load:
+    """A requested replacement of the design (preset, upload, tool result, tube change)."""
+
+    make: Callable[[], Design]
+    """Builds the design (on the worker; may raise)."""
+    source: str
+    """What it is, markdown-safe (e.g. 'uploaded “a.toml”')."""
+    notify: str | None = None
+    """Plain name of an uploaded file: its verdict also goes into a notification."""
+    message: Callable[[Design], str] | None = None
+    """The markdown-safe notice once built (default "Loaded <source>: <name>")."""
 
 
 def gripper_readout(design: Design) -> str:
@@ -90,14 +106,6 @@ def _attempt(part: str, compute: Callable[[], Any]) -> tuple[Any, str | None]:
         return None, error_text(exc)
 
 
-def png_pixels(png: bytes) -> np.ndarray:
-    """(h, w, 3) uint8 RGB pixels of a PNG image."""
-    from PIL import Image
-
-    with Image.open(io.BytesIO(png)) as image:
-        return np.asarray(image.convert("RGB"))
-
-
 @dataclass(frozen=True, eq=False)
 class _View:
     """What one live update computed, ready to push."""
@@ -107,8 +115,6 @@ class _View:
     frame: SceneFrame
     summary: str
     table: str
-    legend_pixels: np.ndarray | None
-    """New legend image, or None when the legend did not change."""
     legend_text: str
 
 
@@ -137,7 +143,11 @@ class Timing:
 class Session:
     """The state and worker of one connected client (one browser tab)."""
 
-    def __init__(self, client: viser.ClientHandle, design: Design) -> None:
+    def __init__(
+        self, client: viser.ClientHandle, design: Design, opening: Opening | None = None
+    ) -> None:
+        opened = opening or Opening(design, {}, "", "")
+        design = opened.design  # a share link's design, else `design`
         self.client = client
         self.design = design
         """Last good design: what the scene and results show."""
@@ -153,7 +163,6 @@ class Session:
         self._pending_load: tuple[Callable[[], Design], str] | None = None
         self._notice = ""
         self._shown: tuple[Design, ViewOptions] | None = None
-        self._legend: Any = None
         self._analysed = 0.0
         self._closed = False
         self._ready = False  # inputs may fire while the panels are still being built
@@ -172,13 +181,20 @@ class Session:
             on_error=self._failed,
         )
         client.gui.configure_theme(control_width="large", show_share_button=False)
+        with client.gui.add_folder("History and compare", expand_by_default=True):
+            self.keep = HistoryBar(client.gui, design, self, opened.origin)
+            self.baseline = BaselineView(client.gui, client.scene)
+        self.badge = VerdictBadge(client.gui)  # first in the panel (its own GUI order)
         self.panels = Panels(client.gui, design, self)
-        self.scene = SceneView(client.scene, client.camera)
+        self.overlay = LegendOverlay(client.gui)  # the legend over the 3D view
+        self.scene = SceneView(client.scene, client.camera, self.overlay)
         self.plots = Plots(client.gui, self.panels.plots_folder)
         self.tools = ToolsPanel(
             client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"
         )
         self.tools.report_to("export", self.panels.files_status)
+        show_view_options(self.panels, opened.options)  # before _ready: no extra update
+        self._notice = opened.notice
         self._ready = True
         self.worker.wake()
 
@@ -188,10 +204,20 @@ class Session:
         if self._ready and not self._closed:
             self.worker.wake()
 
-    def load(self, make: Callable[[], Design], source: str) -> None:
-        """Replace the design by `make()` on the worker (validation errors are shown)."""
+    def load(
+        self,
+        make: Callable[[], Design],
+        source: str,
+        *,
+        notify: str | None = None,
+        message: Callable[[Design], str] | None = None,
+    ) -> None:
+        """Replace the design by `make()` on the worker (validation errors are shown);
+        `notify`: an uploaded file's plain name (the verdict is also a notification);
+        `message`: the notice once it is built (markdown-safe)."""
         with self._lock:
-            self._pending_load = (make, source)
+            self._pending_load = _Load(make, source, notify, message)
+        self.keep.barrier()  # a load is an undo step of its own
         self.worker.wake()
 
     def load_preset(self, name: str) -> None:
@@ -205,16 +231,20 @@ class Session:
                 "design."
             )
             return
-        self.load(lambda: opening_design(Design.preset(name)), f"preset {quoted(name)}")
+        self.load(lambda: Design.preset(name), f"preset {quoted(name)}")
 
     def upload_design(self, filename: str, content: bytes) -> None:
         """Load an uploaded TOML/JSON design (≤ 1 MB, parsed as data only)."""
         if len(content) > DESIGN_UPLOAD_LIMIT:
+            reason = (
+                f"{len(content) / 1e6:.1f} MB; design files are limited to "
+                f"{DESIGN_UPLOAD_LIMIT / 1e6:.0f} MB"
+            )
             self._set_notice(
-                f"**Error:** Upload rejected: {quoted(filename)} is {len(content) / 1e6:.1f} MB; "
-                f"design files are limited to {DESIGN_UPLOAD_LIMIT / 1e6:.0f} MB. Kept the last "
+                f"**Error:** Upload rejected: {quoted(filename)} is {reason}. Kept the last "
                 "good design."
             )
+            self._notify_upload(filename, f"is {reason}. Kept the last good design.")
             return
         json_format = filename.lower().endswith(".json")
 
@@ -223,10 +253,53 @@ class Session:
                 parse_design_text(content, json_format=json_format, source="uploaded file")
             )
 
-        self.load(make, f"uploaded {quoted(filename)}")
+        self.load(make, f"uploaded {quoted(filename)}", notify=filename)
+
+    def change_tube(self, outer_diameter: Any, inner_diameter: Any) -> None:
+        """Put the design on a new tube (both diameters, mm) with the dependent values
+        rescaled (`solvers.design.retube`), as one load on the worker."""
+        try:
+            outer = number("tube.outer_diameter", outer_diameter)
+            inner = number("tube.inner_diameter", inner_diameter)
+        except DesignError as exc:
+            self._set_notice(
+                f"**Error:** Could not change the tube: {error_text(exc)}. Kept the last good "
+                "design."
+            )
+            return
+        done: list[Retube] = []
+
+        def make() -> Design:
+            done.append(retube(self.design, outer, inner))
+            return done[-1].design
+
+        self.load(make, "the new tube", message=lambda _design: safe(done[-1].message(), 600))
+
+    def _refusal(self, review: bool = False) -> str | None:
+        """Why a download now would not be what the panel shows (markdown), or None: an
+        input that cannot be read, edits not applied yet, or (`review`) no pose of the
+        design solved yet."""
+        edits, unparsed = self.panels.edits(self.design)
+        if unparsed:
+            return f"{unparsed[0].text()}; fix that input first"
+        if edits:
+            names = ", ".join(safe(e.label) for e in edits[:3])
+            return (
+                f"the panel shows edits not applied to the design yet ({names}); download "
+                "again when the readouts have updated"
+            )
+        state = self.state
+        if review and (state is None or state.design != self.design):
+            return "the pose of the design on screen is still being solved; try again"
+        return None
 
     def download_design(self, json_format: bool) -> None:
-        """Send the last good design file to the browser (generated in memory)."""
+        """Send the last good design file to the browser (generated in memory); refused
+        while the panel shows anything else."""
+        refusal = self._refusal()
+        if refusal is not None:
+            self.panels.files_status.content = f"**Not sent:** {refusal}."
+            return
         try:
             filename, data = design_file(self.design, json_format)
         except Exception as exc:  # e.g. a name that cannot be written as UTF-8
@@ -236,13 +309,19 @@ class Session:
             )
             return
         self.client.send_file_download(filename, data, save_immediately=True)
+        self.panels.files_status.content = f"Sent {filename} ({len(data) / 1024:.0f} kB)."
 
     def export(self, fmt: str) -> None:
         """Build a manufacturing/review file in the background and send it ("review" is
-        the bent, coloured GLB of the pose on screen)."""
+        the bent, coloured GLB of the pose on screen); refused while the panel shows
+        anything else than the design."""
+        refusal = self._refusal(review=fmt == "review" or fmt in REPORT_DOWNLOADS)
+        if refusal is not None:
+            self.panels.files_status.content = f"**Not sent:** {refusal}."
+            return
         design, state = self.design, self.state
         shown = self.options_shown()
-        colour_mode = "utilisation" if shown is None else shown.colour_mode
+        colour_mode = DEFAULT_COLOUR_MODE if shown is None else shown.colour_mode
 
         def job(task: Task) -> None:
             self.panels.files_status.content = f"Building {fmt.upper()}…"
@@ -251,6 +330,9 @@ class Session:
                     if state is None:
                         raise ValueError("no pose solved yet")
                     filename, data = review_file(state, colour_mode)
+                elif fmt in REPORT_DOWNLOADS:
+                    pinned, fea = self.baseline.pinned, self.tools.fea_report_for(state.design)
+                    filename, data = report_download(state, colour_mode, fmt, pinned, fea)
                 else:
                     filename, data = export_file(design, fmt)
                 task.check()
@@ -269,6 +351,65 @@ class Session:
             self.panels.files_status.content = (
                 f"**Busy:** {self.tools.tasks.running} is still running; try again when it is done."
             )
+
+    # -- KeepActions: history and baseline (callback threads: record and wake only) ------
+    def undo(self) -> None:
+        """Load the previous step of the history (applied by the next live update)."""
+        design = self.keep.undo()
+        if design is None:
+            self._set_notice("Nothing to undo.")
+        else:
+            self.load(lambda: design, "the previous step (Undo)")
+
+    def redo(self) -> None:
+        """Load the next, undone step of the history."""
+        design = self.keep.redo()
+        if design is None:
+            self._set_notice("Nothing to redo.")
+        else:
+            self.load(lambda: design, "the next step (Redo)")
+
+    def reset(self) -> None:
+        """Load the design this tab opened with (a new, undoable step)."""
+        design = self.keep.origin
+        self.load(lambda: design, "the opening design (Reset)")
+
+    def pin_baseline(self) -> None:
+        """Pin the shown design as the baseline (ghost and check follow in the background)."""
+        state, pose = self.state, self.pose
+        if state is None or pose is None:
+            self._set_notice("Nothing to pin yet: the first update is still running.")
+            return
+        self.baseline.pin(state, pose)
+        self._set_notice(f"Pinned {quoted(state.design.name)} as the baseline.")
+        self.analysis.wake()
+
+    def swap_baseline(self) -> None:
+        """The baseline becomes the current design and the current design the baseline."""
+        pinned, state, pose = self.baseline.pinned, self.state, self.pose
+        if pinned is None or state is None or pose is None:
+            self._set_notice("No baseline to swap with: pin one first.")
+            return
+        self.baseline.pin(state, pose)
+        self.load(lambda: pinned.design, "the baseline (Swap)")
+        self.analysis.wake()
+
+    def clear_baseline(self) -> None:
+        """Drop the baseline, its ghost and its curves."""
+        self.baseline.clear()
+        self._set_notice("Cleared the baseline.")
+        self.analysis.wake()
+
+    def _kept(
+        self, before: Design | None, design: Design, options: ViewOptions, view: _View
+    ) -> None:
+        """After a pushed update: the history step, share link and baseline readout (a
+        failure here is logged; the update itself is done)."""
+        try:
+            self.keep.committed(before, design, options)
+            self.baseline.show_current(view.state, view.pose)
+        except Exception:
+            log.exception("history/share/baseline update failed")
 
     # -- lifecycle ----------------------------------------------------------------------
     def close(self) -> None:
@@ -295,57 +436,92 @@ class Session:
             self._notice = text
         self.panels.show_status(text)
 
-    def _take_load(self) -> tuple[Callable[[], Design], str] | None:
+    def _take_load(self) -> _Load | None:
         with self._lock:
             pending, self._pending_load = self._pending_load, None
             return pending
 
-    def _apply_load(self) -> tuple[Design, str] | None:
+    def _notify_upload(self, filename: str, verdict: str, ok: bool = False) -> None:
+        """The project's verdict on an upload as a notification (plain text: viser shows
+        a notification's title and body as text, never as markup)."""
+        title = f"{'Loaded' if ok else 'Upload rejected:'} {one_line(filename, 80)}"
+        try:
+            self.client.add_notification(
+                title,
+                one_line(verdict),
+                color="green" if ok else "red",
+                auto_close_seconds=8.0 if ok else 30.0,
+            )
+        except Exception:  # the status line has the verdict too
+            log.warning("could not show the upload notification", exc_info=True)
+
+    def _apply_load(self) -> tuple[Design, _Load] | None:
         """Build a requested design and show it in the panels, without committing it:
-        (design, source), or None when nothing was requested or it was rejected."""
+        (design, request), or None when nothing was requested or it was rejected."""
         pending = self._take_load()
         if pending is None:
             return None
-        make, source = pending
         try:
-            design = make()
+            design = pending.make()
         except Exception as exc:  # DesignError, or a file the parser could not read
             if not isinstance(exc, DesignError):
-                log.warning("could not load %s: %s", source, exc)
+                log.warning("could not load %s: %s", pending.source, exc)
             self._set_notice(
-                f"**Error:** Could not load {source}: {error_text(exc)}. Kept the last good design."
+                f"**Error:** Could not load {pending.source}: {error_text(exc)}. Kept the last "
+                "good design."
             )
+            if pending.notify is not None:
+                self._notify_upload(pending.notify, f"{exc}. Kept the last good design.")
             return None
         self.panels.show_design(design)  # fires on_update -> one more, empty, pass
-        self._set_notice(f"Loaded {source}: {quoted(design.name)}")
-        return design, source
+        if pending.message is not None:
+            self._set_notice(pending.message(design))
+        else:
+            self._set_notice(f"Loaded {pending.source}: {quoted(design.name)}")
+        return design, pending
 
-    def _roll_back(self, source: str, reason: str) -> None:
-        """A loaded design failed its first update: show the last good design again."""
+    def _roll_back(self, request: _Load, reason: str, plain: str) -> None:
+        """A loaded design failed its first update: show the last good design again
+        (`reason` markdown-safe, `plain` the same as plain text)."""
         self._shown = None  # push the last good design again (readouts and scene)
         self.panels.show_design(self.design)
         self._set_notice(
-            f"**Error:** Could not load {source}: {reason}. Kept the last good design."
+            f"**Error:** Could not load {request.source}: {reason}. Kept the last good design."
         )
+        if request.notify is not None:
+            self._notify_upload(request.notify, f"{plain}. Kept the last good design.")
 
     def _update(self, wake: Wake) -> None:
         """Worker job (holds LIVE_LOCK): read the panels, validate, solve, prepare, push.
-        A loaded design becomes the last good design only once its update is pushed."""
+        A loaded design becomes the last good design only once its update is pushed.
+
+        Edits apply on top of the last good design one by one where they do not validate
+        together (`_edits.apply_edits`); each rejected input is shown the design's value
+        again, outlined, and named in the status line with the key, value and limit, so
+        the panel never shows a value the design does not have."""
         loaded = self._apply_load()
         base = self.design if loaded is None else loaded[0]
         try:
-            overrides = self.panels.overrides(base)
-            design = base.with_values(overrides) if overrides else base
             options = self.panels.options()
         except DesignError as exc:
             if loaded is not None:
-                self._roll_back(loaded[1], error_text(exc))
+                self._roll_back(loaded[1], error_text(exc), one_line(str(exc)))
                 return
             self.panels.show_status(f"**Error:** {error_text(exc)} — kept the last good design.")
             return
-        if overrides and loaded is None:
+        edits, unparsed = self.panels.edits(base)
+        outcome = apply_edits(base, edits)
+        design, rejected = outcome.design, (*unparsed, *outcome.rejected)
+        if design != base:
+            self.panels.show_values(base, design, outcome.applied)
+        notes = " ".join(e.note for e in outcome.applied if e.note)
+        if rejected:
+            self.panels.revert([r.key for r in rejected], design)
             with self._lock:
-                self._notice = ""
+                self._notice = rejection_notice(rejected) + (f" {safe(notes)}" if notes else "")
+        elif outcome.applied and loaded is None:
+            with self._lock:
+                self._notice = safe(notes) if notes else ""
         if self._shown == (design, options):
             self.design = design
             self.panels.show_status(self._notice)
@@ -357,9 +533,19 @@ class Session:
         except Exception as exc:
             if loaded is None:
                 raise  # the worker logs it and calls _failed
-            log.exception("first update of %s failed", loaded[1])
+            log.exception("first update of %s failed", loaded[1].source)
             self.errors += 1
-            self._roll_back(loaded[1], f"its update failed ({error_text(exc)})")
+            reason = f"its update failed ({error_text(exc)})"
+            self._roll_back(loaded[1], reason, f"its update failed ({one_line(str(exc))})")
+            return
+        try:
+            with self.client.atomic():  # slider ranges etc. of the design now shown
+                self.panels.show_ranges(design)
+            self.client.flush()
+        except Exception:  # the update itself is done; the ranges follow next time
+            log.exception("slider ranges for the new design failed")
+        if loaded is not None and loaded[1].notify is not None:
+            self._notify_upload(loaded[1].notify, f"“{one_line(design.name)}”", ok=True)
 
     def _push(self, wake: Wake, design: Design, options: ViewOptions) -> None:
         """Compute and push one live update (under LIVE_LOCK): the readouts first, in a
@@ -371,10 +557,7 @@ class Session:
         with self.client.atomic():
             self.panels.results.content = view.summary
             self.panels.notch_table.content = view.table
-            if view.legend_pixels is not None:
-                self.panels.show_legend(view.legend_pixels, view.legend_text)
-            elif self.panels.legend.content != view.legend_text:
-                self.panels.legend.content = view.legend_text
+            self.panels.show_legend(view.legend_text)
             self.panels.show_status(self._notice)
         self.client.flush()
         readout = time.perf_counter()
@@ -385,16 +568,17 @@ class Session:
         wait_until_sent(self.client)
         geometry = previous is None or previous.design.geometry_key() != design.geometry_key()
         with self.client.atomic():
-            if geometry:
-                self.tools.design_changed(design)  # the FE skin showed the old geometry
+            # tool results of another design go stale; the FE skin showed the old geometry
+            self.tools.design_changed(design, geometry)
             self.scene.push(
                 view.frame, show_ghost=options.show_ghost, show_cables=options.show_cables
             )
+            self.overlay.show(view.frame.colouring, scene_note(design))
         self.client.flush()
         done = time.perf_counter()
-        self._legend = view.frame.colouring.legend
         self.design, self.state, self._shown = design, view.state, (design, options)
         self.pose = view.pose
+        self._kept(None if previous is None else previous.design, design, options, view)
         self.analysis.wake()
         self.timings.append(
             Timing(
@@ -416,15 +600,13 @@ class Session:
         state = solve(design, unloading=options.unloading, initial=initial)
         pose = pose_stress(state)
         colour = colouring(state, options.colour_mode, pose.utilisation)
-        legend = None if colour.legend is self._legend else png_pixels(colour.legend.png)
         return _View(
             state=state,
             pose=pose,
             frame=prepare(state, colour),
             summary=summary_markdown(state, pose),
             table=notch_table_markdown(state),
-            legend_pixels=legend,
-            legend_text=f"{colour.text}\n\n{SCENE_NOTE}",
+            legend_text=f"{colour.text}\n\n{scene_note(design)}",
         )
 
     def _yield_to_live(self) -> None:
@@ -468,8 +650,21 @@ class Session:
             report = f"**Gripper report: not available for this design** — {report_error}"
         if self._closed:
             return
+        overlay, _ = _attempt(
+            "baseline",
+            lambda: self.baseline.refresh(
+                stress_check,
+                lambda *args: plot_baseline(*args, pause=self._yield_to_live),
+            ),
+        )
+        self.plots.set_baseline(overlay)
         with self.client.atomic():
+            self.baseline.current_checked(latest.design, None if check is None else check.to_dict())
             self.panels.check_text.content = text
+            if check is not None:
+                self.badge.show_check(check)
+            else:
+                self.badge.show_unavailable()
             self.panels.gripper_report.content = report
             self.plots.update_theta(curves, latest)
             data = None if check is None else check.to_dict()
