@@ -120,9 +120,20 @@ def test_page_loads_with_canvas_and_panels(page: Any) -> None:
     text = readout(page)
     assert "°" in text and "Solver: converged" in text
     page.get_by_text("Stress check:").first.wait_for(timeout=30_000)
-    settle(page)
-    save_screenshot(page, "dashboard.png")
     if os.environ.get("NOTCHTUBE_SCREENSHOTS") == "1":
+        box = number_box(page, "Bending tension (N)")  # the README shows D1 bent by 2 N
+        box.fill("2")
+        box.press("Enter")
+        page.wait_for_function(
+            "() => document.body.innerText.includes('F_b 2.00 N')", timeout=10_000
+        )
+        page.wait_for_timeout(1500)  # the check and the badge follow the live view
+        page.evaluate(  # typing scrolled the panel: show its top (badge, history, results)
+            "() => { document.activeElement?.blur(); for (const e of"
+            " document.querySelectorAll('*')) if (e.scrollTop) e.scrollTop = 0; }"
+        )
+        settle(page, 1.5)
+        save_screenshot(page, "dashboard.png")
         box = number_box(page, "Gripper tension (N)")
         box.fill("1.5")
         box.press("Enter")
