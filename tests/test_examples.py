@@ -65,6 +65,8 @@ def test_export_files_writes_every_format(tmp_path: Path) -> None:
 def test_fea_verify_shows_the_root_rotation(capsys) -> None:
     data = example("fea_verify")["main"](1, 1)
     (row,) = data["notches"]
-    # The FEA notch rotates about 1.5x the Euler-Bernoulli value (beam roots in the rings).
-    assert 1.3 < row["rotation_ratio"] < 1.8
+    # The FEA notch rotates about 1.5x the paper's Euler-Bernoulli value (beam roots in the
+    # rings); the live FE-corrected model is within a few per cent.
+    assert 1.3 < row["rotation_ratio_paper"] < 1.8
+    assert 0.95 < row["rotation_ratio"] < 1.1
     assert "plain tube" in capsys.readouterr().out

@@ -86,9 +86,7 @@ def test_refinement_converges(d1: Design) -> None:
     ratios = []
     for cells in (2, 3, 4):
         row = verify(d1, 1, Divisions(1, cells, cells)).comparisons[0]
-        ratios.append(
-            (row.rotation_fea / row.rotation_analytic, row.twist_fea / row.twist_analytic)
-        )
+        ratios.append((row.rotation_fea / row.rotation_paper, row.twist_fea / row.twist_paper))
     rotation, twist = np.array(ratios).T
     for series in (rotation, twist):
         steps = np.diff(series)
@@ -105,8 +103,8 @@ def test_rigid_rings_recover_the_beam_model(d1: Design) -> None:
     ~2.7x the guided-beam value: shear deformation (Timoshenko: 1 + 12 E I / (k G A h^2)
     = 2.9 for this beam), which the analytic torsion stiffness leaves out."""
     row = verify(d1, 1, 1, ring_scale=1e3).comparisons[0]
-    assert 0.9 < row.rotation_fea / row.rotation_analytic < 1.0
-    assert 2.3 < row.twist_fea / row.twist_analytic < 3.1
+    assert 0.9 < row.rotation_fea / row.rotation_paper < 1.0
+    assert 2.3 < row.twist_fea / row.twist_paper < 3.1
 
 
 def test_d1_notch_rotation(d1_default) -> None:
@@ -120,11 +118,11 @@ def test_d1_notch_rotation(d1_default) -> None:
     notch length h_eff ~ 1.6 h absorbs it."""
     result, _ = d1_default
     for row in result.comparisons:
-        ratio = row.rotation_fea / row.rotation_analytic
+        ratio = row.rotation_fea / row.rotation_paper
         assert 1.45 < ratio < 1.75, (row.notch, ratio)
     # the analytic torsion stiffness k_t is an order of magnitude too stiff (shear, roots)
     for row in result.comparisons:
-        assert row.twist_fea / row.twist_analytic > 8.0
+        assert row.twist_fea / row.twist_paper > 8.0
 
 
 def test_d1_governing_corner_stress(d1_default) -> None:
@@ -152,13 +150,13 @@ def test_d1_governing_corner_stress(d1_default) -> None:
 
 
 def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d1_default) -> None:
-    """The FEA is the referee of the live (FE-corrected) model: on D1 its notch rotation
-    and twist agree with the FE within 8 % and 15 %, and the stress the check compares
-    with the limit (the corner σ_z times the stress knock-down) is above the FE corner
-    stress at every notch.
-    The paper's uncorrected values stay in the JSON under *_paper_* keys: rotation 1.5x
-    and twist 13-18x off, and its von Mises carries a corner shear the traction-free
-    edge cannot have (above the corrected σ_z).
+    """The FEA is the referee of the live (FE-corrected) model: in `fea --json` the
+    `*_analytic_*` values and the `*_ratio` keys are the live model against the FE, and on
+    D1 its notch rotation and twist agree with the FE within 8 % and 15 %; the stress the
+    check compares with the limit (the corner σ_z times the stress knock-down) is above the
+    FE corner stress at every notch. The paper's uncorrected values are beside them under
+    *_paper_* keys: rotation 1.5x and twist 13-18x off, and its von Mises carries a corner
+    shear the traction-free edge cannot have (above the corrected σ_z).
 
     Measured at the default refinement: rotation FE / model 1.05-1.07 (the cell tables'
     band, 4.6 %, does not quite cover the 3-notch model: the chain's notches see
@@ -168,21 +166,22 @@ def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d
     data = result.to_dict()
     assert data["model"]["correction"] == "fea" and data["model"]["valid"] is True
     knock_down = 1.0 + data["model"]["band"]["stress"]
-    for row in data["notches"]:
-        assert row["rotation_ratio_model"] == pytest.approx(1.0, abs=0.08), row["notch"]
-        assert row["twist_ratio_model"] == pytest.approx(1.0, abs=0.15), row["notch"]
-        assert row["rotation_ratio"] > 1.4 and row["twist_ratio"] > 8.0  # the paper's
-        assert row["rotation_paper_deg"] == row["rotation_analytic_deg"]
+    for row, c in zip(data["notches"], result.comparisons, strict=True):
+        assert row["rotation_ratio"] == pytest.approx(1.0, abs=0.08), row["notch"]
+        assert row["twist_ratio"] == pytest.approx(1.0, abs=0.15), row["notch"]
+        assert row["rotation_analytic_deg"] == pytest.approx(math.degrees(c.rotation_model))
+        assert row["rotation_ratio_paper"] > 1.4 and row["twist_ratio_paper"] > 8.0
         assert row["stress_check_bound_mpa"] == pytest.approx(
-            row["stress_model_mpa"] * knock_down, rel=1e-12
+            row["stress_analytic_mpa"] * knock_down, rel=1e-12
         )
         assert row["stress_fea_mpa"] < row["stress_check_bound_mpa"], row["notch"]
-        assert row["stress_paper_mpa"] > row["stress_model_mpa"]  # + corner shear
+        assert row["stress_paper_mpa"] > row["stress_analytic_mpa"]  # + corner shear
     paper = verify(result.design.with_values({"model.correction": "none"}), 1, 1).to_dict()
     row = paper["notches"][0]
     assert paper["model"]["correction"] == "none"
-    assert row["twist_model_deg"] == pytest.approx(row["twist_paper_deg"], rel=1e-12)
+    assert row["twist_analytic_deg"] == pytest.approx(row["twist_paper_deg"], rel=1e-12)
     assert row["stress_check_bound_mpa"] == pytest.approx(row["stress_paper_mpa"], rel=1e-12)
+    assert row["twist_ratio"] == pytest.approx(row["twist_ratio_paper"], rel=1e-12)
 
 
 def test_d1_result_keys_progress_and_surface(d1_default) -> None:
@@ -235,3 +234,19 @@ def test_bad_input_is_rejected_with_the_key(d1: Design) -> None:
     with pytest.raises(DesignError) as info:
         verify(shallow, 1, 1)
     assert info.value.key == "notches.walls"
+
+
+def test_a_solver_that_gives_up_is_one_line_not_an_internal_error(monkeypatch, capsys) -> None:
+    """CG + AMG that does not reach its tolerance (forced here by a one-iteration cap; seen
+    for real on the 4.0 x 3.5 mm optimum's as-cut level 2) is reported as what it is, with
+    what to try, and exit status 1: not a traceback, not "internal"."""
+    from notchtube.app.cli import main
+    from notchtube.solvers.fea import elastic
+
+    monkeypatch.setattr(elastic, "CG_MAXITER", 1)
+    code = main(["fea", "--notches", "1", "--refinement", "1", "--solver", "iterative"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1
+    assert (
+        err[0].startswith("error: fea: CG + AMG did not converge") and "--solver direct" in err[0]
+    )

@@ -69,7 +69,7 @@ def test_fea_tables_are_narrow_with_units_in_captions(fea_report: dict) -> None:
     for table in tables:
         assert all(len(row) <= NARROW_TABLE_CELLS for row in table)
         assert len({len(row) for row in table}) == 1  # every row as wide as its header
-        assert table[0][0] == "notch" and table[0][-1] == "FEA / analytic"
+        assert table[0][0] == "notch" and table[0][-1] == "FEA / model"
     assert "Notch rotation under the bending cable, °" in text
     assert "Notch twist under the transverse load, °" in text
     assert "Governing corner stress under the transverse load, MPa" in text

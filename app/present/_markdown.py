@@ -226,8 +226,9 @@ def _fmt(value: float | None, spec: str) -> str:
 
 def _ratio_table(caption: str, rows: list[dict[str, Any]], key: str, spec: str) -> str:
     """One quantity of the FEA comparison: a caption with the unit, then one row per
-    notch: notch | analytic | FEA | FEA / analytic."""
-    lines = [caption, "", "| notch | analytic | FEA | FEA / analytic |", "|---:|---:|---:|---:|"]
+    notch: notch | model (the live model: the design's `model.correction`) | FEA | FEA /
+    model."""
+    lines = [caption, "", "| notch | model | FEA | FEA / model |", "|---:|---:|---:|---:|"]
     unit = UNITS[key]
     for n in rows:
         lines.append(
@@ -265,9 +266,16 @@ def fea_report_markdown(report: dict[str, Any]) -> str:
     (°, MPa) — the FE peak stresses, the plain-tube check and the findings."""
     rows = fea_notch_rows(report)
     g = report["governing"]
+    model = report.get("model", {}).get("correction")
+    which = {"fea": "the FEA-corrected model", "none": "the paper's model"}.get(model, "")
     head = (
         f"**FEA of {report['notches_modelled']} proximal notch(es)**: refinement "
         f"{report['refinement']}, {report['elements']} hexahedra, {report['solve_s']:.1f} s."
+        + (
+            f" *model* = {which} (the paper's values are in the findings and the JSON)."
+            if which
+            else ""
+        )
     )
     rotation = _ratio_table(
         f"*Notch rotation under the bending cable, °* (F_b {report['bending_tension_n']:.3g} "

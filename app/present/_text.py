@@ -157,24 +157,36 @@ def _fea_table(result: FeaResult) -> str:
         f"plain tube vs beam theory: bending {100 * result.plain_tube.bending_error:+.3f} %, "
         f"torsion {100 * result.plain_tube.torsion_error:+.3f} %",
         f"(a) bending cable, F_b = {result.bending_tension:.3g} N ({result.tension_source})",
-        "  notch  moment N·mm  analytic deg   FEA deg   FEA/analytic",
+        "  notch  moment N·mm   paper deg   model deg   FEA deg   FEA/model  FEA/paper",
     ]
     for c in result.comparisons:
         lines.append(
-            f"  {c.notch:5d}  {c.moment:11.4g}  {math.degrees(c.rotation_analytic):12.4g}  "
-            f"{math.degrees(c.rotation_fea):8.4g}   {c.rotation_fea / c.rotation_analytic:12.3f}"
+            f"  {c.notch:5d}  {c.moment:11.4g}  {math.degrees(c.rotation_paper):10.4g}  "
+            f"{math.degrees(c.rotation_model):10.4g}  {math.degrees(c.rotation_fea):8.4g}   "
+            f"{_ratio(c.rotation_fea, c.rotation_model):9s}  "
+            f"{_ratio(c.rotation_fea, c.rotation_paper):9s}"
         )
     lines += [
         f"(b) transverse tip load at Θ = {math.degrees(g.bending_angle):.1f}° ({g.branch}), "
         f"governing: notch {g.notch} corner {g.corner}",
-        "  notch  corner          analytic MPa  FEA MPa  ratio   inset: analytic  FEA   peak MPa",
+        "  twist:  notch   paper deg   model deg   FEA deg   FEA/model  FEA/paper",
     ]
+    for c in result.comparisons:
+        lines.append(
+            f"  {c.notch:13d}  {math.degrees(c.twist_paper):10.4g}  "
+            f"{math.degrees(c.twist_model):10.4g}  {math.degrees(c.twist_fea):8.4g}   "
+            f"{_ratio(c.twist_fea, c.twist_model):9s}  {_ratio(c.twist_fea, c.twist_paper):9s}"
+        )
+    lines.append(
+        "  stress: notch  corner          paper MPa  model MPa  check bound  FEA MPa  "
+        "FEA/model  FEA/bound   peak MPa"
+    )
     for c in result.comparisons:
         k = c.governing
         lines.append(
-            f"  {c.notch:5d}  {k.corner} {k.beam:>5s} {k.face:8s} {k.analytic:8.0f}  "
-            f"{k.fea:8.0f}  {k.fea / k.analytic:5.2f}   {k.analytic_inset:13.0f}  "
-            f"{k.fea_inset:4.0f}   {c.stress_fea_peak:8.0f}"
+            f"  {c.notch:13d}  {k.corner} {k.beam:>5s} {k.face:8s} {k.paper:9.0f}  "
+            f"{k.analytic:9.0f}  {k.bound:11.0f}  {k.fea:7.0f}  {_ratio(k.fea, k.analytic):9s}  "
+            f"{_ratio(k.fea, k.bound):9s}  {c.stress_fea_peak:9.0f}"
         )
     if result.study is not None:
         lines.append(
@@ -196,6 +208,11 @@ def _fea_table(result: FeaResult) -> str:
         )
     lines += [f"- {m}" for m in result.messages]
     return "\n".join(lines)
+
+
+def _ratio(value: float, reference: float) -> str:
+    """value / reference to 3 decimals, "-" when the reference is 0."""
+    return f"{value / reference:.3f}" if reference else "-"
 
 
 def _cell_table(result: CellResult) -> str:

@@ -123,11 +123,12 @@ class NotchComparison:
     """1-based, base first."""
     moment: float
     """N·mm, bending moment of case (a)."""
-    rotation_analytic: float
+    rotation_paper: float
     """rad, M h / (E₁ I): the paper's Euler-Bernoulli beams between rigid rings, linear
     material (uncorrected, whatever `model.correction` says)."""
     rotation_model: float
-    """rad, the bending model's notch angle at that tension (two-domain law, closure)."""
+    """rad, the live model's notch angle at that tension (`model.correction`; two-domain
+    law, closure): what `*_analytic_*` and the ratios report."""
     rotation_fea: float
     """rad, relative rotation of the ring faces either side of the notch (area-weighted
     rigid fit over each face)."""
@@ -135,7 +136,7 @@ class NotchComparison:
     """N·mm about the shear centre, case (b), at the notch's governing face."""
     transverse_moment: float
     """N·mm, M_x of case (b) at that face."""
-    twist_analytic: float
+    twist_paper: float
     """rad, T / k_t: the paper's guided beams or open arc (solvers.stress), uncorrected."""
     twist_model: float
     """rad, the live model's twist: f_t T / k_t with the FEA correction's torsion factor
@@ -151,25 +152,26 @@ class NotchComparison:
     corners: grows with refinement, reported for completeness)."""
 
     def to_dict(self) -> dict[str, Any]:
-        """The per-notch keys of `notchtube fea --json`."""
+        """The per-notch keys of `notchtube fea --json`: `*_analytic_*` and the
+        `*_ratio` keys are the live model (the design's `model.correction`) against the
+        FE; `*_paper_*` the paper's uncorrected model beside them."""
         g = self.governing
         return {
             "notch": self.notch,
             "moment_nmm": self.moment,
-            "rotation_analytic_deg": math.degrees(self.rotation_analytic),
+            "rotation_analytic_deg": math.degrees(self.rotation_model),
             "rotation_model_deg": math.degrees(self.rotation_model),
             "rotation_fea_deg": math.degrees(self.rotation_fea),
-            "rotation_ratio": _ratio(self.rotation_fea, self.rotation_analytic),
+            "rotation_ratio": _ratio(self.rotation_fea, self.rotation_model),
+            "rotation_paper_deg": math.degrees(self.rotation_paper),
+            "rotation_ratio_paper": _ratio(self.rotation_fea, self.rotation_paper),
             "torsion_nmm": self.torsion,
             "transverse_moment_nmm": self.transverse_moment,
-            "twist_analytic_deg": math.degrees(self.twist_analytic),
+            "twist_analytic_deg": math.degrees(self.twist_model),
             "twist_fea_deg": math.degrees(self.twist_fea),
-            "twist_ratio": _ratio(self.twist_fea, self.twist_analytic),
-            "rotation_paper_deg": math.degrees(self.rotation_analytic),
-            "rotation_ratio_model": _ratio(self.rotation_fea, self.rotation_model),
-            "twist_paper_deg": math.degrees(self.twist_analytic),
-            "twist_model_deg": math.degrees(self.twist_model),
-            "twist_ratio_model": _ratio(self.twist_fea, self.twist_model),
+            "twist_ratio": _ratio(self.twist_fea, self.twist_model),
+            "twist_paper_deg": math.degrees(self.twist_paper),
+            "twist_ratio_paper": _ratio(self.twist_fea, self.twist_paper),
             "corner": g.corner,
             "beam": g.beam,
             "face": g.face,
@@ -177,7 +179,6 @@ class NotchComparison:
             "stress_analytic_normal_mpa": g.analytic_normal,
             "stress_fea_mpa": g.fea,
             "stress_ratio": _ratio(g.fea, g.analytic),
-            "stress_model_mpa": g.analytic,
             "stress_paper_mpa": g.paper,
             "stress_ratio_paper": _ratio(g.fea, g.paper),
             "stress_check_bound_mpa": g.bound,

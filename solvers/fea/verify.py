@@ -255,14 +255,14 @@ def verify(
             NotchComparison(
                 notch=j + 1,
                 moment=moment,
-                rotation_analytic=moment
+                rotation_paper=moment
                 * design.notches.widths[j]
                 / (material.youngs_modulus * section.i_bend),
                 rotation_model=float(analytic.bent.angles[j] - rest[j]),
                 rotation_fea=float(rotations[j]),
                 torsion=float(wrench.moment[2]),
                 transverse_moment=float(-wrench.moment[0]),
-                twist_analytic=float(wrench.moment[2]) / analytic.twist_stiffness[j],
+                twist_paper=float(wrench.moment[2]) / analytic.twist_stiffness[j],
                 twist_model=float(wrench.moment[2])
                 * float(analytic.twist_factor[j])
                 / analytic.twist_stiffness[j],
@@ -316,24 +316,37 @@ def _messages(plain: PlainTubeCheck, rows: tuple[NotchComparison, ...]) -> list[
         f"plain tube: FEA vs beam theory {100 * plain.bending_error:+.2f} % in bending, "
         f"{100 * plain.torsion_error:+.2f} % in torsion"
     ]
-    rot = [c.rotation_fea / c.rotation_analytic for c in rows if c.rotation_analytic]
-    if rot:
+
+    def span(values: list[float], fmt: str) -> str:
+        return f"{min(values):{fmt}}-{max(values):{fmt}}"
+
+    rot = [c.rotation_fea / c.rotation_model for c in rows if c.rotation_model]
+    rot_paper = [c.rotation_fea / c.rotation_paper for c in rows if c.rotation_paper]
+    if rot and rot_paper:
         out.append(
-            f"notch rotation: FEA / analytic = {min(rot):.2f}-{max(rot):.2f} (Euler-Bernoulli "
-            "beams between rigid rings leave out the rotation of the beam roots in the rings)"
+            f"notch rotation: FEA / live model = {span(rot, '.2f')} (the paper model: "
+            f"{span(rot_paper, '.2f')}; its Euler-Bernoulli beams between rigid rings leave "
+            "out the rotation of the beam roots in the rings)"
         )
-    twist = [c.twist_fea / c.twist_analytic for c in rows if c.twist_analytic]
-    if twist:
+    twist = [c.twist_fea / c.twist_model for c in rows if c.twist_model]
+    twist_paper = [c.twist_fea / c.twist_paper for c in rows if c.twist_paper]
+    if twist and twist_paper:
         out.append(
-            f"notch twist under the transverse load: FEA / analytic = {min(twist):.1f}-"
-            f"{max(twist):.1f} (shear deformation of the short beams and the rings' "
-            "flexibility): the analytic tip deflection is optimistic by about as much"
+            f"notch twist under the transverse load: FEA / live model = {span(twist, '.2f')} "
+            f"(the paper model: {span(twist_paper, '.1f')}; shear of the short beams and the "
+            "rings' warping, which the paper's guided beams leave out)"
         )
     g = max(rows, key=lambda c: c.governing.analytic).governing
+    bound = (
+        f", the check's bound {g.bound:.0f} MPa (knock-down applied)"
+        if g.bound != g.analytic
+        else ""
+    )
     out.append(
         f"governing corner {g.corner} ({g.beam} beam, {g.face} face): FEA structural stress "
-        f"{g.fea:.0f} MPa vs analytic {g.analytic:.0f} MPa (von Mises; σ_z "
-        f"{abs(g.analytic_normal):.0f} MPa); {CORNER_INSET:g} h inside the face FEA "
-        f"{g.fea_inset:.0f} MPa vs analytic {g.analytic_inset:.0f} MPa"
+        f"{g.fea:.0f} MPa vs live model {g.analytic:.0f} MPa (σ_z "
+        f"{abs(g.analytic_normal):.0f} MPa{bound}; the paper model {g.paper:.0f} MPa); "
+        f"{CORNER_INSET:g} h inside the face FEA {g.fea_inset:.0f} MPa vs live model "
+        f"{g.analytic_inset:.0f} MPa"
     )
     return out
