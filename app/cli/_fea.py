@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import TYPE_CHECKING
 
 from notchtube.app.cli._inputs import check_outputs, load_design, writing
@@ -17,6 +18,7 @@ if TYPE_CHECKING:
 
 def cmd_fea(args: argparse.Namespace) -> int:
     from notchtube.solvers.fea import verify
+    from notchtube.solvers.fea.elastic import SolverError
 
     check_outputs(args, [("--out", args.out)])
     design = load_design(args)
@@ -28,15 +30,19 @@ def cmd_fea(args: argparse.Namespace) -> int:
             f"{args.notches} is out of range: must be in [1, notches.count = {design.notches.count}]",
         )
     _check_refinement(args.refinement)
-    result = verify(
-        design,
-        args.notches,
-        args.refinement,
-        bending_tension=args.bending_tension,
-        progress=progress_bar(),
-        study_levels=tuple(range(1, args.refinement + 1)) if args.as_cut else None,
-        method=getattr(args, "solver", "auto"),
-    )
+    try:
+        result = verify(
+            design,
+            args.notches,
+            args.refinement,
+            bending_tension=args.bending_tension,
+            progress=progress_bar(),
+            study_levels=tuple(range(1, args.refinement + 1)) if args.as_cut else None,
+            method=getattr(args, "solver", "auto"),
+        )
+    except SolverError as exc:  # the design is fine; the linear solver gave up
+        sys.stderr.write(f"error: fea: {exc}\n")
+        return 1
     return _report(args, result)
 
 
@@ -55,6 +61,35 @@ def _fea_cell(args: argparse.Namespace, design: Design) -> int:
         raise DesignError("--notch", f"{notch}: a base cell is notch 1 (the one on the base)")
     result = characterise_cell(design, notch - 1, args.refinement, args.cell_ends)
     return _report(args, result)
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    """`notchtube validate`: held-out designs against the FEA; exit 1 when a target is
+    missed."""
+    from notchtube.app.present import validate_text
+    from notchtube.solvers.fea.elastic import SolverError
+    from notchtube.solvers.fea.validate import validate
+
+    check_outputs(args, [("--out", args.out)])
+    _check_refinement(args.refinement)
+    try:
+        report = validate(
+            args.designs,
+            args.seed,
+            refinement=args.refinement,
+            progress=progress_bar(),
+            references=not args.no_references,
+        )
+    except SolverError as exc:
+        sys.stderr.write(f"error: validate: {exc}\n")
+        return 1
+    data = report.to_dict()
+    if args.out:
+        with writing("--out"):
+            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
+        data["out"] = args.out
+    emit(args, data, lambda: validate_text(report))
+    return 0 if data["all_met"] else 1
 
 
 def _check_refinement(refinement: int) -> None:

@@ -210,6 +210,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="FILE", help="also write the JSON report to FILE")
     p.set_defaults(func=_fea.cmd_fea)
 
+    p = sub.add_parser(
+        "validate",
+        help="the live (FEA-corrected) model against the FEA on held-out designs",
+        description="Draw designs at random inside the FEA corrections' validated domain, "
+        "verify each with the FEA (all its notches and the tip piece) and report FE / model "
+        "for notch rotation, twist and the governing corner stress: median and worst, "
+        "against the targets 5 / 10 / 10 %%; D1 and the optimised preset are listed "
+        "separately. Exits 0 when every target is met, 1 when not, 2 on bad input. About "
+        "15 s per design at refinement 2 here.",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "--designs", type=int, default=20, metavar="N", help="held-out designs (default 20)"
+    )
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="draw seed (default 0)")
+    p.add_argument(
+        "--refinement",
+        type=int,
+        default=DEFAULT_REFINEMENT,
+        metavar="R",
+        help=f"FEA refinement 1 ... 3 (default {DEFAULT_REFINEMENT})",
+    )
+    p.add_argument("--no-references", action="store_true", help="skip D1 and the optimised preset")
+    p.add_argument("--out", metavar="FILE", help="also write the JSON report to FILE")
+    p.set_defaults(func=_fea.cmd_validate)
+
     p = sub.add_parser("export", help="manufacturing and review files")
     common(p)
     p.add_argument("--stl", metavar="PATH", help="binary STL")

@@ -51,6 +51,7 @@ from notchtube.app.present._text import (
     gripper_text,
     optimise_text,
     solve_text,
+    validate_text,
 )
 
 __all__ = [
@@ -88,5 +89,6 @@ __all__ = [
     "solve_text",
     "stale_markdown",
     "summary_markdown",
+    "validate_text",
     "verdict",
 ]

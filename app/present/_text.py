@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from notchtube.solvers.calibrate import Calibration
     from notchtube.solvers.compensation import Compensation
     from notchtube.solvers.fea.cell import CellResult
+    from notchtube.solvers.fea.validate import ValidationReport
     from notchtube.solvers.fea.verify import FeaResult
     from notchtube.solvers.gripper import GripperReport
     from notchtube.solvers.optimise import OptimisationResult
@@ -246,4 +247,41 @@ def _cell_table(result: CellResult) -> str:
     lines.append("  governing corner per unit load (structural σ_zz, MPa):")
     for name, i, value in result.governing():
         lines.append(f"    {name:4s} {result.corner_labels[i]:22s} {value:+10.4g}")
+    return "\n".join(lines)
+
+
+def validate_text(report: ValidationReport) -> str:
+    """`notchtube validate`: the summary against the targets, then one row per design
+    (held-out first, D1 and the optimised preset after them), FE / model per notch."""
+    lines = [
+        f"Live model (corrections {report.to_dict()['corrections_version']}) against the FEA: "
+        f"{len(report.held_out)} held-out designs (seed {report.seed}), every notch and the tip "
+        f"piece, refinement {report.refinement}, {report.seconds:.0f} s",
+        "  quantity   median |FE/model - 1|   worst          target   met",
+    ]
+    for s in report.summary:
+        lines.append(
+            f"  {s.quantity:9s}  {100 * s.median:19.1f} %   {100 * s.worst:6.1f} % "
+            f"({s.worst_label:>12s})  {100 * s.target:4.0f} %   {'yes' if s.met else 'NO'}"
+        )
+    lines.append(
+        "  design         OD     ID     depth  width  spacing   FE/model rotation | twist | "
+        "stress     FE/check bound"
+    )
+
+    def ratios(values: tuple[float, ...]) -> str:
+        return " ".join(f"{v:.2f}" for v in values)
+
+    for row in (*report.held_out, *report.references):
+        t, n = row.design.tube, row.design.notches
+        lines.append(
+            f"  {row.label:12s} {t.outer_diameter:5.3g}  {t.inner_diameter:5.3g}  "
+            f"{n.depth:6.4g} {n.width:6.4g} {n.spacing:7.4g}   {ratios(row.rotation)} | "
+            f"{ratios(row.twist)} | {ratios(row.stress)}   {ratios(row.stress_bound)}"
+        )
+    lines.append(
+        "- stress: the FE corner-edge stress (hexahedra, sharp corners: mesh-dependent) over "
+        "the model's σ_z; the check judges the model x its knock-down, so FE/check bound "
+        "<= 1 is conservative. D1 and the optimised preset model their 3 proximal notches."
+    )
     return "\n".join(lines)

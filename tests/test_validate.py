@@ -1,0 +1,90 @@
+"""`notchtube validate`: held-out designs drawn inside the corrections' validated domain and
+the live model's FE / model ratios (issue 13). A small, coarse version of the report runs
+here so that a regression of the corrections fails CI; the full report (20 designs,
+refinement 2) is `notchtube validate`."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from notchtube.app.cli import main
+from notchtube.solvers.bending import segment_model
+from notchtube.solvers.corrections import load_corrections
+from notchtube.solvers.design import DesignError
+from notchtube.solvers.fea import verify
+from notchtube.solvers.fea.validate import (
+    FAMILY,
+    NOTCH_COUNT,
+    TARGETS,
+    held_out_designs,
+    summarise,
+    validate,
+)
+
+
+def test_held_out_designs_are_inside_the_domain_off_the_table_grid_and_reproducible() -> None:
+    designs = held_out_designs(8, seed=3)
+    assert [d.to_dict() for d in designs] == [d.to_dict() for d in held_out_designs(8, seed=3)]
+    assert [d.to_dict() for d in designs] != [d.to_dict() for d in held_out_designs(8, seed=4)]
+    corr = load_corrections()
+    table = corr.table(FAMILY, "periodic")
+    assert table is not None
+    stress = corr.domain[FAMILY]["stress"]
+    for design in designs:
+        c = segment_model(design).correction
+        assert c.valid and c.validity_margin >= 0.0 and design.notches.count == NOTCH_COUNT
+        assert np.all(c.slenderness >= stress["slenderness"][0] - 1e-9)
+        assert 1.0 <= design.tube.outer_diameter <= 4.0
+        # not a campaign grid point: some group is off its table axis
+        for row in c.groups:
+            off = [
+                np.min(np.abs(np.asarray(table.axes[a]) - value)) > 1e-6
+                for a, value in zip(("wall", "cut", "width", "ring"), row, strict=True)
+            ]
+            assert any(off)
+    with pytest.raises(DesignError, match="--designs"):
+        held_out_designs(0)
+
+
+def test_coarse_validation_holds_the_rotation_and_reports_what_it_misses() -> None:
+    """Two held-out designs at refinement 1 (seconds): the bending rotation of the first
+    two notches (base and interior cells) agrees with the FE within the 5 % target
+    (measured 0.99-1.02); the report's ratios are verify's, and its summary is the
+    worst |FE / model - 1| over every notch. Twist and stress miss their targets on
+    these designs (measured at the last notch, beside the tip: rotation up to 1.2,
+    twist up to 2.9; the notes of issue 13 carry the refinement-2 figures)."""
+    report = validate(2, seed=0, refinement=1, references=False)
+    assert len(report.held_out) == 2 and report.references == ()
+    for row in report.held_out:
+        assert all(abs(r - 1.0) < TARGETS["rotation"] for r in row.rotation[:2]), row.rotation
+        fe = verify(row.design, NOTCH_COUNT, 1).to_dict()["notches"]
+        assert [n["rotation_ratio"] for n in fe] == pytest.approx(list(row.rotation))
+        assert [n["stress_ratio_check_bound"] for n in fe] == pytest.approx(row.stress_bound)
+    summary = {s.quantity: s for s in report.summary}
+    worst = max(abs(r - 1.0) for row in report.held_out for r in row.twist)
+    assert summary["twist"].worst == pytest.approx(worst)
+    assert summary["rotation"].met is (summary["rotation"].worst <= 0.05)
+    data = report.to_dict()
+    assert data["all_met"] is all(s["met"] for s in data["summary"])
+    assert summarise(report.held_out) == report.summary
+
+
+def test_validate_command_exit_codes_and_json(tmp_path, capsys) -> None:
+    out = tmp_path / "v.json"
+    code = main(
+        ["validate", "--designs", "1", "--refinement", "1", "--no-references", "--json",
+         "--out", str(out)]
+    )  # fmt: skip
+    data = json.loads(capsys.readouterr().out)
+    assert code == (0 if data["all_met"] else 1)
+    assert json.loads(out.read_text())["summary"] == data["summary"]
+    assert {s["quantity"] for s in data["summary"]} == {"rotation", "twist", "stress"}
+    assert all(math.isfinite(r) for r in data["held_out"][0]["rotation_ratio"])
+    assert main(["validate", "--designs", "0"]) == 2
+    assert main(["validate", "--refinement", "4"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("error: --designs: 0 is out of range")
+    assert err[1].startswith("error: --refinement: 4 is out of range")
