@@ -798,6 +798,39 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
     return validation
 
 
+def apply_held_out_report(path: str) -> dict[str, Any]:
+    """`--band-from-validate FILE`: add the held-out designs of a `notchtube validate --out
+    FILE` report (drawn at random inside the validated domain, so inside the stress
+    domain by construction) to the stress validation and, with the "bound" stress model,
+    raise the stress band to the largest FE / model σ_z - 1 over every notch of every
+    held-out design (the band rule, now over more designs). The version gains a "+v<N>"
+    suffix (N held-out designs), so every result names the band it was judged with."""
+    report = json.loads(Path(path).read_text())
+    data = json.loads(OUT.read_text())
+    validation = data["validation"]["stress"]
+    rows = report["held_out"]
+    worst = max(r - 1.0 for row in rows for r in row["stress_ratio"])
+    where = max(rows, key=lambda row: max(row["stress_ratio"]))
+    validation["held_out_random"] = {
+        "command": f"notchtube validate --designs {len(rows)} --seed {report['seed']} "
+        f"--refinement {report['refinement']}",
+        "corrections_version": report["corrections_version"],
+        "notches_modelled": report["notches_modelled"],
+        "designs": rows,
+        "worst_paper_error": round(worst, 4),
+        "worst_design": where["name"],
+    }
+    if data["stress_model"] == "bound" and worst > validation["paper_bound"]:
+        validation["paper_bound_before_random"] = validation["paper_bound"]
+        validation["paper_bound"] = round(worst, 4)
+        data["band"]["stress"] = validation["paper_bound"]
+    base = data["version"].split("+")[0]
+    data["version"] = f"{base}+v{len(rows)}"
+    data["band_rule"] = BAND_RULE
+    OUT.write_text(json.dumps(data, indent=1) + "\n")
+    return {"band": data["band"], "version": data["version"], "worst": worst}
+
+
 def _slenderness(design: Any) -> float:
     from notchtube.solvers.bending import segment_model
 
@@ -810,7 +843,9 @@ BAND_RULE = (
     "(validation.stress.worst, used only when <= validation.stress.tolerance); otherwise "
     "('bound') the largest FE / analytic sigma_z - 1 (same corner, same pose, no corner "
     "shear) over every modelled notch of the held-out designs inside the stress domain "
-    "(domain.*.stress: h/b >= 1, u/r_o >= 1/3; validation.stress.paper_bound); "
+    "(domain.*.stress: h/b >= 1, u/r_o >= 1/3; validation.stress.paper_bound), including "
+    "the random held-out designs of `notchtube validate` (validation.stress.held_out_random, "
+    "added by --band-from-validate); "
     "rotation and deflection: p90 of the leave-one-out (width axis, h/b >= 0.5) error of "
     "the interior (periodic) tables plus the largest refinement-2/refinement-1 change of "
     "D1's cells (leave-one-out interpolates over twice the table's spacing: conservative)"
@@ -834,10 +869,19 @@ def main() -> None:
         "--reuse", action="store_true", help="with --validate: reuse the JSON's last FEA results"
     )
     parser.add_argument("--no-mesh", action="store_true", help="skip D1's mesh study")
+    parser.add_argument(
+        "--band-from-validate",
+        metavar="FILE",
+        help="add a `notchtube validate --out FILE` report's held-out designs to the stress "
+        "validation and raise the stress band to cover them",
+    )
     parser.add_argument("--workers", type=int, default=2, help="dask worker processes")
     args = parser.parse_args()
     if args.stress_only:
         run_campaign(write_stress_specs(), args.workers)
+        return
+    if args.band_from_validate:
+        sys.stdout.write(json.dumps(apply_held_out_report(args.band_from_validate)) + "\n")
         return
     if args.validate:
         reuse = "--reuse" in sys.argv

@@ -98,7 +98,7 @@ def _set_tension(page: Any, session: Session, tension: float) -> None:
 def test_closed_pose_is_painted_in_the_failing_colour(page: tuple[Any, Session]) -> None:
     tab, session = page
     assert session.options_shown().colour_mode == "governing"
-    _set_tension(tab, session, 0.5)  # D1 at 0.5 N: every notch below its limits
+    _set_tension(tab, session, 0.2)  # D1 at 0.2 N: every notch below its limits (85 %)
     assert session.overlay.caption.startswith("all notches: stress governs")
     calm = _until(tab, lambda p: _passing(p).sum() > 1500 and _failing(p).sum() < 30)
     assert _passing(calm).sum() > 1500 and _failing(calm).sum() < 30, (

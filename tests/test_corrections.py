@@ -148,14 +148,23 @@ def test_corrected_branch_poses_equal_the_bending_solver(branch: str) -> None:
 def test_corner_stress_is_the_like_with_like_sigma_z_and_the_knock_down_its_fe_bound() -> None:
     """Stress model "bound" (§13.4): at the corners σ_vm = |σ_z| of the paper's model (no
     corner shear: the corner edge is traction-free), and the check's knock-down is the
-    largest FE / σ_z of the held-out multi-notch FEA inside the stress domain."""
+    largest FE / σ_z of the held-out multi-notch FEA inside the stress domain: the two
+    designs of the campaign and the 20 random ones of `notchtube validate` (§13.8), which
+    raised it from 1.61 to 1.94."""
     data = load_corrections().raw
     assert data["stress_model"] == "bound"
-    held = data["validation"]["stress"]["held_out"]
+    validation = data["validation"]["stress"]
+    held = validation["held_out"]
     inside = [v for v in held.values() if v["inside_stress_domain"]]
     assert {"d1", "stock-2.0"} <= {k for k, v in held.items() if v["inside_stress_domain"]}
-    bound = max(r["fea_mpa"] / r["paper_sigma_z_mpa"] for v in inside for r in v["notches"])
+    first = max(r["fea_mpa"] / r["paper_sigma_z_mpa"] for v in inside for r in v["notches"])
+    random = validation["held_out_random"]["designs"]
+    assert len(random) >= 20
+    ratios = [r for row in random for r in row["stress_ratio"]]
+    bound = max(first, *ratios)
     assert data["band"]["stress"] == pytest.approx(bound - 1.0, abs=1e-3)
+    assert validation["paper_bound_before_random"] == pytest.approx(first - 1.0, abs=1e-3)
+    assert data["version"].endswith(f"+v{len(random)}")
     # the FEA is above the analytic σ_z at D1's governing corner: the bound is needed
     d1_first = held["d1"]["notches"][0]
     assert 1.1 < d1_first["fea_mpa"] / d1_first["paper_sigma_z_mpa"] <= bound

@@ -132,12 +132,13 @@ def test_corrected_optimiser_judges_like_the_check_and_stays_in_the_validated_ra
     """Under the FEA-corrected model (the default) the optimiser constrains what the check
     judges: the stress utilisation and tip deflection with the knock-down, and every notch
     inside the corrections' validated range. On D1's own tube no design meets all of that
-    (the strong short notches the stress needs have h/b < 1, outside the range where the
-    FE stress bound was measured): the optimiser says so and names model.correction, where
-    before it returned a design the check refused. On a 4.0 x 3.5 mm tube it finds one, and
-    the check passes it on the corrected model."""
+    (with the knock-down 1.94 the narrowest notches miss the stress by a few per cent; the
+    strong short notches that would carry it have h/b < 1, outside the stress bound's
+    range): the optimiser says so and names the key, where before it returned a design
+    the check refused. On a 4.0 x 3.5 mm tube it finds one, the shipped `optimised`
+    preset, and the check passes it on the corrected model."""
     corrected = Design.default()
-    with pytest.raises(DesignError, match=r"model\.correction: .*validated range"):
+    with pytest.raises(DesignError, match=r"the design.s tube gives no feasible design: (stress|valid)"):
         optimise(corrected)
     tube = StockTube("4.00 x 3.50", 4.0, 3.5)
     found = optimise_tube(corrected, tube)
