@@ -217,11 +217,12 @@ def colouring(state: State, mode: str, utilisation: np.ndarray) -> Colouring:
     scale: ColourScale
     if mode == "governing":
         scale, values = governing_scale(design), field.value
-        title = "Governing criterion: worse of stress and strain, % of its limit"
+        title = "Governing criterion at this pose: worse of stress and strain, % of its limit"
         worst = int(np.argmax(values))
         which = "strain" if field.strain_governs[worst] else "stress"
         caption = (
-            f"{field.caption()}. Worst: notch {worst + 1}, {which} {100 * values[worst]:.0f} %"
+            f"{field.caption()}. Worst at this pose: notch {worst + 1}, {which} "
+            f"{100 * values[worst]:.0f} %"
         )
         what = (
             "Each notch band (the notch and the halves of its neighbouring rings) is drawn "
@@ -233,13 +234,13 @@ def colouring(state: State, mode: str, utilisation: np.ndarray) -> Colouring:
         scale, values = utilisation_scale(design), np.asarray(utilisation, dtype=float)
         title = "Stress utilisation at this pose (model value, no knock-down)"
         worst = int(np.argmax(values))
-        caption = f"Worst: notch {worst + 1}, utilisation {values[worst]:.2f}"
+        caption = f"Worst at this pose: notch {worst + 1}, utilisation {values[worst]:.2f}"
         what = "Each notch band is drawn in the colour of its largest utilisation at this pose."
     else:
         scale, values = strain_scale(design), np.asarray(state.strains, dtype=float)
         title = "|Bending strain| at this pose, %"
         worst = int(np.argmax(values))
-        caption = f"Worst: notch {worst + 1}, strain {100 * values[worst]:.2f} %"
+        caption = f"Worst at this pose: notch {worst + 1}, strain {100 * values[worst]:.2f} %"
         what = "Each notch band is drawn in the colour of its largest bending strain."
     bands = scale.describe().replace(" Rings are rigid and show 0.", "")
     text = f"{bands}\n\n{what} Base and tip are rigid (no strain) and drawn light grey."

@@ -45,6 +45,22 @@ COMPARED_KEYS = (
 """Keys shown side by side for the optimum and the current design."""
 
 
+OWN_MESSAGE_CHARS = 2000
+"""Longest message of this package's own (the check's, the FEA's findings) shown whole:
+they are sentences with numbers, and any untrusted value inside them is already an
+`excerpt`; the shorter default of `safe` would cut their middle out."""
+
+
+def _judged(design: Design, utilisation: float) -> str:
+    """ ", x 1.94 model knock-down = 2.40" with the FEA-corrected model, "" with the paper's."""
+    from notchtube.solvers.bending import segment_model
+
+    factor = segment_model(design).correction.knock_downs[0]
+    if factor == 1.0:
+        return ""
+    return f", x {factor:.3g} model knock-down = {utilisation * factor:.2f}"
+
+
 def summary_markdown(state: State, pose: LoadResponse) -> str:
     """The live Results summary: angle, closure, strain, stress at this pose, solver."""
     data = state.to_dict()
@@ -63,7 +79,7 @@ def summary_markdown(state: State, pose: LoadResponse) -> str:
         f"- Max strain: {100 * data['max_strain']:.2f} % (first yield {yield_pct:.2f} %, "
         f"recoverable {100 * design.material.recoverable_strain:.1f} %)",
         f"- Utilisation at this pose: {utilisation[worst]:.2f} (notch {worst + 1}) "
-        f"under {force:g} N transverse",
+        f"under {force:g} N transverse{_judged(design, float(utilisation[worst]))}",
         f"- Tip deflection under {force:g} N: {float(pose.tip_deflection):.3f} mm",
         f"- Gripper influence: {data['gripper_influence_deg']:+.2f}°",
         f"- Tip position: x {data['tip_position_mm'][0]:.2f}, z {data['tip_position_mm'][2]:.2f} mm",
@@ -95,7 +111,7 @@ def check_markdown(result: CheckResult) -> str:
         mark = "ok" if row.ok else "**fails**"
         lines.append(f"- {row.name}: {shown} (limit {limit}) {mark}")
     lines += ["", "**Check messages:**"]
-    lines.extend(f"- {safe(message)}" for message in check["messages"])
+    lines.extend(f"- {safe(message, OWN_MESSAGE_CHARS)}" for message in check["messages"])
     return "\n".join(lines)
 
 
@@ -217,7 +233,7 @@ def optimise_markdown(current: Design, result: OptimisationResult, current_deg: 
     table = comparison_markdown(
         current, result.design, math.degrees(result.bending_angle_max), current_deg
     )
-    return table + "\n\n" + "\n\n".join(f"- {safe(m)}" for m in result.messages)
+    return table + "\n\n" + "\n\n".join(f"- {safe(m, OWN_MESSAGE_CHARS)}" for m in result.messages)
 
 
 def _fmt(value: float | None, spec: str) -> str:
@@ -304,6 +320,6 @@ def fea_report_markdown(report: dict[str, Any]) -> str:
         f"Plain tube vs beam theory: bending error {100 * plain['bending_error']:+.3f} %, "
         f"torsion error {100 * plain['torsion_error']:+.3f} %."
     )
-    findings = "\n".join(f"- {safe(m)}" for m in report["messages"])
+    findings = "\n".join(f"- {safe(m, OWN_MESSAGE_CHARS)}" for m in report["messages"])
     parts = (head, rotation, twist, stress, corners_line(rows), peak, tube, findings)
     return "\n\n".join(part for part in parts if part)

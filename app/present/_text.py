@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
+from notchtube.app.present._badge import verdict
 from notchtube.app.present._rows import (
     fitted_label,
     fitted_rows,
@@ -69,9 +70,14 @@ def check_text(result: CheckResult) -> str:
     """`notchtube check`: verdict, governing point, range, deflection, messages."""
     data = result.to_dict()
     gov = data["governing"]
+    head = verdict(data).text.split(" — ", 1)
+    why = head[1] if len(head) > 1 else "every criterion met"
+    stress = "max von Mises" if data["model"]["correction"] == "none" else "max corner σ_z"
     lines = [
-        f"{'PASSES' if data['passes'] else 'FAILS'}: utilisation {100 * data['utilisation']:.1f} % "
-        f"(max von Mises {data['max_von_mises_mpa']:.1f} MPa, allowable {data['allowable_stress_mpa']:.1f} MPa{knock_down_note(data)})",
+        f"{'PASSES' if data['passes'] else 'FAILS'}: {why}",
+        f"stress utilisation {100 * data['utilisation']:.1f} % of the model "
+        f"({stress} {data['max_von_mises_mpa']:.1f} MPa, allowable "
+        f"{data['allowable_stress_mpa']:.1f} MPa{knock_down_note(data)})",
         f"governing: notch {gov['notch']}, corner {gov['corner']} at bending angle {gov['bending_angle_deg']:.1f} deg ({gov['branch']})",
         f"bending range {data['bending_angle_max_deg']:.1f} deg; closure strain {100 * data['closure_strain']:.2f} %; "
         f"tip deflection {data['tip_deflection_mm']:.4f} mm"

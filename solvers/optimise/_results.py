@@ -152,6 +152,15 @@ def _rounded(problem: Problem, run: SolverRun) -> _Rounded:
     return _Rounded(best[1], best[2], tuple(failures))
 
 
+def _judged(result: CheckResult) -> str:
+    """ " (x 1.94 knock-down: 0.99)" when the check judges the utilisation with a
+    knock-down, else ""."""
+    row = next((c for c in result.criteria if c.name == "stress utilisation"), None)
+    if row is None or abs(row.value - result.utilisation) <= 1e-12 * max(1.0, row.value):
+        return ""
+    return f" (x {row.value / result.utilisation:.3g} knock-down: {row.value:.2f})"
+
+
 def _tube_design(design: Design, tube: StockTube) -> Design:
     """The design moved onto a stock tube: the bending cable on the new inner wall and a
     depth valid in any wall (a start only: the optimiser sets it)."""
@@ -253,7 +262,7 @@ def optimise_tube(
             f"N = {rounded.notches.count}, depth {rounded.notches.depth:g} mm, width "
             f"{rounded.notches.width:g} mm, spacing {rounded.notches.spacing:g} mm: "
             f"Θ_max {math.degrees(result.bending_angle_max):.1f}°, utilisation "
-            f"{result.utilisation:.3f}"
+            f"{result.utilisation:.3f}{_judged(result)}"
         )
     elif winner.feasible:
         message = (
@@ -351,7 +360,8 @@ def optimise(
     top = ranked[0]
     if top.design is None:
         key = next((CONSTRAINT_KEYS[n] for n in CONSTRAINTS if n in top.message), "optimisation")
-        raise DesignError(key, f"no stock tube gives a feasible design: {top.message}")
+        where = "no stock tube gives" if stock is not None else "the design's tube gives no"
+        raise DesignError(key, f"{where} feasible design: {top.message}")
     name = f"Optimised (passes {design.load.transverse_tip_force:g} N)"
     if len(tubes) > 1:
         name += f", {top.tube.name}"
