@@ -475,17 +475,23 @@ def test_every_solve_and_check_says_which_model_produced_it(capsys) -> None:
 
 
 def test_check_header_shows_the_knock_down_the_verdict_uses(capsys) -> None:
-    """Under the corrected model the verdict is on the knocked-down utilisation; the
-    header shows both, the paper model shows one."""
+    """Under the corrected model the verdict is on the knocked-down utilisation: the
+    first line names the governing criterion as the check judges it, the second the
+    model's utilisation with the knock-down; the paper model shows one value."""
     _, out, _ = run(capsys, "check", "--json")
     data = json.loads(out)
     (stress,) = [c for c in data["criteria"] if c["name"] == "stress utilisation"]
     factor = stress["value"] / data["utilisation"]
     assert factor == pytest.approx(1.0 + data["model"]["band"]["stress"])
     _, out, _ = run(capsys, "check")
-    assert f"x {factor:.3g} model knock-down: {stress['value']:.2f}" in out.splitlines()[0]
+    first, second = out.splitlines()[:2]
+    assert first.startswith("FAILS: ") and "criteria fail" in first
+    assert f"x {factor:.3g} model knock-down: {stress['value']:.2f}" in second
+    assert "corner σ_z" in second
     _, out, _ = run(capsys, "check", "--set", "model.correction=none")
-    assert "knock-down" not in out.splitlines()[0]
+    first, second = out.splitlines()[:2]
+    assert first.startswith("FAILS: stress 142 % of allowable at notch 1")
+    assert "knock-down" not in second and "max von Mises" in second
 
 
 def test_an_unwritable_out_is_refused_before_the_work(capsys, tmp_path) -> None:
