@@ -3,17 +3,25 @@ hexahedral set-up; convergence of a filleted corner, divergence of a sharp one; 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import threading
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from notchtube.solvers.design import Design
 from notchtube.solvers.fea import verify
-from notchtube.solvers.fea.ascut import CONVERGED, cut_plain_tube_check, refinement_study
+from notchtube.solvers.fea.ascut import (
+    CONVERGED,
+    _corner_points,
+    cut_plain_tube_check,
+    refinement_study,
+)
 from notchtube.solvers.fea.cutmesh import build_cut_mesh
 from notchtube.solvers.fea.elastic import (
+    SolverError,
     assemble,
     assemble_cut,
     clamped_dofs,
@@ -128,3 +136,91 @@ def test_cg_amg_equals_the_direct_solve(d1: Design) -> None:
     assert solve_elastic(model, fixed, loads).method == "direct"  # small: auto factorises
     with pytest.raises(ValueError, match="method"):
         solve_elastic(model, fixed, loads, "guess")
+
+
+DIVERGED_DESIGN = {"notches.count": 8, "notches.width": 0.24, "notches.spacing": 1.335}
+"""The `optimised` preset (4.0 x 3.5 mm, depth 1.88, 0.02 mm fillets) as it was when its
+as-cut CG + AMG diverged (issue 12: relative residual 1.8e2 after 2000 iterations)."""
+
+
+@pytest.fixture(scope="module")
+def optimised_notch():
+    """That design's first notch at level 1 (it diverged too): design, tube, model."""
+    design = Design.preset("optimised").with_values(DIVERGED_DESIGN)
+    points, governing = _corner_points(design, 1, _analytic(design, 1, None))
+    tube = build_cut_mesh(design, 1, 1, focus=tuple(points[:, governing]))  # as solve_level
+    model = assemble_cut(tube, design.material.youngs_modulus, design.material.poisson_ratio)
+    return design, tube, model
+
+
+def test_as_cut_cells_do_not_fold_and_the_stiffness_is_positive(optimised_notch) -> None:
+    """0.02 mm fillets in 0.24 mm notches: gmsh bent boundary edges of thin cells over a
+    whole quarter arc, folding them (Jacobian < 0 inside), and the 5-point rule's negative
+    weight made such curved cells' stiffness indefinite: negative diagonal entries, CG
+    diverged. Every cell must map one-to-one, every quadrature weight be positive (each
+    cell's stiffness then is positive semi-definite), and so every diagonal entry > 0."""
+    from skfem import ElementTetP2
+
+    _, tube, model = optimised_notch
+    mapping = model.basis.mapping
+    for ref in (model.basis.X, ElementTetP2.doflocs.T, np.full((3, 1), 0.25)):
+        assert (mapping.detDF(ref) > 0.0).all()  # one orientation, no fold
+    assert (model.basis.dx > 0.0).all()
+    assert (model.stiffness.diagonal() > 0.0).all()
+    # the fillets are still modelled: only a handful of edges had to be made straight
+    assert tube.straightened < 0.001 * tube.nodes
+
+
+def test_an_indefinite_stiffness_is_one_line_not_2000_iterations(d1: Design) -> None:
+    """A stiffness that is not positive definite is reported at once, both solvers."""
+    model = assemble(build_mesh(d1, 1, 1), d1.material.youngs_modulus, d1.material.poisson_ratio)
+    fixed = clamped_dofs(model)
+    loads = np.zeros((model.dofs, 1))
+    loads[-1, 0] = 1.0
+    shift = 2.0 * model.stiffness.diagonal().max()
+    broken = dataclasses.replace(
+        model, stiffness=(model.stiffness - shift * sp.eye(model.dofs)).tocsr()
+    )
+    for solve in (solve_clamped, solve_iterative):
+        with pytest.raises(SolverError, match="not positive definite") as info:
+            solve(broken, fixed, loads)
+        assert "\n" not in str(info.value)
+
+
+@SLOW
+def test_cg_amg_converges_on_the_optimised_as_cut_notch(optimised_notch) -> None:
+    """The system that diverged: CG + AMG now reaches its tolerance in a few hundred
+    iterations and equals the direct solve."""
+    design, _, model = optimised_notch
+    analytic = _analytic(design, 1, None)
+    loads = np.column_stack(
+        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
+    )
+    fixed = clamped_dofs(model)
+    iterative = solve_iterative(model, fixed, loads)
+    assert 0 < iterative.iterations < 600
+    direct = solve_clamped(model, fixed, loads)
+    for case in range(2):
+        scale = np.abs(direct.displacement[:, case]).max()
+        gap = np.abs(iterative.displacement[:, case] - direct.displacement[:, case]).max()
+        assert gap < 1e-6 * scale
+
+
+@pytest.mark.parametrize("kind", ["tet", "hex"])
+def test_linear_prolongator_interpolates_the_vertex_values_exactly(kind: str) -> None:
+    """P of the p-multigrid: a linear (tet) or trilinear (hex) field given at the vertices
+    comes out exactly at every quadratic node; vertex rows are unit rows."""
+    from notchtube.solvers.fea._multigrid import linear_prolongator
+    from skfem import CellBasis, ElementHex2, ElementTetP2, MeshHex1, MeshTet1
+
+    if kind == "tet":
+        basis = CellBasis(MeshTet1().refined(2), ElementTetP2())
+        field = lambda p: 1.0 + 2.0 * p[0] - 3.0 * p[1] + 0.5 * p[2]  # noqa: E731
+    else:
+        basis = CellBasis(MeshHex1().refined(2), ElementHex2())
+        field = lambda p: 1.0 + p[0] * p[1] - 2.0 * p[1] * p[2] * p[0] + p[2]  # noqa: E731
+    prolong = linear_prolongator(basis)
+    vertices = basis.mesh.p
+    assert prolong.shape == (basis.N, vertices.shape[1])
+    assert np.allclose(prolong @ field(vertices), field(basis.doflocs), atol=1e-12)
+    assert np.allclose(prolong[: vertices.shape[1]].toarray(), np.eye(vertices.shape[1]))

@@ -77,6 +77,7 @@ class CutLevel:
     method: str
     """Linear solver: "direct" or "iterative"."""
     iterations: int
+    """CG iterations of the slower load case (0: direct solve)."""
     seconds: float
     """s, wall time of this level (mesh, assembly, solve, read-out)."""
 
@@ -89,6 +90,7 @@ class CutLevel:
             "singular": singular,
             "elements": self.elements,
             "solver": self.method,
+            "iterations": self.iterations,
             "seconds": self.seconds,
         }
 

@@ -32,6 +32,8 @@ from notchtube.solvers.design import Design
 from notchtube.solvers.fea.mesh import AxialPart, PartLookup, Wall, section_walls
 from notchtube.solvers.sections import NotchSection, section_for
 from skfem import Dofs, ElementTetP2, MeshTet1, MeshTet2
+from skfem.quadrature import get_quadrature
+from skfem.refdom import RefTet
 
 GMSH_LOCK = threading.Lock()
 """gmsh has one global state: one mesher at a time in this process."""
@@ -91,6 +93,8 @@ class CutMesh(PartLookup):
     """mm, element size at the fillets (sharp corner edges)."""
     notch_size: float
     """mm, element size in the notches."""
+    straightened: int = 0
+    """Curved edges made straight because their cells folded (`unfold`; 0 normally)."""
 
     @property
     def elements(self) -> int:
@@ -256,7 +260,7 @@ def build_cut_mesh(
         r_o, r_i, length, sections, design, notches, radius, corners, plain_length,
         (corner_size, coarse_size, notch_size, ring_size), fine,
     )  # fmt: skip
-    mesh = _skfem_mesh(nodes, tets)
+    mesh, straightened = _skfem_mesh(nodes, tets)
     centre = mesh.p[:, mesh.t].mean(axis=1)
     part = np.clip(np.searchsorted(planes, centre[2], side="right") - 1, 0, len(parts) - 1)
     return CutMesh(
@@ -270,6 +274,7 @@ def build_cut_mesh(
         level=level,
         corner_size=corner_size,
         notch_size=notch_size,
+        straightened=straightened,
     )
 
 
@@ -424,10 +429,33 @@ def _size_fields(
     g.option.setNumber("Mesh.MeshSizeMin", 0.5 * corner_size)  # type: ignore[attr-defined]
 
 
-def _skfem_mesh(points: np.ndarray, tets: np.ndarray) -> MeshTet2:
+_SAMPLES = np.hstack([ElementTetP2.doflocs.T, get_quadrature(RefTet, 5)[0]])
+"""(3, 24) reference points where a cell's Jacobian is checked: its 10 nodes and the points
+of the stiffness quadrature (`elastic.TET_INTORDER`)."""
+
+
+def folded_cells(mesh: MeshTet2) -> np.ndarray:
+    """Indices of the cells whose curved (quadratic) mapping folds: the Jacobian determinant
+    at a node or quadrature point is <= 0 or has the opposite sign of the straight cell's.
+    A folded cell is not a valid element (its stiffness has no meaning; with a
+    negative-weight rule it is indefinite)."""
+    jac = mesh._mapping().DF(_SAMPLES)  # (3, 3, E, P)
+    det = np.linalg.det(np.moveaxis(jac, (0, 1), (-2, -1)))  # (E, P)
+    v = mesh.p[:, mesh.t]  # (3, 4, E)
+    straight = np.einsum(
+        "ie,ie->e", np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], axis=0), v[:, 3] - v[:, 0]
+    )
+    return np.flatnonzero((det * np.sign(straight)[:, None]).min(axis=1) <= 0.0)
+
+
+def _skfem_mesh(points: np.ndarray, tets: np.ndarray) -> tuple[MeshTet2, int]:
     """scikit-fem quadratic tet mesh from gmsh's nodes (3, N) and 10-node cells (10, E): the
     vertices make a MeshTet1, and every edge dof takes the coordinates of gmsh's node on it
-    (matched by position, so gmsh's local edge order does not matter)."""
+    (matched by position, so gmsh's local edge order does not matter). gmsh curves the
+    boundary edges onto the geometry without checking the cells; a cell that this folds
+    (a thin cell under a tight fillet) has its edges made straight, repeated until no cell
+    folds (it ends: a straight-sided cell of gmsh's valid linear mesh never folds). Also
+    returns the number of edges straightened."""
     vertex_ids, t = np.unique(tets[:4], return_inverse=True)
     t = t.reshape(4, -1)
     linear = MeshTet1(np.ascontiguousarray(points[:, vertex_ids]), np.ascontiguousarray(t))
@@ -445,4 +473,14 @@ def _skfem_mesh(points: np.ndarray, tets: np.ndarray) -> MeshTet2:
     cols = np.arange(tets.shape[1])
     for k in range(6):
         doflocs[:, edge_dofs[k]] = gmsh_mid[:, match[k], cols]
-    return MeshTet2(doflocs, linear.t)
+    straight = np.zeros(dofs.N, dtype=bool)
+    while True:
+        mesh = MeshTet2(doflocs, linear.t)
+        folded = folded_cells(mesh)
+        if len(folded) == 0:
+            return mesh, int(straight.sum())
+        if straight[edge_dofs[:, folded]].all():  # straight and still folded: flat cells
+            raise RuntimeError(f"gmsh returned {len(folded)} degenerate (flat) tetrahedra")
+        for k in range(6):
+            doflocs[:, edge_dofs[k, folded]] = middle[:, k, folded]
+            straight[edge_dofs[k, folded]] = True

@@ -7,6 +7,7 @@ ElementVector numbers them); displacements in mm, forces in N, stresses in MPa.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -28,8 +29,11 @@ ELEMENT = ElementHex2
 """Displacement element (27-node triquadratic, the mesh's own geometry element)."""
 TET_ELEMENT = ElementTetP2
 """Displacement element of the as-cut mesh (10-node tetrahedron, the mesh's geometry)."""
-TET_INTORDER = 3
-"""Quadrature order on the tetrahedra (exact for straight cells, ample for curved ones)."""
+TET_INTORDER = 5
+"""Quadrature order on the tetrahedra: scikit-fem's 14-point rule, whose weights are all
+positive (its order-3 and order-4 rules have a negative weight, which makes the stiffness of
+a curved cell indefinite: CG then diverges), exact for straight cells and for the volume of
+the curved ones."""
 _EYE = np.eye(3)
 _VERTICES = ElementHex2.doflocs[:8].T.copy()
 """(3, 8) reference vertices of a cell, in the order of `mesh.t`."""
@@ -196,7 +200,7 @@ class Solution:
     factor_nnz: int
     """Non-zeros of the sparse LU factors (memory indicator; 0 for the iterative solve)."""
     method: str = "direct"
-    """"direct" (SuperLU) or "iterative" (CG preconditioned by smoothed-aggregation AMG)."""
+    """"direct" (SuperLU) or "iterative" (CG preconditioned by p-multigrid + AMG)."""
     iterations: int = 0
     """CG iterations of the slowest load case (0 for the direct solve)."""
 
@@ -204,15 +208,27 @@ class Solution:
 DIRECT_MAX_UNKNOWNS = 150_000
 """`solve_elastic(method="auto")` factorises up to this many free unknowns and iterates
 above (the LU fill of quadratic 3-D elements grows ~ n^1.5: ~1.9 GB and ~15 s at 100k
-unknowns, the default hex mesh; ~7.4 GB at 265k, refinement 3, which CG + AMG solves in
-far less memory but, with ~200 iterations per load case, several times slower)."""
+unknowns, the default hex mesh; ~7.4 GB at 265k, refinement 3). CG + p-multigrid/AMG needs
+far less memory: ~40-50 iterations per load case on the as-cut tetrahedra (5 s for both
+cases at 110k unknowns), but ~120 on the structured hexahedra (~1.5 min at 100k), so the
+hexahedral default stays direct."""
 CG_RTOL = 1e-10
 """Relative residual at which the preconditioned conjugate gradients stop."""
 CG_ACCEPT = 1e-7
 """Largest true relative residual accepted after the iteration (rounding keeps it above
 CG_RTOL: the stiffness of a notched tube has a condition number of ~1e8)."""
 CG_MAXITER = 2000
-"""Iteration limit of the conjugate gradients (raises `RuntimeError` when reached)."""
+"""Iteration limit of the conjugate gradients (raises `SolverError` when reached)."""
+CG_CHECK_EVERY = 50
+"""The true residual and energy are computed every this many iterations (one product)."""
+CG_STALL = 500
+"""Iterations without the true residual falling CG_STALL_FACTOR below its best so far
+after which CG stops (a good AMG cycle gains ~10x per 20 iterations; CG on an indefinite
+matrix wanders at a residual of ~1e2 for all its 2000 iterations)."""
+CG_STALL_FACTOR = 10.0
+CG_ENERGY_SLACK = 1e-8
+"""Relative rise of the energy ½ xᵀKx - fᵀx that stops CG: for an SPD stiffness and an SPD
+preconditioner it decreases at every iteration, so a rise means neither is SPD."""
 METHODS = ("auto", "direct", "iterative")
 
 
@@ -221,6 +237,7 @@ def solve_clamped(model: ElasticModel, fixed: np.ndarray, loads: np.ndarray) -> 
     minimum degree on AᵀA + A, symmetric mode: the stiffness is SPD), L back-substitutions."""
     free = np.setdiff1d(np.arange(model.dofs), fixed)
     reduced = model.stiffness[free][:, free].tocsc()
+    _check_positive_diagonal(reduced)
     lu = spl.splu(
         reduced,
         permc_spec="MMD_AT_PLUS_A",
@@ -245,15 +262,73 @@ def rigid_modes(points: np.ndarray) -> np.ndarray:
     return modes.reshape(3 * count, 6)
 
 
+class SolverError(RuntimeError):
+    """The linear solver could not solve the FE system (str(): one line for the user, with
+    what to try)."""
+
+
+class _Diverged(Exception):
+    """Raised from the CG callback when the iteration cannot converge (see `_Watch`)."""
+
+    def __init__(self, relative: float, why: str) -> None:
+        super().__init__(relative, why)
+        self.relative, self.why = relative, why
+
+
+class _Watch:
+    """CG callback: counts iterations; every CG_CHECK_EVERY computes the true relative
+    residual and the energy, and raises `_Diverged` when either is not finite, the energy
+    rose (the system or the preconditioner is not SPD) or the residual stalled for
+    CG_STALL iterations."""
+
+    def __init__(self, matrix: sp.spmatrix, rhs: np.ndarray, scale: float) -> None:
+        self.matrix, self.rhs, self.scale = matrix, rhs, scale
+        self.count = 0
+        self.energy = 0.0  # of x = 0
+        self.best, self.best_at = 1.0, 0
+
+    def __call__(self, x: np.ndarray) -> None:
+        self.count += 1
+        if self.count % CG_CHECK_EVERY:
+            return
+        product = self.matrix @ x
+        relative = float(np.linalg.norm(self.rhs - product)) / self.scale
+        energy = float(0.5 * (x @ product) - self.rhs @ x)
+        if not (math.isfinite(relative) and math.isfinite(energy)):
+            raise _Diverged(relative, "not finite")
+        if energy > self.energy + CG_ENERGY_SLACK * abs(self.energy):
+            raise _Diverged(relative, "the energy rose: the system is not positive definite")
+        self.energy = energy
+        if relative < self.best / CG_STALL_FACTOR:
+            self.best, self.best_at = relative, self.count
+        elif self.count - self.best_at >= CG_STALL:
+            raise _Diverged(relative, f"stalled for {self.count - self.best_at} iterations")
+
+
+def _check_positive_diagonal(matrix: sp.spmatrix) -> None:
+    """SolverError unless every diagonal entry of the (clamped) stiffness is positive, as
+    in any SPD matrix: a zero is an unconnected dof, a negative one an invalid element."""
+    diagonal = matrix.diagonal()
+    bad = np.flatnonzero(~(diagonal > 0.0))
+    if len(bad):
+        raise SolverError(
+            f"stiffness is not positive definite: {len(bad)} of {len(diagonal)} diagonal "
+            f"entries <= 0 (smallest {diagonal.min():.3g} N/mm); the mesh has invalid cells"
+        )
+
+
 def solve_iterative(
     model: ElasticModel, fixed: np.ndarray, loads: np.ndarray, rtol: float = CG_RTOL
 ) -> Solution:
     """Displacements for loads (3N, L) with `fixed` dofs at zero: conjugate gradients
-    (scipy) preconditioned by one smoothed-aggregation AMG V-cycle (pyamg, 3 x 3 node blocks,
-    the 6 rigid-body modes of the free nodes as near-null space), each load case to the
-    relative residual `rtol`. Memory ~ the matrix and a hierarchy of about its size: no
-    fill-in. `fixed` must hold whole nodes (all three components), as `clamped_dofs`."""
-    import pyamg
+    (scipy) preconditioned by a two-level p-multigrid cycle (`_multigrid.two_level`:
+    Gauss-Seidel on the quadratic system, smoothed-aggregation AMG with the rigid-body
+    near-null space on the linear vertex system), set up once for all load cases, each to
+    the relative residual `rtol`. Memory ~ the matrix and a vertex hierarchy much smaller:
+    no fill-in. `fixed` must hold whole nodes (all three components), as `clamped_dofs`.
+    A stiffness that is not positive definite, or an iteration that cannot converge, is a
+    `SolverError` (see `_Watch`)."""
+    from notchtube.solvers.fea._multigrid import two_level
 
     fixed_nodes = np.unique(np.asarray(fixed) // 3)
     if len(fixed_nodes) * 3 != len(np.unique(fixed)):
@@ -261,16 +336,8 @@ def solve_iterative(
     nodes = np.setdiff1d(np.arange(model.dofs // 3), fixed_nodes)
     free = (3 * nodes[:, None] + np.arange(3)).ravel()
     reduced = model.stiffness[free][:, free].tocsr()
-    modes = rigid_modes(model.basis.doflocs[:, nodes])
-    hierarchy = pyamg.smoothed_aggregation_solver(
-        reduced.tobsr(blocksize=(3, 3)),
-        B=modes,
-        symmetry="symmetric",
-        presmoother=("block_gauss_seidel", {"sweep": "forward"}),
-        postsmoother=("block_gauss_seidel", {"sweep": "backward"}),
-        max_coarse=300,
-    )
-    preconditioner = hierarchy.aspreconditioner(cycle="V")
+    _check_positive_diagonal(reduced)
+    preconditioner = two_level(reduced, model.basis, nodes, rigid_modes).operator()
     out = np.zeros((model.dofs, loads.shape[1]))
     worst = 0
     for case in range(loads.shape[1]):
@@ -278,20 +345,23 @@ def solve_iterative(
         scale = float(np.linalg.norm(rhs))
         if scale == 0.0:
             continue
-        count = [0]
-
-        def step(_: np.ndarray, count: list[int] = count) -> None:
-            count[0] += 1
-
-        x, _ = spl.cg(reduced, rhs, rtol=rtol, maxiter=CG_MAXITER, M=preconditioner, callback=step)
-        relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
+        watch = _Watch(reduced, rhs, scale)
+        try:
+            x, _ = spl.cg(
+                reduced, rhs, rtol=rtol, maxiter=CG_MAXITER, M=preconditioner, callback=watch
+            )
+            relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
+            why = ""
+        except _Diverged as diverged:
+            relative, why = diverged.relative, f" ({diverged.why})"
         if not relative <= CG_ACCEPT:
-            raise RuntimeError(
+            raise SolverError(
                 f"CG + AMG did not converge: relative residual {relative:.2e} after "
-                f"{count[0]} iterations (target {rtol:g})"
+                f"{watch.count} iterations{why} (target {rtol:g}) on {len(free)} unknowns; a "
+                "direct solve (--solver direct) needs more memory but does not iterate"
             )
         out[free, case] = x
-        worst = max(worst, count[0])
+        worst = max(worst, watch.count)
     return Solution(model, out, 0, "iterative", worst)
 
 
