@@ -138,7 +138,9 @@ def test_corrected_optimiser_judges_like_the_check_and_stays_in_the_validated_ra
     the check refused. On a 4.0 x 3.5 mm tube it finds one, the shipped `optimised`
     preset, and the check passes it on the corrected model."""
     corrected = Design.default()
-    with pytest.raises(DesignError, match=r"the design.s tube gives no feasible design: (stress|valid)"):
+    with pytest.raises(
+        DesignError, match=r"the design.s tube gives no feasible design: (stress|valid)"
+    ):
         optimise(corrected)
     tube = StockTube("4.00 x 3.50", 4.0, 3.5)
     found = optimise_tube(corrected, tube)
