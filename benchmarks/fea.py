@@ -14,6 +14,11 @@ import numpy as np
 
 TARGET_MS = 60000.0
 """Performance target: three notches at the default refinement within 60 s."""
+AS_CUT_TARGET_MS = 60000.0
+"""Performance target (issue 12): the as-cut study of three notches converged (levels 1
+and 2 within 5 %) within 60 s and 4 GiB."""
+AS_CUT_LEVELS = (1, 2)
+"""Levels of the as-cut benchmark: the two a converged study needs."""
 CELL_TARGET_MS = 10000.0
 """Performance target: one notch cell (solvers.fea.cell) at its default refinement in 10 s."""
 QUICK_REFINEMENT = 1
@@ -34,6 +39,11 @@ def _run(task: str, refinement: int, repeat: int) -> tuple[list[float], float, i
         start = time.perf_counter()
         if task == "verify":
             elements = verify(design, 3, refinement).elements
+        elif task == "as-cut":
+            from notchtube.solvers.fea.ascut import refinement_study
+
+            study = refinement_study(design, 3, AS_CUT_LEVELS)
+            elements = study.levels[-1].unknowns if study.converged else -1
         else:
             elements = characterise_cell(design, 0, refinement).elements
         samples.append((time.perf_counter() - start) * 1e3)
@@ -42,24 +52,29 @@ def _run(task: str, refinement: int, repeat: int) -> tuple[list[float], float, i
 
 def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     """`fea_3_notches`: D1, three notches, default refinement, 3 runs (quick: once, coarse);
-    `fea_one_notch_cell`: D1's first notch cell (periodic ends), same refinement and runs."""
+    `fea_one_notch_cell`: D1's first notch cell (periodic ends), same refinement and runs;
+    `fea_as_cut_3_notches_converged` (not with quick): D1's as-cut study at levels 1 and 2,
+    once ("elements" holds the finest level's unknowns, -1 when it did not converge)."""
     from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT
 
     refinement, repeat = (QUICK_REFINEMENT, 1) if quick else (DEFAULT_REFINEMENT, 3)
     out = {}
-    for name, task, target in (
-        ("fea_one_notch_cell", "cell", CELL_TARGET_MS),
-        ("fea_3_notches", "verify", TARGET_MS),
-    ):
+    tasks = [
+        ("fea_one_notch_cell", "cell", CELL_TARGET_MS, repeat),
+        ("fea_3_notches", "verify", TARGET_MS, repeat),
+    ]
+    if not quick:
+        tasks.append(("fea_as_cut_3_notches_converged", "as-cut", AS_CUT_TARGET_MS, 1))
+    for name, task, target, runs in tasks:
         with ProcessPoolExecutor(1, mp_context=get_context("spawn")) as pool:
-            samples, peak_mb, elements = pool.submit(_run, task, refinement, repeat).result()
+            samples, peak_mb, elements = pool.submit(_run, task, refinement, runs).result()
         out[name] = {
             "median_ms": float(np.median(samples)),
             "p95_ms": float(np.percentile(samples, 95)),
             "runs": len(samples),
             "target_ms": target,
             "peak_memory_mb": peak_mb,
-            "refinement": refinement,
+            "refinement": AS_CUT_LEVELS[-1] if task == "as-cut" else refinement,
             "elements": elements,
         }
     return out
