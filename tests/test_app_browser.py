@@ -8,7 +8,6 @@ from __future__ import annotations
 import io
 import os
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -16,69 +15,13 @@ import numpy as np
 import pytest
 from notchtube.app.dashboard import Dashboard
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+from tests.support.browser import number_box, open_tab
+
 SCREENSHOTS = Path(__file__).resolve().parent.parent / "docs" / "screenshots"
-VIEWPORT = {"width": 1280, "height": 800}
 
 pytestmark = [
     pytest.mark.filterwarnings("ignore::DeprecationWarning"),
 ]
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    from playwright import sync_api
-
-    if not os.path.exists(CHROMIUM):
-        pytest.fail(f"{CHROMIUM} is missing: scripts/test installs Debian's chromium")
-    with sync_api.sync_playwright() as playwright:
-        chromium = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield chromium
-        chromium.close()
-
-
-def open_tab(browser: Any, dashboard: Dashboard) -> Any:
-    """A fresh browser context and page on the dashboard, loaded and solved."""
-    context = browser.new_context(viewport=VIEWPORT, accept_downloads=True)
-    page = context.new_page()
-    page.goto(dashboard.url)
-    page.get_by_text("Bending angle Θ").first.wait_for(timeout=30_000)
-    page.locator("canvas").first.wait_for(timeout=30_000)
-    notice = page.get_by_text("Software WebGL rendering detected")
-    if notice.count():
-        close = page.locator(".mantine-Notification-root").get_by_role("button")
-        if close.count():
-            close.first.click()
-    return page
-
-
-@pytest.fixture
-def page(browser: Any, dashboard: Dashboard) -> Iterator[Any]:
-    tab = open_tab(browser, dashboard)
-    yield tab
-    tab.context.close()
-
-
-def number_box(page: Any, label: str) -> Any:
-    """The typed-entry box of the slider (or number) labelled `label`.
-
-    Keys go to this box, not the slider thumb: viser's camera also listens to arrow keys
-    when focus is not in a form element, so arrows on the thumb would rotate the view too.
-    """
-    return page.locator(
-        f"xpath=//label[normalize-space()='{label}']"
-        "/ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
-    ).first
 
 
 READOUT_JS = """() => {
@@ -168,7 +111,7 @@ def test_tension_slider_changes_readout_and_rendered_image(page: Any) -> None:
 
 
 def test_two_tabs_hold_different_designs(browser: Any, dashboard: Dashboard) -> None:
-    first, second = open_tab(browser, dashboard), open_tab(browser, dashboard)
+    first, second = open_tab(browser, dashboard.url), open_tab(browser, dashboard.url)
     try:
         count = number_box(first, "Notch count")
         count.fill("8")

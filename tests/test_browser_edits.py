@@ -6,32 +6,17 @@ project rejects never shows viser's "File uploaded successfully." toast."""
 from __future__ import annotations
 
 import io
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-from notchtube.app.dashboard import Dashboard
 from notchtube.solvers.design import Design, parse_design_text, retube
 
-from tests.support.browser import chromium, number_box, open_tab, type_value, wait_for_text
+from tests.support.browser import number_box, type_value, wait_for_text
 
 pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning")]
 
 UPLOAD_LABEL = "Upload design (TOML/JSON, ≤ 1 MB)"
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with chromium() as launched:
-        yield launched
-
-
-@pytest.fixture
-def page(browser: Any, dashboard: Dashboard) -> Iterator[Any]:
-    tab = open_tab(browser, dashboard.url)
-    yield tab
-    tab.context.close()
 
 
 def folder(page: Any, title: str) -> None:

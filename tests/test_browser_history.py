@@ -4,13 +4,12 @@ Playwright, tests/support/browser.py)."""
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
 from notchtube.app.dashboard import Dashboard
 
-from tests.support.browser import chromium, open_tab
+from tests.support.browser import number_box, open_tab
 
 pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning")]
 
@@ -20,27 +19,6 @@ READOUT_JS = """() => {
   while (node && !node.innerText.includes('Solver:')) node = node.parentElement;
   return node ? node.innerText : '';
 }"""
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with chromium() as launched:
-        yield launched
-
-
-@pytest.fixture
-def page(browser: Any, dashboard: Dashboard) -> Iterator[Any]:
-    tab = open_tab(browser, dashboard.url)
-    yield tab
-    tab.context.close()
-
-
-def number_box(page: Any, label: str) -> Any:
-    """The input of the control labelled `label` (a slider's typed-entry box)."""
-    return page.locator(
-        f"xpath=//label[normalize-space()='{label}']"
-        "/ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
-    ).first
 
 
 def tension(page: Any) -> str:

@@ -18,7 +18,7 @@ from notchtube.app.report import SECTIONS
 from notchtube.solvers import Design
 from PIL import Image
 
-from tests.support.browser import chromium, number_box, open_tab
+from tests.support.browser import number_box
 
 EVIL = '<img src=x onerror=alert(1)> <script>alert("x")</script> D1'
 """The design name: it must reach the report as text."""
@@ -31,19 +31,6 @@ def dashboard() -> Iterator[Dashboard]:
     board = start(Design.default().with_values({"name": EVIL}), host="127.0.0.1", port=0)
     yield board
     board.stop()
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with chromium() as b:
-        yield b
-
-
-@pytest.fixture
-def page(browser: Any, dashboard: Dashboard) -> Iterator[Any]:
-    tab = open_tab(browser, dashboard.url)
-    yield tab
-    tab.context.close()
 
 
 class Parsed(HTMLParser):

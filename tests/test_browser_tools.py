@@ -4,17 +4,16 @@ calibration fields by human name and unit, and an FEA result marked stale after 
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from notchtube.app.dashboard import Dashboard, Session
+from notchtube.app.dashboard import Session
 from notchtube.app.dashboard._plots import knock_down
 from notchtube.app.dashboard._tools import FIT_CHOICES
 from notchtube.app.present import fitted_label
 from notchtube.solvers import check
 
-from tests.support.browser import chromium, open_tab
+from tests.support.browser import number_box
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -26,22 +25,6 @@ CHARTS_JS = """() => Object.values(window.__viserTestpoints?.uplots ?? {}).map((
   yMin: t.chart.scales.y.min,
   data: t.chart.data.map((column) => Array.from(column, (v) => (v == null || isNaN(v)) ? null : v)),
 }))"""
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with chromium() as b:
-        yield b
-
-
-@pytest.fixture
-def page(browser: Any, dashboard: Dashboard) -> Iterator[tuple[Any, Session]]:
-    """A browser tab on the dashboard and its server-side session."""
-    before = set(dashboard.sessions)
-    tab = open_tab(browser, dashboard.url)
-    session = dashboard.wait_for_session(before)
-    yield tab, session
-    tab.context.close()
 
 
 def _open(page: Any, *folders: str) -> None:
@@ -58,8 +41,10 @@ def _charts(page: Any, count: int = 4) -> dict[str, dict[str, Any]]:
     return {c["title"]: c for c in page.evaluate(CHARTS_JS)}
 
 
-def test_plot_legends_are_labelled_with_the_checks_limits(page: tuple[Any, Session]) -> None:
-    tab, session = page
+def test_plot_legends_are_labelled_with_the_checks_limits(
+    page_session: tuple[Any, Session],
+) -> None:
+    tab, session = page_session
     tab.get_by_text("Stress check:").first.wait_for(timeout=60_000)
     _open(tab, "Plots")
     charts = _charts(tab)
@@ -86,8 +71,8 @@ def test_plot_legends_are_labelled_with_the_checks_limits(page: tuple[Any, Sessi
     assert shown == pytest.approx([limit_mm / factor] * len(shown))
 
 
-def test_calibration_fields_have_human_names_and_units(page: tuple[Any, Session]) -> None:
-    tab, _ = page
+def test_calibration_fields_have_human_names_and_units(page_session: tuple[Any, Session]) -> None:
+    tab, _ = page_session
     _open(tab, "Tools", "Calibrate")
     for key in FIT_CHOICES:
         label = f"Fit {fitted_label(key)}"
@@ -96,18 +81,11 @@ def test_calibration_fields_have_human_names_and_units(page: tuple[Any, Session]
     assert tab.get_by_text("Fit youngs_modulus").count() == 0
 
 
-def _number_box(page: Any, label: str) -> Any:
-    return page.locator(
-        f"xpath=//label[normalize-space()='{label}']"
-        "/ancestor::div[.//input[not(@type='hidden')]][1]//input[not(@type='hidden')]"
-    ).first
-
-
 def _revealed(page: Any, folder: str, label: str) -> Any:
     """The number box `label` inside `folder`, clicking the folder's title until the box is
     visible (a folder title toggles; under load a click can land before the panel is
     built, so one click is not enough to know the state)."""
-    box = _number_box(page, label)
+    box = number_box(page, label)
     for _ in range(4):
         if box.is_visible():
             return box
@@ -120,8 +98,8 @@ def _revealed(page: Any, folder: str, label: str) -> Any:
     return box
 
 
-def test_fea_result_is_marked_stale_after_an_edit(page: tuple[Any, Session]) -> None:
-    tab, session = page
+def test_fea_result_is_marked_stale_after_an_edit(page_session: tuple[Any, Session]) -> None:
+    tab, session = page_session
     tools = session.tools
     _open(tab, "Tools")
     box = _revealed(tab, "Verify with FEA", "Proximal notches")
@@ -133,7 +111,7 @@ def test_fea_result_is_marked_stale_after_an_edit(page: tuple[Any, Session]) -> 
     assert tab.get_by_text("Stale:").count() == 0
     name = session.design.name
     tab.get_by_text("Design", exact=True).first.click()  # open it again
-    box = _number_box(tab, "Notch count")
+    box = number_box(tab, "Notch count")
     box.fill(str(session.design.notches.count - 1))
     box.press("Enter")
     stale = tab.get_by_text("Stale:").first

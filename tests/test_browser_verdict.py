@@ -7,36 +7,20 @@ from __future__ import annotations
 
 import io
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pytest
-from notchtube.app.dashboard import Dashboard, Session
+from notchtube.app.dashboard import Session
 from notchtube.app.dashboard._overlay import BADGE_LABEL, OVERLAY_ID, OVERLAY_LABEL
 from notchtube.app.dashboard._scene import PANEL_FRACTION
 
-from tests.support.browser import VIEWPORT, chromium, open_tab, type_value, wait_for_text
+from tests.support.browser import VIEWPORT, type_value, wait_for_text
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 GIZMO_PX = 80
 """px, the bottom-left corner where viser draws its coloured orientation gizmo."""
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[Any]:
-    with chromium() as b:
-        yield b
-
-
-@pytest.fixture
-def page(browser: Any, dashboard: Dashboard) -> Iterator[tuple[Any, Session]]:
-    """A browser tab on the dashboard (D1) and its server-side session."""
-    before = set(dashboard.sessions)
-    tab = open_tab(browser, dashboard.url)
-    session = dashboard.wait_for_session(before)
-    yield tab, session
-    tab.context.close()
 
 
 def _free_view(page: Any) -> np.ndarray:
@@ -95,8 +79,8 @@ def _set_tension(page: Any, session: Session, tension: float) -> None:
     assert session.wait_idle(30)
 
 
-def test_closed_pose_is_painted_in_the_failing_colour(page: tuple[Any, Session]) -> None:
-    tab, session = page
+def test_closed_pose_is_painted_in_the_failing_colour(page_session: tuple[Any, Session]) -> None:
+    tab, session = page_session
     assert session.options_shown().colour_mode == "governing"
     _set_tension(tab, session, 0.2)  # D1 at 0.2 N: every notch below its limits (85 %)
     assert session.overlay.caption.startswith("all notches: stress governs")
@@ -116,8 +100,8 @@ def test_closed_pose_is_painted_in_the_failing_colour(page: tuple[Any, Session])
     assert (xs.max() - xs.min()) > 0.4 * width and (ys.max() - ys.min()) > 0.25 * height
 
 
-def test_straight_tube_spans_most_of_the_view_height(page: tuple[Any, Session]) -> None:
-    tab, session = page
+def test_straight_tube_spans_most_of_the_view_height(page_session: tuple[Any, Session]) -> None:
+    tab, session = page_session
     _set_tension(tab, session, 0.0)
     pixels = _until(tab, lambda p: _saturated(p).sum() > 2000)
     ys, xs = np.nonzero(_saturated(pixels))
@@ -125,8 +109,10 @@ def test_straight_tube_spans_most_of_the_view_height(page: tuple[Any, Session]) 
     assert xs.min() > 0.05 * pixels.shape[1]  # not cut at the left edge
 
 
-def test_legend_overlay_stays_over_the_view_when_folders_fold(page: tuple[Any, Session]) -> None:
-    tab, session = page
+def test_legend_overlay_stays_over_the_view_when_folders_fold(
+    page_session: tuple[Any, Session],
+) -> None:
+    tab, session = page_session
     overlay = tab.get_by_role("region", name=OVERLAY_LABEL)
     overlay.wait_for(timeout=15_000)
     wait_for_text(tab, "Governing criterion")
@@ -157,8 +143,8 @@ def test_legend_overlay_stays_over_the_view_when_folders_fold(page: tuple[Any, S
     assert "strain" in session.overlay.caption
 
 
-def test_badge_heads_the_panel_with_the_verdict(page: tuple[Any, Session]) -> None:
-    tab, session = page
+def test_badge_heads_the_panel_with_the_verdict(page_session: tuple[Any, Session]) -> None:
+    tab, session = page_session
     badge = tab.get_by_role("status", name=BADGE_LABEL)
     tab.wait_for_function("() => document.body.innerText.includes('FAIL —')", timeout=30_000)
     text = badge.inner_text().strip()
