@@ -487,3 +487,20 @@ def test_pdf_never_fetches_an_external_resource(tmp_path: Path) -> None:
         server.shutdown()
         thread.join(5)
     assert pdf.startswith(b"%PDF-") and hits == []
+
+
+def test_a_stale_fea_is_named_not_reported_as_never_run() -> None:
+    """The dashboard passes the name of the design its last FEA was for when that FEA is
+    stale: the report says so (escaped), instead of "No FEA verification was run"."""
+    from notchtube.app.report import report_file
+    from notchtube.app.report._dashboard import dashboard_request
+
+    state = solve(Design.default(), 1.0)
+    stale = dashboard_request(state, "governing", fea_stale_for="<b>old</b> D1")
+    name, data = report_file(stale, "html")
+    text = data.decode()
+    assert name.endswith(".html")
+    assert "computed for an earlier design (&lt;b&gt;old&lt;/b&gt; D1)" in text
+    assert "No FEA verification was run" not in text
+    _, fresh = report_file(dashboard_request(state, "governing"), "html")
+    assert "No FEA verification was run" in fresh.decode()

@@ -332,7 +332,10 @@ class Session:
                     filename, data = review_file(state, colour_mode)
                 elif fmt in REPORT_DOWNLOADS:
                     pinned, fea = self.baseline.pinned, self.tools.fea_report_for(state.design)
-                    filename, data = report_download(state, colour_mode, fmt, pinned, fea)
+                    stale = self.tools.fea_stale_for(state.design)
+                    filename, data = report_download(
+                        state, colour_mode, fmt, pinned, fea, fea_stale_for=stale
+                    )
                 else:
                     filename, data = export_file(design, fmt)
                 task.check()

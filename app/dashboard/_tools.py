@@ -543,6 +543,15 @@ class ToolsPanel:
             return None
         return self.fea_report
 
+    def fea_stale_for(self, design: Design) -> str:
+        """The name of the design the last FEA was computed for when that is not
+        `design` (its result is stale), else ""."""
+        with self._results_lock:
+            result = self._results.get("fea")
+        if result is None or result.basis.mechanics_key() == design.mechanics_key():
+            return ""
+        return result.basis.name
+
     def show_results(self, design: Design) -> None:
         """Show each result as fresh (computed for `design`), applied (its Apply made
         `design`) or stale (computed for another design: greyed, with what changed, and

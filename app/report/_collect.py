@@ -54,6 +54,9 @@ class ReportRequest:
     --json` / `--out`), or None when none was run."""
     fea_source: str = ""
     """Where the FEA came from (untrusted: "run at refinement 2", a file name)."""
+    fea_stale_for: str = ""
+    """With no `fea`: the name of the earlier design the tab's last FEA was computed for
+    (untrusted), so the report says the FEA is stale rather than never run."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,6 +18,7 @@ def dashboard_request(
     colour_mode: str,
     baseline: Any = None,
     fea: dict[str, Any] | None = None,
+    fea_stale_for: str = "",
 ) -> ReportRequest:
     """The request for the pose of `state` (its design, tensions and branch) coloured by
     `colour_mode`; `baseline` is the pinned baseline (anything with a `.design`, or None)
@@ -34,6 +35,7 @@ def dashboard_request(
         baseline_source="" if base is None else f"pinned in the dashboard: {base.name}",
         fea=fea_report,
         fea_source="" if fea_report is None else "Verify with FEA in the dashboard",
+        fea_stale_for="" if fea_report is not None else fea_stale_for,
     )
 
 
@@ -43,10 +45,12 @@ def report_download(
     fmt: str,
     baseline: Any = None,
     fea: dict[str, Any] | None = None,
+    fea_stale_for: str = "",
 ) -> tuple[str, bytes]:
     """(file name, bytes) of the report download `fmt` ("report-html" or "report-pdf")."""
     from notchtube.app.report import report_file
 
     if state is None:
         raise ValueError("no pose solved yet")
-    return report_file(dashboard_request(state, colour_mode, baseline, fea), REPORT_DOWNLOADS[fmt])
+    request = dashboard_request(state, colour_mode, baseline, fea, fea_stale_for)
+    return report_file(request, REPORT_DOWNLOADS[fmt])

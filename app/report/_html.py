@@ -338,6 +338,12 @@ def fea_html(report: dict[str, Any]) -> str:
 
 def _fea(data: ReportData) -> str:
     req = data.request
+    if req.fea is None and req.fea_stale_for:
+        return (
+            '<p class="note">The last FEA of this dashboard tab was computed for an earlier '
+            f"design ({escape(req.fea_stale_for)}), not for this one, so it is not shown: "
+            "run Tools → Verify with FEA again, then download the report.</p>"
+        )
     if req.fea is None:
         return (
             '<p class="note">No FEA verification was run for this report (CLI: '
