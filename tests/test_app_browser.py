@@ -15,26 +15,13 @@ import numpy as np
 import pytest
 from notchtube.app.dashboard import Dashboard
 
-from tests.support.browser import number_box, open_tab
+from tests.support.browser import number_box, open_tab, readout
 
 SCREENSHOTS = Path(__file__).resolve().parent.parent / "docs" / "screenshots"
 
 pytestmark = [
     pytest.mark.filterwarnings("ignore::DeprecationWarning"),
 ]
-
-
-READOUT_JS = """() => {
-  let node = [...document.querySelectorAll('strong')]
-    .find((e) => e.textContent.includes('Bending angle'));
-  while (node && !node.innerText.includes('Solver:')) node = node.parentElement;
-  return node ? node.innerText : '';
-}"""
-
-
-def readout(page: Any) -> str:
-    """The whole Results summary as the browser shows it (angle, closure, solver line)."""
-    return page.evaluate(READOUT_JS)
 
 
 def canvas_pixels(page: Any) -> np.ndarray:

@@ -9,16 +9,9 @@ from typing import Any
 import pytest
 from notchtube.app.dashboard import Dashboard
 
-from tests.support.browser import number_box, open_tab
+from tests.support.browser import READOUT_JS, number_box, open_tab
 
 pytestmark = [pytest.mark.filterwarnings("ignore::DeprecationWarning")]
-
-READOUT_JS = """() => {
-  let node = [...document.querySelectorAll('strong')]
-    .find((e) => e.textContent.includes('Bending angle'));
-  while (node && !node.innerText.includes('Solver:')) node = node.parentElement;
-  return node ? node.innerText : '';
-}"""
 
 
 def tension(page: Any) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from notchtube.app.cli._inputs import check_outputs, load_design, writing
 from notchtube.app.cli._output import emit, progress_bar, to_json
@@ -83,11 +83,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     except SolverError as exc:
         sys.stderr.write(f"error: validate: {exc}\n")
         return 1
-    data = report.to_dict()
-    if args.out:
-        with writing("--out"):
-            atomic_write_text(args.out, to_json(data, indent=2) + "\n")
-        data["out"] = args.out
+    data = _write_out(args, report.to_dict())
     emit(args, data, lambda: validate_text(report))
     return 0 if data["all_met"] else 1
 
@@ -100,10 +96,16 @@ def _check_refinement(refinement: int) -> None:
 
 def _report(args: argparse.Namespace, result: FeaResult | CellResult) -> int:
     """Write the JSON report to --out (if given), then print JSON or the table."""
-    data = result.to_dict()
+    data = _write_out(args, result.to_dict())
+    emit(args, data, lambda: fea_text(result))
+    return 0
+
+
+def _write_out(args: argparse.Namespace, data: dict[str, Any]) -> dict[str, Any]:
+    """Write `data` as the JSON report to --out, atomically (if given); `data` with the
+    path added under "out"."""
     if args.out:
         with writing("--out"):
             atomic_write_text(args.out, to_json(data, indent=2) + "\n")
         data["out"] = args.out
-    emit(args, data, lambda: fea_text(result))
-    return 0
+    return data

@@ -80,6 +80,20 @@ def type_value(page: Any, label: str, value: str) -> None:
     box.press("Enter")
 
 
+READOUT_JS = """() => {
+  let node = [...document.querySelectorAll('strong')]
+    .find((e) => e.textContent.includes('Bending angle'));
+  while (node && !node.innerText.includes('Solver:')) node = node.parentElement;
+  return node ? node.innerText : '';
+}"""
+"""Page script: the whole Results summary as the browser shows it (angle to solver line)."""
+
+
+def readout(page: Any) -> str:
+    """The whole Results summary as the browser shows it (angle, closure, solver line)."""
+    return page.evaluate(READOUT_JS)
+
+
 def wait_for_text(page: Any, text: str, timeout_ms: int = 15_000) -> None:
     """Until the page's visible text contains `text`."""
     page.wait_for_function(
