@@ -387,7 +387,11 @@ GLB_UNITS = "m"
 
 def sidecar_bytes(design: Design, pattern: CutPattern) -> bytes:
     """JSON sidecar: the program version, the full design dict, the units of every file
-    format, the kerf mode of the paths, the stop teeth and the window table."""
+    format, the kerf mode of the paths, the stop teeth and the window table.
+
+    `stop_gap_drawn` is true only when at least one stop tooth is drawn (a stop gap > 0
+    shorter than some notch's width); a plain-notch pattern says false."""
+    teeth = sum(w.tooth is not None for w in pattern.windows)
     data = {
         "program": "notchtube",
         "version": program_version(),
@@ -414,10 +418,10 @@ def sidecar_bytes(design: Design, pattern: CutPattern) -> bytes:
             "kerf_mm": pattern.kerf_mm,
             "path_offset_mm": pattern.path_offset,
             "paths": pattern.kerf_text(),
-            "stop_gap_drawn": True,
+            "stop_gap_drawn": teeth > 0,
             "stop_gap_mm": pattern.stop_gap,
             "stop_width_mm": design.notches.stop_width if pattern.stop_gap > 0.0 else 0.0,
-            "stop_teeth": sum(w.tooth is not None for w in pattern.windows),
+            "stop_teeth": teeth,
             "windows": [
                 {
                     "notch": w.notch,

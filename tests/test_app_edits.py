@@ -8,6 +8,7 @@ from __future__ import annotations
 import html
 import io
 import json
+import math
 import re
 import zipfile
 from pathlib import Path
@@ -18,6 +19,7 @@ from notchtube.app.dashboard._edits import apply_edits
 from notchtube.app.dashboard._feedback import UPLOAD_TOAST_JS, mark_inputs_js
 from notchtube.solvers.design import (
     Design,
+    check_value,
     limits_for,
     mean_range,
     mean_value,
@@ -121,9 +123,12 @@ def test_depth_slider_over_a_graded_list_shifts_it(tab: Tab) -> None:
     assert _handle(tab, "notches.depth") == pytest.approx(mean)
     handle = tab.session.panels.controls["notches.depth"].handle
     lo, hi = limits_for(graded, "notches.depth")[:2]
-    # The slider's range is the means a shift can reach: the deepest notch at the limit.
-    assert (handle.min, handle.max) == pytest.approx(mean_range(graded, "notches.depth", lo, hi))
-    assert handle.max == pytest.approx(hi - (max(GRADED) - mean))
+    # The slider's range is the means a shift can reach: the deepest notch at the limit
+    # (shown to the 0.0001 mm step, past the exact range by float round-off at most).
+    exact = mean_range(graded, "notches.depth", lo, hi)
+    assert exact[0] - 1e-12 <= handle.min < exact[0] + 1e-4
+    assert exact[1] - 1e-4 < handle.max <= exact[1] + 1e-12
+    assert handle.max == pytest.approx(hi - (max(GRADED) - mean), abs=1e-4)
     tab.set("notches.depth", round(mean + 0.01, 4))
     depths = tab.session.design.notches.depth
     assert isinstance(depths, tuple)
@@ -176,7 +181,7 @@ def test_one_notch_value_is_set_in_place(tab: Tab) -> None:
     assert "Set the depth of notch 3 to 1.2 mm" in tab.status
     assert "**1.2**" in editor.values.content and "Per-notch list" in editor.values.content
     # The depth slider shows the mean of the list now.
-    assert _handle(tab, "notches.depth") == pytest.approx(sum(depths) / 12)
+    assert _handle(tab, "notches.depth") == round(sum(depths) / 12, 4)  # shown to the step
     editor.which.value = "Width (mm)"  # another key: the box follows, no edit
     assert editor.value.value == 0.25
     assert tab.session.wait_idle() and tab.session.design.notches.depths[2] == 1.2
@@ -228,13 +233,103 @@ def test_slider_ranges_follow_every_design_change(tab: Tab) -> None:
     design = tab.session.design
     for key in ("notches.depth", "tube.outer_diameter", "cables.bending_cable_offset"):
         rng = limits_for(design, key)
-        handle = controls[key].handle
-        assert (handle.min, handle.max) == pytest.approx((rng.lo, rng.hi)), key
-    assert controls["tube.outer_diameter"].handle.min == pytest.approx(2.61)
-    assert controls["cables.bending_cable_offset"].handle.max == pytest.approx(1.2)
+        handle = controls[key].handle  # the exact range, its ends on the step grid inside it
+        assert rng.lo - 1e-9 * rng.step <= handle.min < rng.lo + rng.step, key
+        assert rng.hi - rng.step < handle.max <= rng.hi + 1e-9 * rng.step, key
+    assert controls["tube.outer_diameter"].handle.min == 2.61  # shown exactly round
+    assert controls["cables.bending_cable_offset"].handle.max == 1.2
     tab.set("notches.width", 0.5)  # fewer notches fit in 360 deg
     count = controls["notches.count"].handle
     assert count.max == int(limits_for(tab.session.design, "notches.count").hi) < 37
+
+
+def _decimals(step: float) -> int:
+    """Decimal places of a step as written (0.005 -> 3, 500.0 -> 0)."""
+    text = f"{step:.12f}".rstrip("0")
+    return len(text.split(".")[1])
+
+
+def _round_to_step(value: float, step: float) -> bool:
+    """`value` is a multiple of `step` written with no more decimals than the step."""
+    return value == round(value, _decimals(step)) and abs(value / step - round(value / step)) < 1e-9
+
+
+def test_rounded_bounds_stay_inside_what_validation_accepts() -> None:
+    from notchtube.app.dashboard._controls import rounded_bounds
+
+    noisy = 1.65 - 0.1  # 1.5499999999999998: inner radius minus cable radius
+    assert noisy < 1.55
+    assert rounded_bounds(0.0, noisy, 0.01) == (0.0, 1.54)  # 1.55 would be past the bound
+    assert rounded_bounds(0.0, noisy, 0.01, lambda v: v <= 1.55) == (0.0, 1.55)  # it validates
+    assert rounded_bounds(0.2 + 0.1, 1.0, 0.1) == (0.4, 1.0)  # 0.3 < 0.30000000000000004
+    assert rounded_bounds(0.2 + 0.1, 1.0, 0.1, lambda v: v > 0.2) == (0.3, 1.0)
+    assert rounded_bounds(0.03, math.pi / 4, 0.005) == (0.03, 0.785)  # not 0.7853981633966629
+    assert rounded_bounds(0.1234, 0.1236, 0.01) == (0.1234, 0.1236)  # narrower than a step
+    assert rounded_bounds(1.2448559, 1.2448559, 0.0001) == (1.2449, 1.2449)  # one point
+
+
+def test_slider_ends_are_shown_round_and_inside_the_limits(tab: Tab) -> None:
+    controls = tab.session.panels.controls
+    design = tab.session.design
+    width, cable = limits_for(design, "notches.width"), limits_for(design, "cables.cable_diameter")
+    assert width.hi == pytest.approx(math.pi / 4) and width.hi != 0.785
+    assert cable.hi != 0.2 and cable.hi == pytest.approx(0.2)  # 0.20000000000000018
+    assert controls["notches.width"].handle.max == 0.785  # floor(pi/4 / 0.005) steps
+    assert controls["cables.cable_diameter"].handle.max == 0.2
+    for tube in (None, (2.7, 2.33), (4.1, 3.3)):
+        if tube is not None:
+            tab.session.change_tube(*tube)
+            assert tab.session.wait_idle()
+        retubed = tab.session.design
+        for key, control in controls.items():
+            if control.spec.kind != "slider":
+                continue
+            rng, handle = limits_for(retubed, key), control.handle
+            value = control.shown(retubed)  # a range always holds the design's own value
+            assert _round_to_step(handle.min, rng.step) or handle.min == value, key
+            assert _round_to_step(handle.max, rng.step) or handle.max == value, key
+            assert handle.max - handle.min <= rng.hi - rng.lo + 1e-9 * rng.step, key
+            for end in (handle.min, handle.max):  # what the slider offers validates
+                check_value(retubed, key, end)  # the key's own rule (tube keys: no more)
+                if not key.startswith("tube."):
+                    retubed.with_values({key: end})  # and every cross-key rule
+    offset = limits_for(tab.session.design, "cables.bending_cable_offset")
+    assert offset.hi == 1.65 - 0.1 < 1.55  # float round-off below the 1.55 mm limit
+    assert controls["cables.bending_cable_offset"].handle.max == 1.55  # kept: it validates
+
+
+def test_a_shifted_graded_list_is_shown_to_the_step_and_kept_exact(tab: Tab) -> None:
+    graded = [1.2, 1.2345678, *GRADED[2:]]
+    tab.session.upload_design("g.json", json.dumps({"notches": {"depth": graded}}).encode())
+    assert tab.session.wait_idle()
+    design = tab.session.design
+    mean = sum(graded) / 12
+    control = tab.session.panels.controls["notches.depth"]
+    assert round(mean, 4) != mean and control.handle.value == round(mean, 4)
+    exact = mean_range(design, "notches.depth", *limits_for(design, "notches.depth")[:2])
+    handle = control.handle
+    assert (handle.min, handle.max) == (math.ceil(exact[0] * 1e4) / 1e4, int(exact[1] * 1e4) / 1e4)
+    editor = tab.session.panels.notch_editor
+    assert "1.2346" in editor.values.content and "1.23457" not in editor.values.content
+
+    tab.set("notches.depth", handle.max)  # the deepest notch to (just below) its limit
+    depths = tab.session.design.notches.depth
+    assert [b - a for a, b in zip(graded, depths, strict=True)] == pytest.approx(
+        [handle.max - mean] * 12, abs=1e-9
+    )  # the design holds the exact shift: only the display is rounded
+    assert max(depths) <= limits_for(design, "notches.depth").hi
+    shown = re.findall(r"\d+\.\d+", editor.values.content.split(":", 1)[1])
+    assert shown == [f"{d:.4f}".rstrip("0").rstrip(".") for d in depths]
+    assert any(len(repr(d).split(".")[1]) > 4 for d in depths)  # exact values are longer
+    assert control.handle.value == round(sum(depths) / 12, 4)
+
+    # Validation keeps the exact limit: a mean past the slider's end shifts only up to it.
+    tab.probe.set_value("Notch depth (mm)", 1.5)
+    words = "would take a value past its limit"
+    assert tab.probe.wait_for(lambda p: words in html.unescape(str(p.markdown)))
+    assert tab.session.wait_idle()
+    assert max(tab.session.design.notches.depth) == pytest.approx(1.44, abs=1e-12)
+    assert "would take a value past its limit" in tab.status
 
 
 # -- 5. the same default pose and the same file set as the CLI --------------------------------

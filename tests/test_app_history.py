@@ -12,6 +12,7 @@ import urllib.request
 import zlib
 from typing import Any
 
+import numpy as np
 import pytest
 from notchtube.app.dashboard import Dashboard
 from notchtube.app.dashboard._page import js_string
@@ -230,3 +231,52 @@ def test_baseline_pin_compare_swap_and_clear(tab: Tab) -> None:
     assert s.baseline.pinned is None and not s.baseline.ghost_shown
     assert s.baseline.readout.content == ""
     assert eventually(lambda: s.plots.baseline is None, 10)
+
+
+def _inside(box: np.ndarray, low: Any, high: Any) -> bool:
+    return bool(
+        np.all(box[0] >= np.asarray(low) - 1e-6) and np.all(box[1] <= np.asarray(high) + 1e-6)
+    )
+
+
+def test_baseline_ghost_stands_beside_the_tube_and_the_fe_skin(tab: Tab) -> None:
+    """The ghost is the baseline bent to its pinned pose, standing left (-x) of everything
+    the current design can sweep (straight to fully closed) and of the FE skin, never over
+    the tube; the camera frames it, and clearing it frames the segment alone again."""
+    from notchtube.app.dashboard._baseline import BASELINE_GAP_OD
+    from notchtube.app.dashboard._scene import fea_skin
+    from notchtube.geometry import bend_tube, tube_mesh
+
+    s = tab.session
+    tab.set("cables.bending_tension", 2.0)
+    s.pin_baseline()
+    tab.set("cables.bending_tension", 1.0)
+    assert eventually(lambda: s.scene.baseline_shown)
+    settle(tab)
+    scene, pinned = s.scene, s.baseline.pinned
+    sweep = scene._framing  # the current design's sweep box, every pose, gripper included
+    box = scene.baseline_box
+    od = pinned.design.tube.outer_diameter
+    gap = sweep.low[0] - box[1, 0]
+    assert gap == pytest.approx(BASELINE_GAP_OD * od, rel=1e-4)  # left of the whole sweep
+    assert _inside(box, scene.camera_framing.low, scene.camera_framing.high)
+    bent = bend_tube(tube_mesh(pinned.design), pinned.state.chain).vertices
+    extent = bent.max(axis=0) - bent.min(axis=0)  # the pinned pose: bent at 2 N
+    np.testing.assert_allclose(box[1] - box[0], extent, atol=1e-4)
+    now = bend_tube(tube_mesh(s.design), s.state.chain).vertices  # the 1 N pose on screen
+    assert extent[0] > np.ptp(now[:, 0]) > od  # the ghost is bent further than the tube
+
+    # an FE skin beside the tube pushes the ghost further left, clear of it
+    mesh = tube_mesh(s.design)
+    skin = fea_skin(s.design, mesh.vertices, mesh.faces, np.zeros(len(mesh.vertices)))
+    scene.show_fea_skin(skin, True)
+    skin_left = skin.position[0] + float(np.min(skin.vertices[:, 0]))
+    assert scene.baseline_box[1, 0] == pytest.approx(skin_left - BASELINE_GAP_OD * od, rel=1e-4)
+    assert _inside(scene.baseline_box, scene.camera_framing.low, scene.camera_framing.high)
+    scene.remove_fea_skin()
+    np.testing.assert_allclose(scene.baseline_box, box, atol=1e-9)  # back beside the sweep
+
+    s.clear_baseline()
+    settle(tab)
+    assert not scene.baseline_shown and scene.baseline_box is None
+    assert scene.camera_framing == scene._framing  # the segment alone again

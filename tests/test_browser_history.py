@@ -3,9 +3,11 @@ Playwright, tests/support/browser.py)."""
 
 from __future__ import annotations
 
+import io
 import re
 from typing import Any
 
+import numpy as np
 import pytest
 from notchtube.app.dashboard import Dashboard
 
@@ -167,3 +169,70 @@ def test_baseline_pin_swap_and_clear_show_both_designs(page: Any) -> None:
         timeout=15_000,
     )
     wait_text(page, "Cleared the baseline.")
+
+
+def canvas_pixels(page: Any) -> np.ndarray:
+    """RGB pixels of the 3D canvas region as the browser shows it (labels included)."""
+    from PIL import Image
+
+    png = page.locator("canvas").first.screenshot()
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def stable_pixels(page: Any) -> np.ndarray:
+    """The canvas once two screenshots 0.5 s apart agree (software WebGL has drawn)."""
+    last = canvas_pixels(page)
+    for _ in range(20):
+        page.wait_for_timeout(500)
+        now = canvas_pixels(page)
+        if np.array_equal(now, last):
+            return now
+        last = now
+    raise AssertionError("the 3D view did not settle")
+
+
+def test_the_baseline_ghost_leaves_the_current_tube_colours_unchanged(
+    page_session: tuple[Any, Any],
+) -> None:
+    """Pinned at 2 N and moved to 1 N: the ghost is drawn (pixels change where it is), but
+    every pixel of the current tube's stress colours is the same with the ghost shown as
+    with it hidden (the old ghost lay over the tube and tinted it blue)."""
+    page, session = page_session
+    type_value(page, "Bending tension (N)", "2")
+    wait_tension(page, "2.00")
+    button(page, "Pin as baseline").click()
+    wait_text(page, "Compared with the baseline")
+    type_value(page, "Bending tension (N)", "1")
+    wait_tension(page, "1.00")
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('tr')].some((r) => r.innerText.startsWith('Check')"
+        " && /(PASS|FAIL)\\s+(PASS|FAIL)/.test(r.innerText))",
+        timeout=60_000,
+    )
+    scene = session.scene
+    for _ in range(100):
+        if scene.baseline_shown:
+            break
+        page.wait_for_timeout(100)
+    assert scene.baseline_shown and session.wait_idle(30)
+    shown = stable_pixels(page)
+    scene._baseline_node.visible = False  # the same camera, the ghost and its label hidden
+    scene._baseline_label.visible = False
+    hidden = stable_pixels(page)
+    scene._baseline_node.visible = scene._baseline_label.visible = True
+
+    # the free 3D view: under the legend overlay's strip, left of the control panel and
+    # right of the orientation gizmo in the bottom-left corner
+    height, width = shown.shape[:2]
+    view = (slice(int(0.15 * height), height), slice(80, int(0.68 * width)))
+    shown, hidden = shown[view], hidden[view]
+    changed = np.any(np.abs(shown - hidden) > 4, axis=2)
+    assert changed.mean() > 0.002, "the ghost is not drawn"
+    # the tube's stress colours (viridis / magenta: saturated; the grid, the straight
+    # ghost, the gripper and the page are grey or white; the cables are thin lines)
+    tube = (hidden.max(axis=2) - hidden.min(axis=2)) > 60
+    assert tube.mean() > 0.002, "no coloured tube pixels found"
+    assert not np.any(changed & tube), f"{np.sum(changed & tube)} tube pixels tinted"
+    # and the ghost stands apart: every changed pixel is left of the tube's pixels
+    tube_left = np.nonzero(tube.any(axis=0))[0].min()
+    assert np.nonzero(changed.any(axis=0))[0].max() < tube_left

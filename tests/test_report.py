@@ -291,6 +291,56 @@ def test_pdf_text_names_the_design_and_sections(report: Any, tmp_path: Path) -> 
         assert heading in text
 
 
+def pdf_destinations(pdf: bytes, folder: Path) -> dict[str, int]:
+    """Element id -> page number (1-based) of every named destination in `pdf` (WeasyPrint
+    writes one per id, at the element's top), read back with poppler's pdfinfo."""
+    tool = shutil.which("pdfinfo")
+    assert tool, "pdfinfo is missing: scripts/test installs poppler-utils"
+    source = folder / "dests.pdf"
+    source.write_bytes(pdf)
+    out = subprocess.run(
+        [tool, "-dests", str(source)], check=True, capture_output=True, text=True
+    ).stdout
+    found = {}
+    for line in out.splitlines()[1:]:
+        page, _, rest = line.strip().partition(" ")
+        if page.isdigit() and rest.endswith('"'):
+            found[rest[rest.rindex('"', 0, -1) + 1 : -1]] = int(page)
+    return found
+
+
+def pdf_page_text(pdf: Path, page: int) -> str:
+    tool = shutil.which("pdftotext")
+    assert tool, "pdftotext is missing: scripts/test installs poppler-utils"
+    args = [tool, "-f", str(page), "-l", str(page), str(pdf), "-"]
+    return subprocess.run(args, check=True, capture_output=True, text=True).stdout
+
+
+@pytest.mark.parametrize("variant", ["fixture", "no-baseline", "20-notches"])
+def test_pdf_keeps_each_figure_heading_on_the_page_of_its_figure(
+    variant: str, report: Any, tmp_path: Path
+) -> None:
+    """The cut-pattern, views and plots headings never end a page whose figures follow on
+    the next (three layouts: the sections fall at different heights)."""
+    if variant == "fixture":
+        pdf = report.pdf
+    else:
+        base = None if variant == "no-baseline" else Design.default()
+        d = Design.default().with_values({"notches.count": 20} if base else {})
+        pdf = build_report(ReportRequest(d, source="tests", baseline=base), pdf=True).pdf
+    dests = pdf_destinations(pdf, tmp_path)
+    views = sorted(name for name in dests if name.startswith("view-"))
+    plots = sorted(name for name in dests if name.startswith("plot-"))
+    assert len(views) >= 2 and len(plots) == 4
+    for section, figures, heading in (
+        ("cut-pattern", ["cut-pattern-figure"], "Cut pattern"),
+        ("views", views, "Rendered views"),
+        ("plots", plots, "Plots"),
+    ):
+        assert {dests[f] for f in figures} == {dests[section]}, (variant, section, dests)
+        assert heading in pdf_page_text(tmp_path / "dests.pdf", dests[section]).splitlines()
+
+
 # -- CLI ---------------------------------------------------------------------------------
 def run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
     code = main(args)

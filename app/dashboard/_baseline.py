@@ -5,7 +5,9 @@
   of its check (governing criterion as value / limit, verdict), side by side with the
   difference;
 - `BaselineView`: the pinned baseline of one tab, its comparison readout and its ghost in
-  the 3D view (scene node ``/baseline``, translucent, over the current tube).
+  the 3D view (`BaselineGhost`: scene node ``/baseline``, translucent, standing beside the
+  current tube on the -x side, never over it, so the current tube keeps exactly the
+  colours of the legend; `SceneView.show_baseline` places it).
 
 Pin, swap and clear are one call each; what needs computing (the baseline's check, its
 plot overlay (`_plots.plot_baseline`, drawn by `Plots.set_baseline`) and its bent mesh)
@@ -18,7 +20,7 @@ import math
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import viser
@@ -30,10 +32,60 @@ from notchtube.solvers.stress import LoadResponse
 
 BASELINE_NODE = "/baseline"
 """Scene node of the baseline ghost."""
+BASELINE_LABEL_NODE = "/baseline_label"
+"""Scene label naming the baseline ghost."""
 BASELINE_RGB = (40, 110, 230)
 BASELINE_OPACITY = 0.35
+BASELINE_GAP_OD = 1.5
+"""The ghost's right-most point stands this many of its own outer diameters left (-x) of
+whatever is left-most beside the current tube (its sweep, or the FE skin when shown): the
+segment bends towards +x, so nothing of the current design ever comes near it."""
 BASELINE_LABEL = "baseline"
 """Legend prefix of the baseline's curves in the plots."""
+GHOST_NAME_CHARS = 60
+"""Longest part of the baseline's name shown in its scene label."""
+
+
+@dataclass(frozen=True, eq=False)
+class BaselineGhost:
+    """The baseline bent to its pinned pose, ready for the scene (no viser calls)."""
+
+    vertices: np.ndarray
+    """(V, 3) float32 mm, in the tube frame (base at the origin)."""
+    faces: np.ndarray
+    """(F, 3) uint32 vertex indices."""
+    label: str
+    """Plain text of its scene label (no markup: a scene label is not Markdown)."""
+
+    def position(self, free_left_x: float) -> tuple[float, float, float]:
+        """mm, node position that puts the ghost's right-most point `BASELINE_GAP_OD` of
+        its outer diameters left of `free_left_x` (mm), level with the base."""
+        width = float(np.ptp(self.vertices[:, 1])) if len(self.vertices) else 0.0
+        right = float(np.max(self.vertices[:, 0])) if len(self.vertices) else 0.0
+        return (free_left_x - BASELINE_GAP_OD * width - right, 0.0, 0.0)
+
+
+def baseline_ghost(state: State) -> BaselineGhost:
+    """The ghost of a pinned design at its pose (bent as-cut tube mesh)."""
+    bent = bend_tube(tube_mesh(state.design), state.chain)
+    name = " ".join(state.design.name.split())
+    if len(name) > GHOST_NAME_CHARS:
+        name = name[: GHOST_NAME_CHARS - 1] + "…"
+    return BaselineGhost(
+        vertices=np.asarray(bent.vertices, dtype=np.float32),
+        faces=np.asarray(bent.faces, dtype=np.uint32),
+        label=f"Baseline: {name} (Θ {math.degrees(state.bending_angle):.1f}°)",
+    )
+
+
+class GhostHost(Protocol):
+    """Where the ghost is drawn (`SceneView`)."""
+
+    def show_baseline(self, ghost: BaselineGhost) -> None:
+        """Draw `ghost` beside the current tube (replacing an earlier one)."""
+
+    def remove_baseline(self) -> None:
+        """Remove the ghost (no-op without one)."""
 
 
 @dataclass(frozen=True)
@@ -139,15 +191,20 @@ class BaselineView:
     `pin`, `clear` and `show_current` are cheap (callback or live-worker threads);
     `refresh` computes on the analysis worker."""
 
-    def __init__(self, gui: viser.GuiApi, scene: viser.SceneApi) -> None:
+    def __init__(self, gui: viser.GuiApi, scene: GhostHost | None = None) -> None:
         self.scene = scene
+        """Where the ghost is drawn (`attach`)."""
         self.readout = gui.add_markdown("")
         self._lock = threading.Lock()
         self._pinned: Pinned | None = None
         self._current: Snapshot | None = None
         self._current_check: tuple[Design, dict[str, Any]] | None = None
-        self._ghost: Any = None
+        self._ghost: BaselineGhost | None = None
         self._ghost_for: Pinned | None = None
+
+    def attach(self, scene: GhostHost) -> None:
+        """Draw the ghost in `scene` (the tab's `SceneView`, made after the panel)."""
+        self.scene = scene
 
     @property
     def pinned(self) -> Pinned | None:
@@ -167,8 +224,8 @@ class BaselineView:
         with self._lock:
             self._pinned = None
             ghost, self._ghost, self._ghost_for = self._ghost, None, None
-        if ghost is not None:
-            ghost.remove()
+        if ghost is not None and self.scene is not None:
+            self.scene.remove_baseline()
         self.readout.content = ""
 
     def show_current(self, state: State, pose: LoadResponse) -> None:
@@ -222,22 +279,13 @@ class BaselineView:
         return pinned.overlay
 
     def _push_ghost(self, pinned: Pinned) -> None:
-        bent = bend_tube(tube_mesh(pinned.design), pinned.state.chain)
-        vertices = bent.vertices.astype(np.float32)
-        faces = bent.faces.astype(np.uint32)
+        ghost = baseline_ghost(pinned.state)
         with self._lock:
-            if self._pinned is not pinned:
+            if self._pinned is not pinned or self.scene is None:
                 return
-            self._ghost_for = pinned  # the same name replaces an earlier ghost node
-            self._ghost = self.scene.add_mesh_simple(
-                BASELINE_NODE,
-                vertices,
-                faces,
-                color=BASELINE_RGB,
-                opacity=BASELINE_OPACITY,
-                cast_shadow=False,
-                receive_shadow=False,
-            )
+            self._ghost_for = pinned
+            self._ghost = ghost
+            self.scene.show_baseline(ghost)  # replaces an earlier ghost node
 
     def _show(self) -> None:
         with self._lock:
@@ -253,5 +301,10 @@ class BaselineView:
 
     @property
     def ghost_shown(self) -> bool:
-        """True while the ghost node exists (tests)."""
+        """True while the ghost is drawn (tests)."""
         return self._ghost is not None
+
+    @property
+    def ghost(self) -> BaselineGhost | None:
+        """The ghost drawn, or None."""
+        return self._ghost

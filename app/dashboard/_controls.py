@@ -242,14 +242,100 @@ def parse_numbers(key: str, text: str) -> list[float]:
     return values
 
 
+MAX_DECIMALS = 12
+"""Most decimal places a shown number keeps (below the 1e-12 rounding of per-notch lists)."""
+
+
+def step_decimals(step: float) -> int:
+    """Decimal places of a slider `step` (0.005 -> 3, 0.1 -> 1, 500 -> 0), at most
+    `MAX_DECIMALS`: the precision a number of that key is shown with."""
+    digits = 0
+    while digits < MAX_DECIMALS and abs(step - round(step, digits)) > 1e-9 * abs(step):
+        digits += 1
+    return digits
+
+
+def shown_number(value: float, step: float) -> float:
+    """`value` rounded to the decimals of `step`, for display only (0.30000000000000004
+    -> 0.3, a list mean 1.2448559 -> 1.2449 for a 0.0001 mm step); never validated."""
+    return round(float(value), step_decimals(step)) + 0.0  # + 0.0: no -0.0
+
+
+def number_text(value: float, step: float) -> str:
+    """`value` as text with at most the decimals of `step`, trailing zeros dropped."""
+    text = f"{shown_number(value, step):.{step_decimals(step)}f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text == "-0" else text
+
+
+NOISE = 1e-9
+"""Fraction of a grid unit by which an exact bound may miss a round end through float
+round-off (1.5499999999999998 for 1.65 - 0.1); such an end is kept when it validates."""
+
+
+def _inward(
+    lo: float, hi: float, unit: float, decimals: int, valid: Callable[[float], bool]
+) -> tuple[float, float] | None:
+    """(lo, hi) moved inward onto multiples of `unit` (cleaned to `decimals` places). An
+    end outside the exact bound is stepped inside, unless it misses the bound by float
+    round-off only and `valid` accepts it (validation keeps exact limits: this never
+    offers a value it rejects). None when no multiple of `unit` lies inside."""
+    low = round(math.ceil(lo / unit - 1e-6) * unit, decimals)
+    if low < lo and not (lo - low <= NOISE * unit and valid(low)):
+        low = round(low + unit, decimals)
+    high = round(math.floor(hi / unit + 1e-6) * unit, decimals)
+    if high > hi and not (high - hi <= NOISE * unit and valid(high)):
+        high = round(high - unit, decimals)
+    return (low + 0.0, high + 0.0) if low <= high else None
+
+
+def rounded_bounds(
+    lo: float, hi: float, step: float, valid: Callable[[float], bool] = lambda _v: False
+) -> tuple[float, float]:
+    """The slider ends shown for the exact range [lo, hi]: moved inward onto the `step`
+    grid (0.20000000000000018 -> 0.2, 0.7853981633966629 -> 0.785 for a 0.005 step), so
+    every value the slider offers still passes validation, which keeps the exact limits;
+    `valid(value)` says whether a round end just outside [lo, hi] by float round-off
+    validates. A range with no multiple of the step inside takes the next finer decimal
+    that fits; a single point (lo == hi, a list as wide as its range) is rounded like a
+    value."""
+    if lo == hi:
+        return shown_number(lo, step), shown_number(hi, step)
+    decimals = step_decimals(step)
+    grids = [(step, decimals)] + [(10.0**-d, d) for d in range(decimals + 1, MAX_DECIMALS + 1)]
+    for unit, places in grids:
+        ends = _inward(lo, hi, unit, places, valid)
+        if ends is not None:
+            return ends
+    return lo, hi
+
+
+def _validates(spec: ControlSpec, design: Design, value: float) -> bool:
+    """Whether moving the slider of `spec` to `value` gives a valid design (a per-notch
+    list shifted to that mean in full, else the key set to it)."""
+    try:
+        if per_notch_key(spec.key) and is_list(design, spec.key):
+            shift = shift_to_mean(design, spec.key, value)
+            if shift.limited:
+                return False
+            design.with_values({spec.key: list(shift.values)})
+        else:
+            design.with_values({spec.key: value})
+    except DesignError:
+        return False
+    return True
+
+
 def slider_bounds(spec: ControlSpec, design: Design) -> tuple[float, float]:
     """(lo, hi) of a slider for `design`: the key's range (`limits_for`), or for a
-    per-notch list the means a shift of the whole list can reach within it."""
+    per-notch list the means a shift of the whole list can reach within it; moved inward
+    onto the key's step for display (`rounded_bounds`)."""
     rng = spec.slider_range(design)
     lo, hi = rng.lo, rng.hi
     if per_notch_key(spec.key) and is_list(design, spec.key):
         lo, hi = mean_range(design, spec.key, lo, hi)
-    return lo, hi
+    return rounded_bounds(lo, hi, rng.step, lambda value: _validates(spec, design, value))
 
 
 class Control:
@@ -293,7 +379,9 @@ class Control:
             return int(value)
         if spec.kind == "dropdown":
             return str(value)
-        return float(_mean(value))
+        if isinstance(value, tuple):  # the mean of a per-notch list, rounded for display
+            return shown_number(_mean(value), limit(spec.key).step)
+        return float(value)
 
     def shown(self, design: Design) -> Any:
         """The value this control displays for `design` (the mean of a per-notch list)."""

@@ -134,7 +134,7 @@ class HistoryBar:
             "Baseline",
             BASELINE_BUTTONS,
             hint="Pin the current design as a baseline to compare with (drawn translucent "
-            "blue); Swap makes it the current design",
+            "blue beside the tube, left); Swap makes it the current design",
         )
         self.steps = gui.add_markdown("")
         self.share = gui.add_text(

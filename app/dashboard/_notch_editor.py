@@ -13,7 +13,7 @@ from collections.abc import Callable
 from typing import Any
 
 import viser
-from notchtube.app.dashboard._controls import Edit, number, offered
+from notchtube.app.dashboard._controls import Edit, number, number_text, offered
 from notchtube.solvers.design import (
     Design,
     DesignError,
@@ -34,17 +34,24 @@ PER_NOTCH_INPUTS: tuple[tuple[str, str], ...] = (
 KEY_LABEL = "Per-notch key"
 NOTCH_LABEL = "Notch number"
 VALUE_LABEL = "Value at this notch"
+VALUE_STEP = 0.0001
+"""Step of the value box, mm or deg: it shows (and takes) four decimals."""
 _KEYS = {label: key for key, label in PER_NOTCH_INPUTS}
 _LABELS = {key: label for key, label in PER_NOTCH_INPUTS}
 
 
 def values_markdown(design: Design, key: str, index: int) -> str:
-    """The whole list of `key` (base first), the selected value (0-based `index`) bold."""
+    """The whole list of `key` (base first), the selected value (0-based `index`) bold;
+    each value shown to the key's slider step or the value box's `VALUE_STEP`, whichever
+    is finer (a list shifted by the scalar slider holds values such as 1.2062944; the
+    design keeps them exactly)."""
     values = notch_values(design, key)
-    unit = limit(key).unit
+    lim = limit(key)
+    unit = lim.unit
     if not values:
         return f"*{_LABELS[key]}: none (a single notch has no ring after it).*"
-    cells = [f"**{v:g}**" if j == index else f"{v:g}" for j, v in enumerate(values)]
+    texts = [number_text(v, min(lim.step, VALUE_STEP)) for v in values]
+    cells = [f"**{t}**" if j == index else t for j, t in enumerate(texts)]
     what = "ring after notch" if key == "notches.spacing" else "notch"
     if is_list(design, key):
         head = f"Per-notch list, {what} 1 → {len(values)} ({unit})"
@@ -68,7 +75,7 @@ class NotchEditor:
         self.index = gui.add_number(
             NOTCH_LABEL, 1, min=1, max=max(1, design.notches.count), step=1, hint="1 = base"
         )
-        self.value = gui.add_number(VALUE_LABEL, 0.0, step=0.0001, hint="Set this notch only")
+        self.value = gui.add_number(VALUE_LABEL, 0.0, step=VALUE_STEP, hint="Set this notch only")
         self.values = gui.add_markdown("")
         self.which.on_update(lambda _e: self._select())
         self.index.on_update(lambda _e: self._select())

@@ -1,5 +1,7 @@
 """The 3D scene of one browser tab: the bent tube coloured in notch bands, gripper, cables,
-load arrow, straight ghost, a subdued millimetre floor grid, the FE skin and the camera.
+load arrow, straight ghost, a subdued millimetre floor grid, the FE skin, the baseline
+ghost and the camera. The FE skin and the baseline ghost stand beside the tube on the -x
+side (the segment bends towards +x), never over it, so nothing tints the tube's colours.
 
 `colouring` picks each scene part's colour for a colour mode (the governing criterion by
 default; geometry.colours holds the scales); `prepare` turns a solved state into arrays on
@@ -12,7 +14,7 @@ solve or validate designs.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import viser
@@ -47,6 +49,9 @@ from notchtube.geometry.colours import (
 from notchtube.solvers.bending import State, bending_cable_points, jaw_point, segment_model
 from notchtube.solvers.chain import Chain
 from notchtube.solvers.design import Design
+
+if TYPE_CHECKING:
+    from notchtube.app.dashboard._baseline import BaselineGhost
 
 BENDING_CABLE_RGB = (40, 90, 220)
 GRIPPER_CABLE_RGB = (230, 140, 20)
@@ -443,6 +448,13 @@ class SceneView:
         self._load_label: Any = None
         self._fea: Any = None
         self._fea_label: Any = None
+        self._fea_box: np.ndarray | None = None
+        """(2, 3) mm, the FE skin's world bounding box (low, high) while shown."""
+        self._baseline: BaselineGhost | None = None
+        self._baseline_node: Any = None
+        self._baseline_label: Any = None
+        self.baseline_box: np.ndarray | None = None
+        """(2, 3) mm, the baseline ghost's world bounding box (low, high) while shown."""
         # Software WebGL (2 cores) pays per pixel for environment lighting, shadow maps,
         # extra lights and the shader grid: one ambient and one key light, no shadows,
         # and a grid only where the segment can reach (measured ~5x cheaper per frame).
@@ -489,11 +501,11 @@ class SceneView:
             anchor="bottom-left",
             visible=visible,
         )
-        if self._framing is not None:
-            low = np.asarray(skin.vertices.min(axis=0), dtype=float) + skin.position
-            high = np.asarray(skin.vertices.max(axis=0), dtype=float) + skin.position
-            corners = np.array([self._framing.low, self._framing.high, low, high])
-            self._frame_camera(frame_points(corners, self._framing.reach_mm, LEGEND_FEA_FRACTION))
+        low = np.asarray(skin.vertices.min(axis=0), dtype=float) + skin.position
+        high = np.asarray(skin.vertices.max(axis=0), dtype=float) + skin.position
+        self._fea_box = np.array([low, high])
+        self._place_baseline()  # left of the skin now
+        self._frame_all()
         if self.fea_legend is not None:
             self.fea_legend.show_fea(skin, None if skin.scale is None else _legend(skin.scale))
 
@@ -511,10 +523,91 @@ class SceneView:
         self._fea.remove()
         self._fea_label.remove()
         self._fea = self._fea_label = None
-        if self._framing is not None and self.camera_framing != self._framing:
-            self._frame_camera(self._framing)
+        self._fea_box = None
+        self._place_baseline()
+        self._frame_all()
         if self.fea_legend is not None:
             self.fea_legend.show_fea(None, None)
+
+    # -- baseline ghost -------------------------------------------------------------------
+    @property
+    def baseline_shown(self) -> bool:
+        """True while a baseline ghost node exists."""
+        return self._baseline_node is not None
+
+    def show_baseline(self, ghost: BaselineGhost) -> None:
+        """Draw the pinned baseline's `ghost` (translucent, with a label) beside the tube,
+        replacing an earlier one, and widen the camera framing to include it."""
+        from notchtube.app.dashboard._baseline import (
+            BASELINE_LABEL_NODE,
+            BASELINE_NODE,
+            BASELINE_OPACITY,
+            BASELINE_RGB,
+        )
+
+        self.remove_baseline(reframe=False)
+        self._baseline = ghost
+        self._baseline_node = self.scene.add_mesh_simple(
+            BASELINE_NODE,
+            ghost.vertices,
+            ghost.faces,
+            color=BASELINE_RGB,
+            opacity=BASELINE_OPACITY,
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+        self._baseline_label = self.scene.add_label(
+            BASELINE_LABEL_NODE, ghost.label, anchor="bottom-center"
+        )
+        self._place_baseline()
+        self._frame_all()
+
+    def remove_baseline(self, reframe: bool = True) -> None:
+        """Remove the baseline ghost and its label (no-op without one); frame the rest."""
+        if self._baseline_node is None:
+            return
+        self._baseline_node.remove()
+        self._baseline_label.remove()
+        self._baseline = self._baseline_node = self._baseline_label = None
+        self.baseline_box = None
+        if reframe:
+            self._frame_all()
+
+    def _free_left_x(self) -> float | None:
+        """mm, the left-most x of what stands at the tube: its sweep (straight to fully
+        closed) and the FE skin when shown; None before the first frame."""
+        if self._framing is None:
+            return None
+        left = float(self._framing.low[0])
+        if self._fea_box is not None:
+            left = min(left, float(self._fea_box[0, 0]))
+        return left
+
+    def _place_baseline(self) -> None:
+        """Move the ghost and its label beside what stands at the tube."""
+        ghost, left = self._baseline, self._free_left_x()
+        if ghost is None or left is None:
+            return
+        position = np.asarray(ghost.position(left), dtype=float)
+        low = ghost.vertices.min(axis=0).astype(float) + position
+        high = ghost.vertices.max(axis=0).astype(float) + position
+        self.baseline_box = np.array([low, high])
+        self._baseline_node.position = tuple(float(c) for c in position)
+        top = (0.5 * (low[0] + high[0]), 0.0, float(high[2]))
+        self._baseline_label.position = tuple(float(c) for c in top)
+
+    def _frame_all(self) -> None:
+        """Frame the sweep together with the FE skin and the baseline ghost when shown."""
+        if self._framing is None:
+            return
+        boxes = [b for b in (self._fea_box, self.baseline_box) if b is not None]
+        framing = self._framing
+        if boxes:
+            corners = np.concatenate([np.array([framing.low, framing.high]), *boxes])
+            top = LEGEND_FEA_FRACTION if self._fea_box is not None else LEGEND_FRACTION
+            framing = frame_points(corners, framing.reach_mm, top)
+        if self.camera_framing != framing:
+            self._frame_camera(framing)
 
     def push(self, frame: SceneFrame, *, show_ghost: bool, show_cables: bool) -> None:
         """Send a frame (node reuse: poses, vertices and colours are updated in place)."""
@@ -541,7 +634,8 @@ class SceneView:
         self._push_load(frame)
         if reframe:
             self._framing = frame.framing
-            self._frame_camera(frame.framing)
+            self._place_baseline()
+            self._frame_all()
 
     # -- tube ---------------------------------------------------------------------------
     def _push_tube(self, frame: SceneFrame) -> None:

@@ -183,11 +183,12 @@ class Session:
         client.gui.configure_theme(control_width="large", show_share_button=False)
         with client.gui.add_folder("History and compare", expand_by_default=True):
             self.keep = HistoryBar(client.gui, design, self, opened.origin)
-            self.baseline = BaselineView(client.gui, client.scene)
+            self.baseline = BaselineView(client.gui)
         self.badge = VerdictBadge(client.gui)  # first in the panel (its own GUI order)
         self.panels = Panels(client.gui, design, self)
         self.overlay = LegendOverlay(client.gui)  # the legend over the 3D view
         self.scene = SceneView(client.scene, client.camera, self.overlay)
+        self.baseline.attach(self.scene)
         self.plots = Plots(client.gui, self.panels.plots_folder)
         self.tools = ToolsPanel(
             client.gui, self.panels.tools_folder, self, f"session-{client.client_id}"

@@ -47,6 +47,10 @@ SECTIONS = (
     ("design", "Design"),
 )
 """(id, heading) of every section, in order (each is a `<section id=...>`)."""
+KEEP_TOGETHER = frozenset({"plots", "views", "cut-pattern"})
+"""Sections of figures that the PDF keeps on one page with their heading (`section.keep`:
+break-inside: avoid), so a heading never ends a page with its figures on the next. Each
+is shorter than an A4 page; a longer one would still be split."""
 
 CSS = """
 @page { size: A4; margin: 14mm 12mm 16mm 12mm;
@@ -72,6 +76,9 @@ figure.chart { width: 48%; } figure.chart svg { width: 100%; height: auto; }
 figcaption { font-size: 8.5pt; color: #444; text-align: center; }
 img.cut { max-width: 100%; height: 120mm; border: 1px solid #ddd; background: #fff; }
 section { break-inside: auto; }
+section.keep { break-inside: avoid; }
+p.lead { break-after: avoid; }
+figure.cut { display: block; margin: 4px 0; }
 """
 
 _MARKDOWN = MarkdownIt("commonmark", {"html": False}).enable("table")
@@ -118,7 +125,8 @@ def _table(head: list[str], rows: list[list[str]], numeric: set[int] | None = No
 
 def _section(ident: str, body: str) -> str:
     heading = dict(SECTIONS)[ident]
-    return f'<section id="{ident}"><h2>{escape(heading)}</h2>{body}</section>'
+    keep = ' class="keep"' if ident in KEEP_TOGETHER else ""
+    return f'<section id="{ident}"{keep}><h2>{escape(heading)}</h2>{body}</section>'
 
 
 def _lines(text: str) -> tuple[list[str], list[str]]:
@@ -272,14 +280,15 @@ def _plots(data: ReportData) -> str:
 def _views(data: ReportData) -> str:
     r = data.results
     out = [
-        f"<p>The tube bent to the pose shown (Θ {math.degrees(r.state.bending_angle):.2f}°, "
+        '<p class="lead">'
+        f"The tube bent to the pose shown (Θ {math.degrees(r.state.bending_angle):.2f}°, "
         f"F_b {r.state.bending_tension:g} N, F_g {r.state.gripper_tension:g} N, "
         f"{'unloading' if r.state.unloading else 'loading'}), coloured by "
         f"{escape(data.request.colour_mode)} as in the review GLB, with the gripper.</p>"
     ]
-    for view in data.views:
+    for k, view in enumerate(data.views):
         out.append(
-            f'<figure class="view"><img src="{data_uri("image/png", view.png)}" '
+            f'<figure class="view" id="view-{k + 1}"><img src="{data_uri("image/png", view.png)}" '
             f'alt="{escape(view.caption)}" width="{view.width}" height="{view.height}">'
             f"<figcaption>{escape(view.caption)} ({view.pixels_per_mm:.0f} px/mm)"
             "</figcaption></figure>"
@@ -317,11 +326,13 @@ def _cut_pattern(data: ReportData) -> str:
     p = data.pattern
     notches = len({w.notch for w in p.windows})
     return (
-        f"<p>Unrolled outer surface: stock {p.stock_width:.3f} mm (π × OD) × "
+        f'<p class="lead">Unrolled outer surface: stock {p.stock_width:.3f} mm (π × OD) × '
         f"{p.stock_length:.3f} mm (segment length); {len(p.windows)} windows for {notches} "
         "notches; base at the bottom. Blue: stock outline; red: cut paths (the SVG of "
         "<code>notchtube export --svg</code>, shown enlarged).</p>"
+        '<figure class="cut" id="cut-pattern-figure">'
         f'<img class="cut" src="{data_uri("image/svg+xml", display_svg(data.cut_svg))}" alt="cut pattern">'
+        "</figure>"
     )
 
 
