@@ -202,7 +202,8 @@ def test_d1_result_keys_progress_and_surface(d1_default) -> None:
         assert keys <= set(row)
         assert len(row["corners"]) == 16
     assert data["elements"] == result.elements > 0
-    assert 0.0 < data["solve_s"] < 60.0
+    # wall time of every stage (speed itself is `notchtube bench`'s, not a test's)
+    assert data["solve_s"] == pytest.approx(sum(result.timings.values()), abs=0.05)
     fractions = [f for f, _ in calls]
     assert fractions == sorted(fractions) and fractions[0] == 0.0 and fractions[-1] == 1.0
     assert all(isinstance(m, str) and m for _, m in calls)

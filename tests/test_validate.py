@@ -50,19 +50,21 @@ def test_held_out_designs_are_inside_the_domain_off_the_table_grid_and_reproduci
 
 
 def test_coarse_validation_holds_the_rotation_and_reports_what_it_misses() -> None:
-    """Two held-out designs at refinement 1 (seconds): the bending rotation of the first
-    two notches (base and interior cells) agrees with the FE within the 5 % target
-    (measured 0.99-1.02); the report's ratios are verify's, and its summary is the
-    worst |FE / model - 1| over every notch. Twist and stress miss their targets on
-    these designs (measured at the last notch, beside the tip: rotation up to 1.2,
-    twist up to 2.9; the notes of issue 13 carry the refinement-2 figures)."""
+    """Two held-out designs at refinement 1 (seconds): the bending rotation of every notch
+    (base, interior and tip cells; the FE ties the gripper to the tip face, as the tip cell
+    does) agrees with the FE within the 5 % target; the report's ratios are verify's, and
+    its summary is the worst |FE / model - 1| over every notch. Twist and stress per notch
+    miss their targets (the notes of issue 13 and docs/model.md §13 carry the refinement-2
+    figures)."""
     report = validate(2, seed=0, refinement=1, references=False)
     assert len(report.held_out) == 2 and report.references == ()
     for row in report.held_out:
-        assert all(abs(r - 1.0) < TARGETS["rotation"] for r in row.rotation[:2]), row.rotation
+        assert all(abs(r - 1.0) < TARGETS["rotation"] for r in row.rotation), row.rotation
         fe = verify(row.design, NOTCH_COUNT, 1).to_dict()["notches"]
         assert [n["rotation_ratio"] for n in fe] == pytest.approx(list(row.rotation))
         assert [n["stress_ratio_check_bound"] for n in fe] == pytest.approx(row.stress_bound)
+        together = sum(n["twist_fea_deg"] for n in fe) / sum(n["twist_analytic_deg"] for n in fe)
+        assert row.twist_total == pytest.approx((together,))
     summary = {s.quantity: s for s in report.summary}
     worst = max(abs(r - 1.0) for row in report.held_out for r in row.twist)
     assert summary["twist"].worst == pytest.approx(worst)
@@ -81,7 +83,12 @@ def test_validate_command_exit_codes_and_json(tmp_path, capsys) -> None:
     data = json.loads(capsys.readouterr().out)
     assert code == (0 if data["all_met"] else 1)
     assert json.loads(out.read_text())["summary"] == data["summary"]
-    assert {s["quantity"] for s in data["summary"]} == {"rotation", "twist", "stress"}
+    assert {s["quantity"] for s in data["summary"]} == {
+        "rotation",
+        "twist",
+        "twist_total",
+        "stress",
+    }
     assert all(math.isfinite(r) for r in data["held_out"][0]["rotation_ratio"])
     assert main(["validate", "--designs", "0"]) == 2
     assert main(["validate", "--refinement", "4"]) == 2

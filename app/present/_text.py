@@ -263,16 +263,16 @@ def validate_text(report: ValidationReport) -> str:
         f"Live model (corrections {report.to_dict()['corrections_version']}) against the FEA: "
         f"{len(report.held_out)} held-out designs (seed {report.seed}), every notch and the tip "
         f"piece, refinement {report.refinement}, {report.seconds:.0f} s",
-        "  quantity   median |FE/model - 1|   worst          target   met",
+        "  quantity     median |FE/model - 1|   worst          target   met",
     ]
     for s in report.summary:
         lines.append(
-            f"  {s.quantity:9s}  {100 * s.median:19.1f} %   {100 * s.worst:6.1f} % "
+            f"  {s.quantity:11s}  {100 * s.median:19.1f} %   {100 * s.worst:6.1f} % "
             f"({s.worst_label:>12s})  {100 * s.target:4.0f} %   {'yes' if s.met else 'NO'}"
         )
     lines.append(
-        "  design         OD     ID     depth  width  spacing   FE/model rotation | twist | "
-        "stress     FE/check bound"
+        "  design         OD     ID     depth  width  spacing   FE/model rotation | twist "
+        "(all) | stress     FE/check bound"
     )
 
     def ratios(values: tuple[float, ...]) -> str:
@@ -283,11 +283,13 @@ def validate_text(report: ValidationReport) -> str:
         lines.append(
             f"  {row.label:12s} {t.outer_diameter:5.3g}  {t.inner_diameter:5.3g}  "
             f"{n.depth:6.4g} {n.width:6.4g} {n.spacing:7.4g}   {ratios(row.rotation)} | "
-            f"{ratios(row.twist)} | {ratios(row.stress)}   {ratios(row.stress_bound)}"
+            f"{ratios(row.twist)} ({row.twist_total[0]:.2f}) | {ratios(row.stress)}   "
+            f"{ratios(row.stress_bound)}"
         )
     lines.append(
         "- stress: the FE corner-edge stress (hexahedra, sharp corners: mesh-dependent) over "
         "the model's σ_z; the check judges the model x its knock-down, so FE/check bound "
-        "<= 1 is conservative. D1 and the optimised preset model their 3 proximal notches."
+        "<= 1 is conservative. twist (all): the modelled notches together. D1 and the "
+        "optimised preset model their 3 proximal notches."
     )
     return "\n".join(lines)

@@ -9,6 +9,7 @@ import numpy as np
 from notchtube.solvers.bending import State, segment_model, solve
 from notchtube.solvers.design import Design, DesignError
 from notchtube.solvers.fea._probes import _corner_beams
+from notchtube.solvers.fea._tie import Tie
 from notchtube.solvers.fea.elastic import ElasticModel, Wrench, body_load
 from notchtube.solvers.stress import Governing, LoadResponse, check, load_response
 from notchtube.solvers.stress import torsion_model as analytic_torsion
@@ -41,17 +42,42 @@ def _governing_state(design: Design, governing: Governing) -> State:
     )
 
 
-def _ring_loads(model: ElasticModel, wrenches: list[Wrench]) -> np.ndarray:
+def _ring_loads(model: ElasticModel, wrenches: list[Wrench], tied: bool = False) -> np.ndarray:
     """(3N,) loads: the ring after notch j carries wrench_j - wrench_{j+1} (the last ring the
-    whole last wrench), so notch j transmits exactly wrench_j."""
+    whole last wrench, unless `tied`: then the gripper's tie carries it, `segment_loads`),
+    so notch j transmits exactly wrench_j."""
     tube = model.tube
     load = np.zeros(model.dofs)
     for j, own in enumerate(wrenches):
         if j + 1 < len(wrenches):
             nxt = wrenches[j + 1]
             own = Wrench(own.force - nxt.force, own.moment - nxt.about(own.point), own.point)
+        elif tied:
+            break
         load += body_load(model, tube.part_cells(tube.notch_part(j, "ring")), own)
     return load
+
+
+def segment_loads(
+    design: Design, model: ElasticModel, notches: int, cases: list[list[Wrench]]
+) -> tuple[np.ndarray, Tie | None]:
+    """(nodal loads (3N, L), tie) of the load cases `cases` (per case, the wrench of every
+    modelled notch). When the model reaches the design's last notch, its tip piece ends in
+    the gripper: every node of the tip face is tied rigidly to the axis point there
+    (`_tie.Tie`), which carries the last notch's wrench (as the tip cell of the corrections
+    and `cell.chain_check` hold it); the rings before it carry rigid-body-like body loads.
+    Otherwise every ring, the last one too, is body-loaded (a truncated model)."""
+    tied = notches == design.notches.count
+    nodal = np.column_stack([_ring_loads(model, case, tied) for case in cases])
+    if not tied:
+        return nodal, None
+    top = float(model.tube.length)
+    nodes = np.flatnonzero(np.abs(model.basis.doflocs[2] - top) < 1e-9)
+    reference = np.array([0.0, 0.0, top])
+    loads = np.column_stack(
+        [np.concatenate([case[-1].force, case[-1].about(reference)]) for case in cases]
+    )
+    return nodal, Tie(nodes, reference, loads)
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.design import Design
+from notchtube.solvers.fea._tie import EVERY, rigid_transformation, tied_solve
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
     assemble,
@@ -99,19 +100,6 @@ END_TEXT = {
 # ----------------------------------------------------------------------------------------
 
 
-def rigid_transformation(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """(3 P, 6) map from the 6 dof q = [t, θ] (mm, rad) of `reference` (3,) to the
-    interleaved displacements u = t + θ × (x - reference) of `points` (3, P) mm."""
-    d = points - reference[:, None]
-    count = points.shape[1]
-    out = np.zeros((count, 3, 6))
-    out[:, :, :3] = np.eye(3)
-    out[:, 0, 4], out[:, 0, 5] = d[2], -d[1]
-    out[:, 1, 3], out[:, 1, 5] = -d[2], d[0]
-    out[:, 2, 3], out[:, 2, 4] = d[1], -d[0]
-    return out.reshape(3 * count, 6)
-
-
 @dataclass(frozen=True, eq=False)
 class CoupledSolution:
     """Displacements of load cases applied through a rigid coupling."""
@@ -144,36 +132,9 @@ def solve_coupled(
     if len(clamped) == 0 or len(tied) == 0:
         raise ValueError(f"no nodes in the planes z = {clamp_z:g} / {top:g} mm")
     reference = np.array([0.0, 0.0, top])
-    nodes = model.basis.N
-    role = np.zeros(nodes, dtype=int)
-    role[clamped], role[tied] = 1, 2
-    kept = np.flatnonzero(role == 0)
-    kept_dofs = (3 * kept[:, None] + np.arange(3)).ravel()
-    tied_dofs = (3 * tied[:, None] + np.arange(3)).ravel()
-    transform = rigid_transformation(model.basis.doflocs[:, tied], reference)
-    n_kept = len(kept_dofs)
-    rows = np.concatenate([kept_dofs, np.repeat(tied_dofs, 6)])
-    cols = np.concatenate([np.arange(n_kept), n_kept + np.tile(np.arange(6), len(tied_dofs))])
-    vals = np.concatenate([np.ones(n_kept), transform.ravel()])
-    keep = vals != 0.0
-    p = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(model.dofs, n_kept + 6))
-    reduced = (p.T @ model.stiffness @ p).tocsc()
-    reduced = 0.5 * (reduced + reduced.T)
-    lu = spl.splu(
-        reduced.tocsc(),
-        permc_spec="MMD_AT_PLUS_A",
-        diag_pivot_thresh=0.0,
-        options={"SymmetricMode": True},
-    )
-    rhs = np.zeros((n_kept + 6, loads.shape[1]))
-    rhs[n_kept:] = loads
-    v = lu.solve(rhs)
-    return CoupledSolution(
-        generalised=v[n_kept:].copy(),
-        displacement=p @ v,
-        reference=reference,
-        factor_nnz=int(lu.L.nnz + lu.U.nnz),
-    )
+    fixed = (3 * clamped[:, None] + np.arange(3)).ravel()
+    u, rigid, nnz = tied_solve(model, fixed, tied, (0, 1, 2), EVERY, reference, loads)
+    return CoupledSolution(generalised=rigid, displacement=u, reference=reference, factor_nnz=nnz)
 
 
 def _face_quadrature(model: ElasticModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -299,60 +260,6 @@ rigid-motion columns of q, the displacement components tied to them). Symmetric 
 [F_x, F_y, M_z]: in-plane motion rigid (u_x, u_y, θ_z), warping u_z free."""
 
 
-def _tied_solve(
-    model: ElasticModel,
-    fixed: np.ndarray,
-    tied: np.ndarray,
-    components: tuple[int, ...],
-    columns: tuple[int, ...],
-    reference: np.ndarray,
-    loads: np.ndarray,
-    nodal: np.ndarray | None = None,
-    gauge: tuple[int, ...] = (),
-) -> tuple[np.ndarray, np.ndarray]:
-    """Exact multipoint-constraint solve u = P v: the dofs `fixed` are zero, the displacement
-    `components` of the nodes `tied` follow the rigid-motion `columns` (of [t, θ], mm, rad)
-    of `reference` (3,) mm, every other dof is free. `loads` (len(columns), L) are the
-    generalised forces (N, N·mm) on those rigid dofs, `nodal` (3N, L) optional nodal loads
-    (N), `gauge` indices into `columns` held at zero (a rigid mode the load does not work
-    on). One SuperLU factorisation of Pᵀ K P. Returns (u (3N, L) mm, the rigid dofs (6, L))."""
-    nodes = model.basis.N
-    role = np.zeros(3 * nodes, dtype=int)
-    role[fixed] = 1
-    comp = np.asarray(components)
-    tied_dofs = (3 * tied[:, None] + comp).ravel()
-    role[tied_dofs] = 2
-    kept_dofs = np.flatnonzero(role == 0)
-    n_kept = len(kept_dofs)
-    full = rigid_transformation(model.basis.doflocs[:, tied], reference).reshape(-1, 3, 6)
-    transform = full[:, comp][:, :, list(columns)].reshape(len(tied_dofs), len(columns))
-    rows = np.concatenate([kept_dofs, np.repeat(tied_dofs, len(columns))])
-    cols = np.concatenate(
-        [np.arange(n_kept), n_kept + np.tile(np.arange(len(columns)), len(tied_dofs))]
-    )
-    vals = np.concatenate([np.ones(n_kept), transform.ravel()])
-    keep = vals != 0.0
-    size = n_kept + len(columns)
-    p = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(model.dofs, size))
-    rhs = np.zeros((size, loads.shape[1]))
-    rhs[n_kept:] = loads
-    if nodal is not None:
-        rhs[:n_kept] = nodal[kept_dofs]
-    free = np.setdiff1d(np.arange(size), n_kept + np.asarray(gauge, dtype=int))
-    reduced = (p.T @ model.stiffness @ p).tocsc()[free][:, free]
-    lu = spl.splu(
-        (0.5 * (reduced + reduced.T)).tocsc(),
-        permc_spec="MMD_AT_PLUS_A",
-        diag_pivot_thresh=0.0,
-        options={"SymmetricMode": True},
-    )
-    v = np.zeros_like(rhs)
-    v[free] = lu.solve(rhs[free])
-    rigid = np.zeros((6, loads.shape[1]))
-    rigid[list(columns)] = v[n_kept:]
-    return p @ v, rigid
-
-
 def _fit_at(
     model: ElasticModel, u: np.ndarray, plane: int, side: int, point: np.ndarray
 ) -> np.ndarray:
@@ -390,7 +297,7 @@ def solve_base(model: ElasticModel, loads: np.ndarray) -> MirrorSolution:
     fixed_dofs = (3 * fixed[:, None] + np.arange(3)).ravel()
     u = np.zeros((model.dofs, loads.shape[1]))
     for columns, components in MIRROR:
-        u += _tied_solve(
+        u += tied_solve(
             model, fixed_dofs, face, components, columns, reference, loads[list(columns)]
         )[0]
     plane = len(hex_tube(model).z) - 1
@@ -413,10 +320,9 @@ def solve_tip(model: ElasticModel, loads: np.ndarray) -> MirrorSolution:
     face_a = np.flatnonzero(np.abs(z) < 1e-9)
     face_b = np.flatnonzero(np.abs(z - length) < 1e-9)
     reference = np.array([0.0, 0.0, length])
-    every = (0, 1, 2, 3, 4, 5)
     u = np.zeros((model.dofs, loads.shape[1]))
     for columns, components in MIRROR:
-        other = tuple(c for c in every if c not in columns)
+        other = tuple(c for c in EVERY if c not in columns)
         part = np.zeros_like(loads)
         part[list(columns)] = loads[list(columns)]
         nodal = np.zeros((model.dofs, loads.shape[1]))
@@ -425,8 +331,8 @@ def solve_tip(model: ElasticModel, loads: np.ndarray) -> MirrorSolution:
             if np.any(couple):
                 nodal[:, k] = face_couple(model, couple)
         fixed = (3 * face_a[:, None] + np.asarray(components)).ravel()
-        u += _tied_solve(
-            model, fixed, face_b, (0, 1, 2), every, reference, part, nodal, gauge=other
+        u += tied_solve(
+            model, fixed, face_b, (0, 1, 2), EVERY, reference, part, nodal, gauge=other
         )[0]
     plane = len(hex_tube(model).z) - 1
     q = np.column_stack(

@@ -32,9 +32,10 @@ OUTER_DIAMETER_MM = (1.0, 4.0)
 NOTCH_COUNT = 3
 """Notches of a drawn design: the default FEA models all of them and the tip piece, so
 the FE and the model see the same chain (no truncation next to a free ring)."""
-TARGETS = {"rotation": 0.05, "twist": 0.10, "stress": 0.10}
-"""Largest accepted |FE / model - 1| per quantity (issue 13)."""
-QUANTITIES = ("rotation", "twist", "stress")
+TARGETS = {"rotation": 0.05, "twist": 0.10, "twist_total": 0.10, "stress": 0.10}
+"""Largest accepted |FE / model - 1| per quantity (issue 13; "twist_total", the twist of
+the modelled notches together, takes the per-notch twist's target)."""
+QUANTITIES = ("rotation", "twist", "twist_total", "stress")
 MAX_DRAWS = 200
 """Draws per requested design before giving up (the domain is not empty: a safeguard)."""
 
@@ -111,6 +112,11 @@ class DesignValidation:
     """FE / model notch rotation under the bending cable, per notch."""
     twist: tuple[float, ...]
     """FE / model notch twist under the transverse load, per notch."""
+    twist_total: tuple[float, ...]
+    """FE / model twist of the modelled notches together (Σ FE twist / Σ model twist): what
+    the tip's rotation and deflection see. Per notch, the FE twist also depends on the
+    torque the neighbours carry (their beams' end moments warp the shared rings), which a
+    cell model of one notch cannot hold; the sum does not (docs/model.md §13.8)."""
     stress: tuple[float, ...]
     """FE / model governing corner stress (σ_z on the corner edge), per notch."""
     stress_bound: tuple[float, ...]
@@ -130,6 +136,7 @@ class DesignValidation:
             "notches.spacing": n.spacing,
             "rotation_ratio": list(self.rotation),
             "twist_ratio": list(self.twist),
+            "twist_total_ratio": self.twist_total[0],
             "stress_ratio": list(self.stress),
             "stress_ratio_check_bound": list(self.stress_bound),
             "seconds": self.seconds,
@@ -142,6 +149,7 @@ def _ratios(result: FeaResult) -> dict[str, tuple[float, ...]]:
     return {
         "rotation": tuple(c.rotation_fea / c.rotation_model for c in rows),
         "twist": tuple(c.twist_fea / c.twist_model for c in rows),
+        "twist_total": (sum(c.twist_fea for c in rows) / sum(c.twist_model for c in rows),),
         "stress": tuple(c.governing.fea / c.governing.analytic for c in rows),
         "stress_bound": tuple(c.governing.fea / c.governing.bound for c in rows),
     }
@@ -223,6 +231,7 @@ def _validate_one(label: str, design: Design, notches: int, refinement: int) -> 
         design=design,
         rotation=ratios["rotation"],
         twist=ratios["twist"],
+        twist_total=ratios["twist_total"],
         stress=ratios["stress"],
         stress_bound=ratios["stress_bound"],
         seconds=time.perf_counter() - start,

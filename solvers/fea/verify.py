@@ -29,6 +29,7 @@ from notchtube.solvers.fea._analytic import (
     _governing_state,
     _ring_loads,
     reference_tension,
+    segment_loads,
 )
 from notchtube.solvers.fea._probes import (
     BEAM_LABELS,
@@ -50,6 +51,7 @@ from notchtube.solvers.fea._results import (
     _ratio,
     skin,
 )
+from notchtube.solvers.fea._tie import solve_segment
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
     Wrench,
@@ -235,11 +237,9 @@ def verify(
     kinds = np.array([part.kind for part in tube.parts])[tube.cell_part]
     scale = np.where(kinds == "notch", 1.0, ring_scale) if ring_scale != 1.0 else None
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
-    loads = np.column_stack(
-        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
-    )
+    loads, tie = segment_loads(design, model, notches, [analytic.bending, analytic.transverse])
     stage("assemble", 0.3, f"solving ({model.dofs} unknowns)")
-    solution = solve_elastic(model, clamped_dofs(model), loads, method)
+    solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
     done = 0.9 if study_levels is None else 0.5
     stage("solve", done, "post-processing: rotations and corner stresses")
     u_a, u_b = solution.displacement.T

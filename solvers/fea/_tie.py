@@ -1,0 +1,207 @@
+"""Rigid ties: nodes whose displacement follows the rigid motion of a reference point (the
+gripper on the tip face, the rigid couplings of the notch cells), imposed exactly as a
+multipoint constraint by elimination: u = P v, the reduced stiffness Pᵀ K P (no penalty, no
+multipliers). Solved directly (SuperLU) or by conjugate gradients (`solve_segment`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spl
+from notchtube.solvers.fea.elastic import (
+    CG_ACCEPT,
+    CG_MAXITER,
+    CG_RTOL,
+    DIRECT_MAX_UNKNOWNS,
+    METHODS,
+    ElasticModel,
+    Solution,
+    SolverError,
+    _check_positive_diagonal,
+    _Diverged,
+    _Watch,
+    rigid_modes,
+    solve_elastic,
+)
+
+EVERY = (0, 1, 2, 3, 4, 5)
+"""All six rigid-motion columns [t_x, t_y, t_z, θ_x, θ_y, θ_z]."""
+
+
+def rigid_transformation(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """(3 P, 6) map from the 6 dof q = [t, θ] (mm, rad) of `reference` (3,) to the
+    interleaved displacements u = t + θ × (x - reference) of `points` (3, P) mm."""
+    d = points - reference[:, None]
+    count = points.shape[1]
+    out = np.zeros((count, 3, 6))
+    out[:, :, :3] = np.eye(3)
+    out[:, 0, 4], out[:, 0, 5] = d[2], -d[1]
+    out[:, 1, 3], out[:, 1, 5] = -d[2], d[0]
+    out[:, 2, 3], out[:, 2, 4] = d[1], -d[0]
+    return out.reshape(3 * count, 6)
+
+
+@dataclass(frozen=True)
+class Tie:
+    """Nodes tied rigidly to a reference point, and the generalised forces acting on it."""
+
+    nodes: np.ndarray
+    """(T,) node indices whose three displacement components follow the reference."""
+    reference: np.ndarray
+    """(3,) mm, the reference point."""
+    loads: np.ndarray
+    """(6, L) [F (N), M (N·mm) about the reference] per load case."""
+
+
+def tie_map(
+    model: ElasticModel,
+    fixed: np.ndarray,
+    tied: np.ndarray,
+    components: tuple[int, ...],
+    columns: tuple[int, ...],
+    reference: np.ndarray,
+) -> tuple[sp.csr_matrix, np.ndarray]:
+    """(P, kept): P (3N, K + len(columns)) maps the kept dofs `kept` (every dof neither in
+    `fixed` nor tied) and the rigid-motion `columns` of `reference` to all dofs; the
+    displacement `components` of the nodes `tied` follow those columns."""
+    role = np.zeros(model.dofs, dtype=int)
+    role[fixed] = 1
+    comp = np.asarray(components)
+    tied_dofs = (3 * tied[:, None] + comp).ravel()
+    role[tied_dofs] = 2
+    kept = np.flatnonzero(role == 0)
+    n_kept = len(kept)
+    full = rigid_transformation(model.basis.doflocs[:, tied], reference).reshape(-1, 3, 6)
+    transform = full[:, comp][:, :, list(columns)].reshape(len(tied_dofs), len(columns))
+    rows = np.concatenate([kept, np.repeat(tied_dofs, len(columns))])
+    cols = np.concatenate(
+        [np.arange(n_kept), n_kept + np.tile(np.arange(len(columns)), len(tied_dofs))]
+    )
+    vals = np.concatenate([np.ones(n_kept), transform.ravel()])
+    keep = vals != 0.0
+    size = n_kept + len(columns)
+    p = sp.csr_matrix((vals[keep], (rows[keep], cols[keep])), shape=(model.dofs, size))
+    return p, kept
+
+
+def tied_solve(
+    model: ElasticModel,
+    fixed: np.ndarray,
+    tied: np.ndarray,
+    components: tuple[int, ...],
+    columns: tuple[int, ...],
+    reference: np.ndarray,
+    loads: np.ndarray,
+    nodal: np.ndarray | None = None,
+    gauge: tuple[int, ...] = (),
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Direct solve u = P v (`tie_map`): the dofs `fixed` are zero, the `components` of the
+    nodes `tied` follow the rigid-motion `columns` (of [t, θ], mm, rad) of `reference` (3,)
+    mm. `loads` (len(columns), L) are the generalised forces (N, N·mm) on those rigid dofs,
+    `nodal` (3N, L) optional nodal loads (N), `gauge` indices into `columns` held at zero (a
+    rigid mode the load does not work on). One SuperLU factorisation of Pᵀ K P. Returns
+    (u (3N, L) mm, the rigid dofs (6, L), the factors' non-zeros)."""
+    p, kept = tie_map(model, fixed, tied, components, columns, reference)
+    n_kept, size = len(kept), p.shape[1]
+    rhs = np.zeros((size, loads.shape[1]))
+    rhs[n_kept:] = loads
+    if nodal is not None:
+        rhs[:n_kept] = nodal[kept]
+    free = np.setdiff1d(np.arange(size), n_kept + np.asarray(gauge, dtype=int))
+    reduced = (p.T @ model.stiffness @ p).tocsc()[free][:, free]
+    _check_positive_diagonal(reduced)
+    lu = spl.splu(
+        (0.5 * (reduced + reduced.T)).tocsc(),
+        permc_spec="MMD_AT_PLUS_A",
+        diag_pivot_thresh=0.0,
+        options={"SymmetricMode": True},
+    )
+    v = np.zeros_like(rhs)
+    v[free] = lu.solve(rhs[free])
+    rigid = np.zeros((6, loads.shape[1]))
+    rigid[list(columns)] = v[n_kept:]
+    return p @ v, rigid, int(lu.L.nnz + lu.U.nnz)
+
+
+def _tied_iterative(
+    model: ElasticModel, fixed: np.ndarray, nodal: np.ndarray, tie: Tie
+) -> Solution:
+    """CG on Pᵀ K P with a block-diagonal preconditioner: the two-level p-multigrid/AMG cycle
+    of `elastic.solve_iterative` on the kept dofs (the tied nodes held as if clamped) and the
+    exact inverse of the 6 x 6 block of the reference point. Both blocks are SPD, so is the
+    preconditioner; the iteration is watched as `solve_iterative`'s."""
+    from notchtube.solvers.fea._multigrid import two_level
+
+    p, kept = tie_map(model, fixed, tie.nodes, (0, 1, 2), EVERY, tie.reference)
+    n_kept = len(kept)
+    if len(kept) % 3 or np.any(kept[::3] % 3):
+        raise ValueError("fixed: the iterative solve needs whole nodes clamped (3 dofs each)")
+    reduced = (p.T @ model.stiffness @ p).tocsr()
+    reduced = (0.5 * (reduced + reduced.T)).tocsr()
+    _check_positive_diagonal(reduced)
+    inner = two_level(
+        reduced[:n_kept][:, :n_kept].tocsr(), model.basis, kept[::3] // 3, rigid_modes
+    )
+    inner_op = inner.operator()
+    block = np.linalg.inv(reduced[n_kept:][:, n_kept:].toarray())
+
+    def apply(r: np.ndarray) -> np.ndarray:
+        return np.concatenate([inner_op @ r[:n_kept], block @ r[n_kept:]])
+
+    size = p.shape[1]
+    preconditioner = spl.LinearOperator((size, size), matvec=apply, dtype=float)
+    cases = tie.loads.shape[1]
+    out = np.zeros((model.dofs, cases))
+    worst = 0
+    for case in range(cases):
+        rhs = np.concatenate([nodal[kept, case], tie.loads[:, case]])
+        scale = float(np.linalg.norm(rhs))
+        if scale == 0.0:
+            continue
+        watch = _Watch(reduced, rhs, scale)
+        try:
+            x, _ = spl.cg(
+                reduced, rhs, rtol=CG_RTOL, maxiter=CG_MAXITER, M=preconditioner, callback=watch
+            )
+            relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
+            why = ""
+        except _Diverged as diverged:
+            relative, why = diverged.relative, f" ({diverged.why})"
+        if not relative <= CG_ACCEPT:
+            raise SolverError(
+                f"CG + AMG did not converge with the tied tip: relative residual {relative:.2e} "
+                f"after {watch.count} iterations{why} (target {CG_RTOL:g}) on {size} unknowns; "
+                "a direct solve (--solver direct) needs more memory but does not iterate"
+            )
+        out[:, case] = p @ x
+        worst = max(worst, watch.count)
+    return Solution(model, out, 0, "iterative", worst)
+
+
+def solve_segment(
+    model: ElasticModel,
+    fixed: np.ndarray,
+    nodal: np.ndarray,
+    method: str = "auto",
+    tie: Tie | None = None,
+) -> Solution:
+    """`elastic.solve_elastic` of the nodal loads (3N, L) with the dofs `fixed` at zero, and
+    with `tie` the nodes `tie.nodes` tied rigidly to `tie.reference`, where `tie.loads` act
+    (the gripper on the tip face). "auto" factorises up to DIRECT_MAX_UNKNOWNS unknowns and
+    iterates above, as `solve_elastic`."""
+    if tie is None:
+        return solve_elastic(model, fixed, nodal, method)
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} must be one of {METHODS}")
+    if method == "auto":
+        free = model.dofs - len(fixed) - 3 * len(tie.nodes) + 6
+        method = "direct" if free <= DIRECT_MAX_UNKNOWNS else "iterative"
+    if method == "iterative":
+        return _tied_iterative(model, fixed, nodal, tie)
+    u, _, nnz = tied_solve(
+        model, fixed, tie.nodes, (0, 1, 2), EVERY, tie.reference, tie.loads, nodal
+    )
+    return Solution(model, u, nnz)
