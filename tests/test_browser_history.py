@@ -236,3 +236,28 @@ def test_the_baseline_ghost_leaves_the_current_tube_colours_unchanged(
     # and the ghost stands apart: every changed pixel is left of the tube's pixels
     tube_left = np.nonzero(tube.any(axis=0))[0].min()
     assert np.nonzero(changed.any(axis=0))[0].max() < tube_left
+
+
+def test_the_straight_outline_does_not_tint_the_tube(page_session: tuple[Any, Any]) -> None:
+    """The straight tube is a phantom outline (lines), not a translucent solid: shown or
+    hidden, the tube's stress colours are the same except where a one-pixel line crosses
+    them (the old solid tinted the whole overlap with the bent tube near the base)."""
+    page, session = page_session
+    type_value(page, "Bending tension (N)", "0.5")
+    wait_tension(page, "0.50")
+    assert session.wait_idle(30)
+    scene = session.scene
+    assert scene._ghost is not None and scene._ghost.visible
+    shown = stable_pixels(page)
+    scene._ghost.visible = False
+    hidden = stable_pixels(page)
+    scene._ghost.visible = True
+    height, width = shown.shape[:2]
+    view = (slice(int(0.15 * height), height), slice(80, int(0.68 * width)))
+    shown, hidden = shown[view], hidden[view]
+    changed = np.any(np.abs(shown - hidden) > 4, axis=2)
+    assert changed.mean() > 0.0005, "the outline is not drawn"
+    tube = (hidden.max(axis=2) - hidden.min(axis=2)) > 60
+    assert tube.mean() > 0.002, "no coloured tube pixels found"
+    # lines only: a small share of the tube's pixels, not a tinted area
+    assert np.sum(changed & tube) < 0.05 * np.sum(tube), np.sum(changed & tube)

@@ -18,6 +18,7 @@ from notchtube.app.dashboard._scene import (
     fea_skin,
     frame_points,
     framing_for,
+    phantom_outline,
     sweep_points,
 )
 from notchtube.app.dashboard._sections import bend_sections, slice_faces, split_bands
@@ -125,6 +126,23 @@ def test_bands_cover_the_tube_exactly_and_keep_its_orientation(d1: Design) -> No
         bent = bend_sections(split, chain)
         for part, vertices in zip(split.parts, bent.parts, strict=True):
             assert np.allclose(vertices, chain.map_points(part.straight), atol=1e-5)
+
+
+def test_straight_outline_traces_the_tube_end_circles_and_four_generators(d1: Design) -> None:
+    """The straight tube is drawn as lines (no surface to tint the bent tube): both end
+    circles at the outer radius and four generators over the whole length."""
+    mesh = tube_mesh(d1)
+    lines = phantom_outline(mesh.vertices)
+    assert lines.shape[1:] == (2, 3)
+    points = lines.reshape(-1, 3).astype(float)
+    radius = np.hypot(points[:, 0], points[:, 1])
+    r_o, length = d1.tube.outer_radius, d1.notches.segment_length
+    assert np.allclose(radius, r_o, rtol=1e-5)
+    assert set(np.round(points[:, 2], 4)) == {0.0, round(length, 4)}
+    axial = lines[np.abs(lines[:, 1, 2] - lines[:, 0, 2]) > 0.5 * length]
+    assert len(axial) == 4  # generators at 0, 90, 180 and 270 degrees
+    angles = np.sort(np.degrees(np.arctan2(axial[:, 0, 1], axial[:, 0, 0])) % 360.0)
+    assert angles == pytest.approx([0.0, 90.0, 180.0, 270.0], abs=1e-3)
 
 
 def test_slice_faces_cuts_across_a_plane_without_changing_area_or_volume() -> None:

@@ -118,7 +118,7 @@ class Panels:
             self.colour_mode = gui.add_dropdown(
                 "Colour by", COLOUR_MODES, initial_value=DEFAULT_COLOUR_MODE
             )
-            self.show_ghost = gui.add_checkbox("Straight ghost", True)
+            self.show_ghost = gui.add_checkbox("Straight outline", True)
             self.show_cables = gui.add_checkbox("Cables", True)
             for handle in (self.colour_mode, self.show_ghost, self.show_cables):
                 handle.on_update(lambda _e: changed())

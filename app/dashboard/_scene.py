@@ -1,5 +1,5 @@
 """The 3D scene of one browser tab: the bent tube coloured in notch bands, gripper, cables,
-load arrow, straight ghost, a subdued millimetre floor grid, the FE skin, the baseline
+load arrow, straight outline, a subdued millimetre floor grid, the FE skin, the baseline
 ghost and the camera. The FE skin and the baseline ghost stand beside the tube on the -x
 side (the segment bends towards +x), never over it, so nothing tints the tube's colours.
 
@@ -58,7 +58,10 @@ GRIPPER_CABLE_RGB = (230, 140, 20)
 GHOST_RGB = (150, 150, 160)
 RING_RGB = tuple(int(c) for c in NEUTRAL)
 """Rigid base and tip in the scalar colour modes (geometry.colours.NEUTRAL)."""
-GHOST_OPACITY = 0.18
+PHANTOM_SEGMENTS = 48
+"""Segments of each end circle of the straight tube's phantom outline."""
+PHANTOM_THICKNESS_PX = 1.5
+"""Line width of the phantom outline, screen pixels."""
 LOAD_RGB = (25, 25, 25)
 """Near-black: no colour scale uses it, so the load arrow never reads as a verdict."""
 LOAD_ARROW_FRACTION = 0.3
@@ -109,7 +112,7 @@ def scene_note(design: Design) -> str:
     )
     return (
         f"{load} Blue line: bending cable; orange: gripper cable. Floor grid: 1 mm cells, "
-        "10 mm sections. Grey ghost: the straight as-cut tube."
+        "10 mm sections. Grey outline: the straight tube."
     )
 
 
@@ -339,6 +342,31 @@ _LEGENDS: BuildCache[Legend] = BuildCache(16)
 
 def _legend(scale: Any) -> Legend:
     return _LEGENDS.get(("legend", scale), lambda: legend(scale))
+
+
+def phantom_outline(vertices: np.ndarray) -> np.ndarray:
+    """(N, 2, 3) mm line segments outlining the straight tube whose mesh has `vertices`
+    (segment frame, axis along z): four generators at 0°, 90°, 180° and 270° of the outer
+    radius and a circle at either end, as a phantom line in a drawing."""
+    radius = float(np.hypot(vertices[:, 0], vertices[:, 1]).max())
+    z0, z1 = float(vertices[:, 2].min()), float(vertices[:, 2].max())
+    angles = np.linspace(0.0, 2.0 * np.pi, PHANTOM_SEGMENTS + 1)
+    ring = np.column_stack([radius * np.cos(angles), radius * np.sin(angles)])
+    out = []
+    for z in (z0, z1):
+        points = np.column_stack([ring, np.full(len(ring), z)])
+        out.append(np.stack([points[:-1], points[1:]], axis=1))
+    quarter = ring[: PHANTOM_SEGMENTS : PHANTOM_SEGMENTS // 4]
+    out.append(
+        np.stack(
+            [
+                np.column_stack([quarter, np.full(4, z0)]),
+                np.column_stack([quarter, np.full(4, z1)]),
+            ],
+            axis=1,
+        )
+    )
+    return np.concatenate(out).astype(np.float32)
 
 
 @dataclass(frozen=True, eq=False)
@@ -677,19 +705,19 @@ class SceneView:
             self._tube_rgb[name] = rgb
 
     def _push_ghost(self, mesh: TubeMesh, visible: bool) -> None:
-        if self._ghost is None:
-            self._ghost = self.scene.add_mesh_simple(
+        """The straight tube as a phantom outline (lines, no surface): a translucent solid
+        lay over the bent tube near the base and tinted its stress colours."""
+        if self._ghost is None or mesh is not self._ghost_mesh:
+            if self._ghost is not None:
+                self._ghost.remove()
+            self._ghost = self.scene.add_line_segments(
                 "/segment/ghost",
-                mesh.vertices,
-                mesh.faces,
-                color=GHOST_RGB,
-                opacity=GHOST_OPACITY,
-                cast_shadow=False,
-                receive_shadow=False,
+                phantom_outline(mesh.vertices),
+                GHOST_RGB,
+                thickness=PHANTOM_THICKNESS_PX,
+                thickness_units="screen",
+                visible=visible,
             )
-        elif mesh is not self._ghost_mesh:
-            self._ghost.faces = mesh.faces.astype(np.uint32)
-            self._ghost.vertices = mesh.vertices.astype(np.float32)
         self._ghost_mesh = mesh
         if self._ghost.visible != visible:
             self._ghost.visible = visible
