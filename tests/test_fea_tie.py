@@ -95,3 +95,22 @@ def test_the_last_notch_rotates_as_the_tip_cell_says(thin: Design) -> None:
     result = verify(thin, thin.notches.count, 1)
     ratios = [c.rotation_fea / c.rotation_model for c in result.comparisons]
     assert all(abs(r - 1.0) < 0.05 for r in ratios), ratios
+
+
+def test_the_tip_deflection_is_the_work_of_the_checks_load() -> None:
+    """FE tip deflection = uᵀ K u / F under the wrenches at each notch's middle (the ones
+    the model's §7.5 sum integrates): on a thick-walled held-out design (t/r_o 0.21, where
+    the notch's transverse shear is small) it is the live model's within 10 % at
+    refinement 1 (measured 0.97); the governing-face wrenches of the stress comparison
+    would give 1.36. A truncated model reports no tip deflection."""
+    design = held_out_designs(1, seed=0)[0]
+    result = verify(design, design.notches.count, 1)
+    data = result.to_dict()
+    assert data["tip_deflection_fea_mm"] == pytest.approx(result.tip_deflection_fea)
+    assert data["tip_deflection_analytic_mm"] == pytest.approx(result.tip_deflection_model)
+    assert 0.9 < data["tip_deflection_ratio"] < 1.1, data["tip_deflection_ratio"]
+    assert data["tip_deflection_limit_mm"] == design.optimisation.max_tip_deflection
+    assert data["tip_deflection_check_mm"] > data["tip_deflection_analytic_mm"]
+    assert any(m.startswith("tip deflection under 1 N") for m in data["messages"])
+    short = verify(design, 2, 1).to_dict()
+    assert short["tip_deflection_fea_mm"] is None and short["tip_deflection_ratio"] is None

@@ -60,11 +60,13 @@ def test_coarse_validation_holds_the_rotation_and_reports_what_it_misses() -> No
     assert len(report.held_out) == 2 and report.references == ()
     for row in report.held_out:
         assert all(abs(r - 1.0) < TARGETS["rotation"] for r in row.rotation), row.rotation
-        fe = verify(row.design, NOTCH_COUNT, 1).to_dict()["notches"]
+        fe_all = verify(row.design, NOTCH_COUNT, 1).to_dict()
+        fe = fe_all["notches"]
         assert [n["rotation_ratio"] for n in fe] == pytest.approx(list(row.rotation))
         assert [n["stress_ratio_check_bound"] for n in fe] == pytest.approx(row.stress_bound)
         together = sum(n["twist_fea_deg"] for n in fe) / sum(n["twist_analytic_deg"] for n in fe)
         assert row.twist_total == pytest.approx((together,))
+        assert row.deflection == pytest.approx((fe_all["tip_deflection_ratio"],))
     summary = {s.quantity: s for s in report.summary}
     worst = max(abs(r - 1.0) for row in report.held_out for r in row.twist)
     assert summary["twist"].worst == pytest.approx(worst)
@@ -87,6 +89,7 @@ def test_validate_command_exit_codes_and_json(tmp_path, capsys) -> None:
         "rotation",
         "twist",
         "twist_total",
+        "deflection",
         "stress",
     }
     assert all(math.isfinite(r) for r in data["held_out"][0]["rotation_ratio"])

@@ -272,7 +272,7 @@ def validate_text(report: ValidationReport) -> str:
         )
     lines.append(
         "  design         OD     ID     depth  width  spacing   FE/model rotation | twist "
-        "(all) | stress     FE/check bound"
+        "(all) | tip deflection | stress     FE/check bound"
     )
 
     def ratios(values: tuple[float, ...]) -> str:
@@ -283,7 +283,8 @@ def validate_text(report: ValidationReport) -> str:
         lines.append(
             f"  {row.label:12s} {t.outer_diameter:5.3g}  {t.inner_diameter:5.3g}  "
             f"{n.depth:6.4g} {n.width:6.4g} {n.spacing:7.4g}   {ratios(row.rotation)} | "
-            f"{ratios(row.twist)} ({row.twist_total[0]:.2f}) | {ratios(row.stress)}   "
+            f"{ratios(row.twist)} ({row.twist_total[0]:.2f}) | {ratios(row.deflection) or '-'} | "
+            f"{ratios(row.stress)}   "
             f"{ratios(row.stress_bound)}"
         )
     lines.append(

@@ -100,6 +100,9 @@ class _Analytic:
     """Per notch: force, M_x and torsion about the shear centre at the notch's governing face
     (the bent pose turns the lever within a notch, which a straight model cannot follow:
     matching the face that governs keeps the compared stresses on the same wrench)."""
+    deflection: list[Wrench]
+    """Per notch: the transverse load's force, M_x and torsion at the notch's middle, the
+    wrenches the model's tip deflection integrates (§7.5; case (c) of `verify`)."""
     twist_stiffness: list[float]
     """N·mm/rad, k_t of every notch."""
     twist_factor: np.ndarray
@@ -123,7 +126,7 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
     n, material = design.notches, design.material
     corr = segment_model(design).correction
     force = np.array([0.0, design.load.transverse_tip_force, 0.0])
-    bending, transverse, stiffness = [], [], []
+    bending, transverse, deflection, stiffness = [], [], [], []
     for j in range(notches):
         section = segment_model(design).sections[j]
         width, start = n.widths[j], n.notch_starts[j]
@@ -135,6 +138,9 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
         point = np.array([tors.shear_centre_x, 0.0, start + face * width])
         moment = np.array([-response.transverse_moment[j, face], 0.0, response.torsion[j, face]])
         transverse.append(Wrench(force, moment, point))
+        mid = np.array([-response.mid_transverse_moment[j], 0.0, response.mid_torsion[j]])
+        centre = np.array([tors.shear_centre_x, 0.0, start + 0.5 * width])
+        deflection.append(Wrench(force, mid, centre))
         stiffness.append(tors.stiffness)
     return _Analytic(
         tension=float(tension),
@@ -145,6 +151,7 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
         response=response,
         bending=bending,
         transverse=transverse,
+        deflection=deflection,
         twist_stiffness=stiffness,
         twist_factor=np.asarray(corr.torsion_factor, dtype=float),
         paper=load_response(design.with_values({"model.correction": "none"}), pose.angles),

@@ -242,12 +242,23 @@ class FeaResult:
     """Non-zeros of the LU factors."""
     model: ElasticModel = field(repr=False)
     displacement: np.ndarray = field(repr=False)
-    """(3N, 2) mm: case (a), case (b)."""
+    """(3N, L) mm: case (a), case (b) and, when every notch is modelled, case (c) (the tip
+    deflection's wrenches)."""
     study: RefinementStudy | None = None
     """The as-cut (filleted tetrahedra) refinement study of the governing corner stress,
     when `verify` was asked for one (`study_levels`)."""
     solver: str = "direct"
     """Linear solver of the hexahedral model: "direct" or "iterative" (CG + AMG)."""
+    tip_deflection_model: float | None = None
+    """mm, the live model's tip deflection under the transverse load at the governing pose
+    (§7.5; with the FEA correction the uncut tube pieces are elastic); None unless the FEA
+    models every notch (a truncated model has no tip)."""
+    tip_deflection_paper: float | None = None
+    """mm, the same by the paper's model (notches only, rings rigid)."""
+    tip_deflection_fea: float | None = None
+    """mm, the FE tip deflection under the transverse load (`verify`'s case (c)): uᵀ K u / F,
+    the load's work per newton, Castigliano's conjugate of F at the jaw like the model's
+    §7.5 sum; None when `tip_deflection_model` is."""
 
     def to_dict(self) -> dict[str, Any]:
         """The keys of `notchtube fea --json`."""
@@ -277,6 +288,22 @@ class FeaResult:
             "converged": self.converged,
             "refinement_study": self.study.to_rows() if self.study is not None else [],
             "fillet_radius_mm": self.study.fillet_radius if self.study is not None else None,
+            **self._deflection_keys(),
+        }
+
+    def _deflection_keys(self) -> dict[str, Any]:
+        """`tip_deflection_*`: FE, live model, the check's value (model x its deflection
+        knock-down), the paper's, the limit and FE / model (None when not every notch is
+        modelled)."""
+        fea, model = self.tip_deflection_fea, self.tip_deflection_model
+        knock = segment_model(self.design).correction.knock_downs[1]
+        return {
+            "tip_deflection_fea_mm": fea,
+            "tip_deflection_analytic_mm": model,
+            "tip_deflection_check_mm": None if model is None else model * knock,
+            "tip_deflection_paper_mm": self.tip_deflection_paper,
+            "tip_deflection_limit_mm": self.design.optimisation.max_tip_deflection,
+            "tip_deflection_ratio": None if fea is None or model is None else _ratio(fea, model),
         }
 
     @property

@@ -32,10 +32,17 @@ OUTER_DIAMETER_MM = (1.0, 4.0)
 NOTCH_COUNT = 3
 """Notches of a drawn design: the default FEA models all of them and the tip piece, so
 the FE and the model see the same chain (no truncation next to a free ring)."""
-TARGETS = {"rotation": 0.05, "twist": 0.10, "twist_total": 0.10, "stress": 0.10}
+TARGETS = {
+    "rotation": 0.05,
+    "twist": 0.10,
+    "twist_total": 0.10,
+    "deflection": 0.10,
+    "stress": 0.10,
+}
 """Largest accepted |FE / model - 1| per quantity (issue 13; "twist_total", the twist of
-the modelled notches together, takes the per-notch twist's target)."""
-QUANTITIES = ("rotation", "twist", "twist_total", "stress")
+the modelled notches together, and "deflection", the tip deflection under the transverse
+load, take the per-notch twist's target: the twist dominates the deflection)."""
+QUANTITIES = ("rotation", "twist", "twist_total", "deflection", "stress")
 MAX_DRAWS = 200
 """Draws per requested design before giving up (the domain is not empty: a safeguard)."""
 
@@ -117,6 +124,9 @@ class DesignValidation:
     the tip's rotation and deflection see. Per notch, the FE twist also depends on the
     torque the neighbours carry (their beams' end moments warp the shared rings), which a
     cell model of one notch cannot hold; the sum does not (docs/model.md §13.8)."""
+    deflection: tuple[float, ...]
+    """FE / model tip deflection under the transverse load (one value; none when the FEA
+    does not reach the tip, as for D1's 3 of 12 notches)."""
     stress: tuple[float, ...]
     """FE / model governing corner stress (σ_z on the corner edge), per notch."""
     stress_bound: tuple[float, ...]
@@ -137,6 +147,7 @@ class DesignValidation:
             "rotation_ratio": list(self.rotation),
             "twist_ratio": list(self.twist),
             "twist_total_ratio": self.twist_total[0],
+            "tip_deflection_ratio": self.deflection[0] if self.deflection else None,
             "stress_ratio": list(self.stress),
             "stress_ratio_check_bound": list(self.stress_bound),
             "seconds": self.seconds,
@@ -146,7 +157,9 @@ class DesignValidation:
 
 def _ratios(result: FeaResult) -> dict[str, tuple[float, ...]]:
     rows = result.comparisons
+    fea, model = result.tip_deflection_fea, result.tip_deflection_model
     return {
+        "deflection": () if fea is None or not model else (fea / model,),
         "rotation": tuple(c.rotation_fea / c.rotation_model for c in rows),
         "twist": tuple(c.twist_fea / c.twist_model for c in rows),
         "twist_total": (sum(c.twist_fea for c in rows) / sum(c.twist_model for c in rows),),
@@ -185,6 +198,8 @@ def summarise(rows: Sequence[DesignValidation]) -> tuple[Summary, ...]:
     out = []
     for q in QUANTITIES:
         errors = [(abs(r - 1.0), row.label) for row in rows for r in getattr(row, q)]
+        if not errors:  # no design reaches the tip (deflection)
+            continue
         values = np.array([e for e, _ in errors])
         worst = max(errors)
         out.append(Summary(q, float(np.median(values)), worst[0], worst[1], TARGETS[q]))
@@ -232,6 +247,7 @@ def _validate_one(label: str, design: Design, notches: int, refinement: int) -> 
         rotation=ratios["rotation"],
         twist=ratios["twist"],
         twist_total=ratios["twist_total"],
+        deflection=ratios["deflection"],
         stress=ratios["stress"],
         stress_bound=ratios["stress_bound"],
         seconds=time.perf_counter() - start,

@@ -1,13 +1,16 @@
 """Finite-element verification of the analytic notch model (`notchtube fea`, "Verify with FEA").
 Loads the proximal notches with the wrenches of solvers.bending / solvers.stress and compares; no UI.
 
-Two load cases on one factorisation, the model clamped at the segment base:
+Load cases on one factorisation, the model clamped at the segment base:
 (a) the bending-cable moment of every notch (current tension), compared with the notch
 rotation of Euler-Bernoulli beams between rigid rings, M h / (E₁ I); (b) the transverse
 tip load's force, torsion and transverse moment at the stress check's governing pose,
 compared with the corner stresses of docs/model.md §7. Each ring (the piece after a notch)
 carries the difference of the wrenches of the notches either side of it as a rigid-body-
-like body force, so every modelled notch carries the analytic model's wrench.
+like body force, so every modelled notch carries the analytic model's wrench. When the
+model reaches the last notch, the tip face is tied to the gripper (`_tie`), which carries
+the last wrench, and (c) the transverse load's wrenches at each notch's middle, which the
+model's tip deflection integrates (§7.5), give the FE tip deflection uᵀ K u / F.
 
 The pieces live in private modules: `_results.py` (the result dataclasses), `_analytic.py`
 (tensions, poses, wrenches, ring loads) and `_probes.py` (rotations, corner-edge stress
@@ -237,12 +240,15 @@ def verify(
     kinds = np.array([part.kind for part in tube.parts])[tube.cell_part]
     scale = np.where(kinds == "notch", 1.0, ring_scale) if ring_scale != 1.0 else None
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
-    loads, tie = segment_loads(design, model, notches, [analytic.bending, analytic.transverse])
+    cases = [analytic.bending, analytic.transverse]
+    if notches == design.notches.count:  # (c): the tip deflection's wrenches (§12.1)
+        cases.append(analytic.deflection)
+    loads, tie = segment_loads(design, model, notches, cases)
     stage("assemble", 0.3, f"solving ({model.dofs} unknowns)")
     solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
     done = 0.9 if study_levels is None else 0.5
     stage("solve", done, "post-processing: rotations and corner stresses")
-    u_a, u_b = solution.displacement.T
+    u_a, u_b = solution.displacement.T[:2]
     rotations, twists = _notch_rotations(model, u_a)[:, 1], _notch_rotations(model, u_b)[:, 2]
     rest = segment_model(design).rest
     rows = []
@@ -284,6 +290,12 @@ def verify(
     else:
         stage("post", 1.0, "done")
     comparisons = tuple(rows)
+    force = design.load.transverse_tip_force
+    tip_fea = None
+    if tie is not None and force != 0.0:
+        u_c = solution.displacement[:, 2]
+        tip_fea = float(u_c @ (model.stiffness @ u_c)) / force
+    deflection = [] if tie is None else [_deflection_message(design, tip_fea, analytic)]
     return FeaResult(
         design=design,
         notches=notches,
@@ -298,7 +310,9 @@ def verify(
         plain_tube=plain,
         comparisons=comparisons,
         messages=tuple(
-            _messages(plain, comparisons) + ([study.message()] if study is not None else [])
+            _messages(plain, comparisons)
+            + deflection
+            + ([study.message()] if study is not None else [])
         ),
         solve_s=time.perf_counter() - start,
         timings=timings,
@@ -307,6 +321,26 @@ def verify(
         displacement=solution.displacement,
         study=study,
         solver=solution.method,
+        tip_deflection_model=analytic.response.tip_deflection if tie is not None else None,
+        tip_deflection_paper=analytic.paper.tip_deflection if tie is not None else None,
+        tip_deflection_fea=tip_fea,
+    )
+
+
+def _deflection_message(design: Design, fea: float | None, analytic: _Analytic) -> str:
+    """The tip deflection line of a model that reaches the tip (`FeaResult.tip_deflection_fea`
+    against the live model's §7.5 value, the one the check judges with its knock-down)."""
+    force = design.load.transverse_tip_force
+    if fea is None:
+        return "tip deflection: no transverse tip load (load.transverse_tip_force = 0)"
+    live = analytic.response.tip_deflection
+    knock = segment_model(design).correction.knock_downs[1]
+    limit = design.optimisation.max_tip_deflection
+    judged = f", judged {live * knock:.3f} mm with its knock-down {knock:.3g}" if knock != 1 else ""
+    return (
+        f"tip deflection under {force:g} N at the governing pose: FEA {fea:.3f} mm vs live "
+        f"model {live:.3f} mm (FE / model {fea / live:.2f}{judged}; limit {limit:g} mm; the "
+        f"paper model {analytic.paper.tip_deflection:.3f} mm)"
     )
 
 

@@ -104,6 +104,10 @@ class Field(NamedTuple):
     tube_deflection: np.ndarray
     """(P,) mm, the uncut tube pieces' (base, rings, tip) share: in `deflection` when the
     rings are elastic (FEA correction), what they would add otherwise."""
+    mid_torque: np.ndarray
+    """(P, N) N·mm, the torque at each notch's middle, which `deflection` integrates."""
+    mid_moment: np.ndarray
+    """(P, N) N·mm, M_x at each notch's middle, which `deflection` integrates."""
 
 
 def load_field(
@@ -125,7 +129,9 @@ def load_field(
     deflection = force * compliance.sum(axis=1)
     if seg.rings_elastic:  # FEA correction: rings, base and tip are elastic (§13)
         deflection = deflection + force * lev.tube
-    return Field(torque, moment, stress, deflection, force * lev.tube)
+    return Field(
+        torque, moment, stress, deflection, force * lev.tube, force * arm, force * lev.mid_axial
+    )
 
 
 # ----------------------------------------------------------------------------------------
@@ -209,6 +215,10 @@ class LoadResponse:
     """mm, notches (plus the elastic tube pieces with the FEA correction); gripper rigid."""
     tube_deflection: float
     """mm, the uncut tube pieces' share if they were elastic."""
+    mid_torsion: np.ndarray
+    """(N,) N·mm, the torque at each notch's middle (what `tip_deflection` integrates)."""
+    mid_transverse_moment: np.ndarray
+    """(N,) N·mm, M_x at each notch's middle (what `tip_deflection` integrates)."""
     points: tuple[str, ...]
     """Labels of the check points: corners A-D of each beam, then the mid-plane points."""
 
@@ -228,5 +238,7 @@ def load_response(design: Design, angles: np.ndarray) -> LoadResponse:
         utilisation=vm.max(axis=(1, 2)) / design.allowable_stress,
         tip_deflection=float(fld.deflection[0]),
         tube_deflection=float(fld.tube_deflection[0]),
+        mid_torsion=fld.mid_torque[0],
+        mid_transverse_moment=fld.mid_moment[0],
         points=seg.labels,
     )
