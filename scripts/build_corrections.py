@@ -803,8 +803,12 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
     FILE` report (drawn at random inside the validated domain, so inside the stress
     domain by construction) to the stress validation and, with the "bound" stress model,
     raise the stress band to the largest FE / model σ_z - 1 over every notch of every
-    held-out design (the band rule, now over more designs). The version gains a "+v<N>"
-    suffix (N held-out designs), so every result names the band it was judged with."""
+    held-out design (the band rule, now over more designs); and raise the deflection band
+    to the largest FE / model tip deflection - 1 (the FE reaches the tip: every notch is
+    modelled) when that is larger. A later report replaces an earlier one (the bands are
+    what the current FEA measures). The version gains a "+v<N>-<date>" suffix (N held-out
+    designs, the day of this update), so every result names the bands it was judged
+    with."""
     report = json.loads(Path(path).read_text())
     data = json.loads(OUT.read_text())
     validation = data["validation"]["stress"]
@@ -820,15 +824,44 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
         "worst_paper_error": round(worst, 4),
         "worst_design": where["name"],
     }
-    if data["stress_model"] == "bound" and worst > validation["paper_bound"]:
-        validation["paper_bound_before_random"] = validation["paper_bound"]
-        validation["paper_bound"] = round(worst, 4)
+    # the bound of the campaign's own held-out designs, then the largest with this report
+    # (a later report, e.g. from a corrected FEA, replaces an earlier one: the band is
+    # what the current FEA measures)
+    campaign = validation.get("paper_bound_before_random", validation["paper_bound"])
+    validation["paper_bound_before_random"] = campaign
+    if data["stress_model"] == "bound":
+        validation["paper_bound"] = round(max(campaign, worst), 4)
         data["band"]["stress"] = validation["paper_bound"]
+    _deflection_band(data, report)
     base = data["version"].split("+")[0]
-    data["version"] = f"{base}+v{len(rows)}"
+    data["version"] = f"{base}+v{len(rows)}-{datetime.date.today().isoformat()}"
     data["band_rule"] = BAND_RULE
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     return {"band": data["band"], "version": data["version"], "worst": worst}
+
+
+def _deflection_band(data: dict[str, Any], report: dict[str, Any]) -> None:
+    """The held-out tip deflections of a validate report into `data` (JSON
+    "validation.deflection"); the deflection band = the larger of the band rule's own value
+    and their largest FE / model - 1 (a report without tip deflections, from before the FE
+    modelled the gripper, changes nothing)."""
+    rows = [r for r in report["held_out"] if r.get("tip_deflection_ratio") is not None]
+    if not rows:
+        return
+    where = max(rows, key=lambda r: r["tip_deflection_ratio"])
+    worst = where["tip_deflection_ratio"] - 1.0
+    entry: dict[str, Any] = {
+        "held_out_random": {
+            "ratios": [round(r["tip_deflection_ratio"], 4) for r in rows],
+            "worst_error": round(worst, 4),
+            "worst_design": where["name"],
+        }
+    }
+    band = data["band"]
+    rule = data["validation"].get("deflection", {}).get("band_before_random", band["deflection"])
+    entry["band_before_random"] = rule
+    band["deflection"] = round(max(rule, worst), 4)
+    data["validation"]["deflection"] = entry
 
 
 def _slenderness(design: Any) -> float:
@@ -848,7 +881,9 @@ BAND_RULE = (
     "added by --band-from-validate); "
     "rotation and deflection: p90 of the leave-one-out (width axis, h/b >= 0.5) error of "
     "the interior (periodic) tables plus the largest refinement-2/refinement-1 change of "
-    "D1's cells (leave-one-out interpolates over twice the table's spacing: conservative)"
+    "D1's cells (leave-one-out interpolates over twice the table's spacing: conservative); "
+    "deflection, when larger: the largest FE / model tip deflection - 1 of the random "
+    "held-out designs (validation.deflection, added by --band-from-validate)"
 )
 """How each band entry is measured (JSON "band_rule")."""
 

@@ -215,11 +215,20 @@ def test_the_baseline_ghost_leaves_the_current_tube_colours_unchanged(
             break
         page.wait_for_timeout(100)
     assert scene.baseline_shown and session.wait_idle(30)
-    shown = stable_pixels(page)
-    scene._baseline_node.visible = False  # the same camera, the ghost and its label hidden
-    scene._baseline_label.visible = False
-    hidden = stable_pixels(page)
-    scene._baseline_node.visible = scene._baseline_label.visible = True
+
+    def toggled() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        shown = stable_pixels(page)
+        scene._baseline_node.visible = False  # the same camera, the ghost and its label hidden
+        scene._baseline_label.visible = False
+        hidden = stable_pixels(page)
+        scene._baseline_node.visible = scene._baseline_label.visible = True
+        return shown, hidden, stable_pixels(page)
+
+    for _ in range(3):  # a late push (the analysis) between the shots: take them again
+        shown, hidden, again = toggled()
+        if np.array_equal(shown, again):
+            break
+    assert np.array_equal(shown, again), "the view kept changing"
 
     # the free 3D view: under the legend overlay's strip, left of the control panel and
     # right of the orientation gizmo in the bottom-left corner
@@ -248,10 +257,15 @@ def test_the_straight_outline_does_not_tint_the_tube(page_session: tuple[Any, An
     assert session.wait_idle(30)
     scene = session.scene
     assert scene._ghost is not None and scene._ghost.visible
-    shown = stable_pixels(page)
-    scene._ghost.visible = False
-    hidden = stable_pixels(page)
-    scene._ghost.visible = True
+    for _ in range(3):  # a late push (the analysis) between the shots: take them again
+        shown = stable_pixels(page)
+        scene._ghost.visible = False
+        hidden = stable_pixels(page)
+        scene._ghost.visible = True
+        if np.array_equal(shown, stable_pixels(page)):
+            break
+    else:
+        raise AssertionError("the view kept changing")
     height, width = shown.shape[:2]
     view = (slice(int(0.15 * height), height), slice(80, int(0.68 * width)))
     shown, hidden = shown[view], hidden[view]

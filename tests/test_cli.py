@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 from notchtube.app.cli import main, parse_value, to_json
 from notchtube.solvers import Design
+from notchtube.solvers.bending import segment_model
+from notchtube.solvers.stress import check
 
 from tests.support.interface_keys import CHECK_KEYS, SOLVE_KEYS
 
@@ -507,7 +509,10 @@ def test_an_unwritable_out_is_refused_before_the_work(capsys, tmp_path) -> None:
 def test_check_messages_quote_the_value_the_verdict_uses(capsys) -> None:
     _, out, _ = run(capsys, "check", "--set", "optimisation.max_tip_deflection=1.3")
     (line,) = [m for m in out.splitlines() if m.startswith("- tip deflection")]
-    assert "model knock-down: 1.470 mm, above the 1.3 mm limit" in line
+    design = Design.default()
+    judged = check(design).tip_deflection * segment_model(design).correction.knock_downs[1]
+    assert judged > 1.3  # the model's 1.18 mm passes 1.3 mm; with the knock-down it fails
+    assert f"model knock-down: {judged:.3f} mm, above the 1.3 mm limit" in line
 
 
 def test_serve_warns_when_its_port_is_busy() -> None:

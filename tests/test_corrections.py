@@ -5,6 +5,7 @@ a stock 2.0 x 1.7 tube), at the coarse refinement the tables were built with."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -150,7 +151,7 @@ def test_corner_stress_is_the_like_with_like_sigma_z_and_the_knock_down_its_fe_b
     corner shear: the corner edge is traction-free), and the check's knock-down is the
     largest FE / σ_z of the held-out multi-notch FEA inside the stress domain: the two
     designs of the campaign and the 20 random ones of `notchtube validate` (§13.8), which
-    raised it from 1.61 to 1.94."""
+    raised it from 1.61 to 1.93."""
     data = load_corrections().raw
     assert data["stress_model"] == "bound"
     validation = data["validation"]["stress"]
@@ -164,7 +165,7 @@ def test_corner_stress_is_the_like_with_like_sigma_z_and_the_knock_down_its_fe_b
     bound = max(first, *ratios)
     assert data["band"]["stress"] == pytest.approx(bound - 1.0, abs=1e-3)
     assert validation["paper_bound_before_random"] == pytest.approx(first - 1.0, abs=1e-3)
-    assert data["version"].endswith(f"+v{len(random)}")
+    assert re.search(rf"\+v{len(random)}-\d{{4}}-\d\d-\d\d$", data["version"]), data["version"]
     # the FEA is above the analytic σ_z at D1's governing corner: the bound is needed
     d1_first = held["d1"]["notches"][0]
     assert 1.1 < d1_first["fea_mpa"] / d1_first["paper_sigma_z_mpa"] <= bound
