@@ -169,6 +169,7 @@ def _tied_iterative(
             relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
             why = ""
         except _Diverged as diverged:
+            x = watch.latest
             relative, why = diverged.relative, f" ({diverged.why})"
         if not relative <= CG_ACCEPT:
             raise SolverError(

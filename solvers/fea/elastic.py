@@ -286,9 +286,13 @@ class _Watch:
         self.count = 0
         self.energy = 0.0  # of x = 0
         self.best, self.best_at = 1.0, 0
+        self.latest = np.zeros_like(rhs)
+        """The last iterate (what a stop by `_Diverged` leaves; accepted when its true
+        residual is within CG_ACCEPT)."""
 
     def __call__(self, x: np.ndarray) -> None:
         self.count += 1
+        self.latest = x
         if self.count % CG_CHECK_EVERY:
             return
         product = self.matrix @ x
@@ -353,6 +357,7 @@ def solve_iterative(
             relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
             why = ""
         except _Diverged as diverged:
+            x = watch.latest
             relative, why = diverged.relative, f" ({diverged.why})"
         if not relative <= CG_ACCEPT:
             raise SolverError(
