@@ -10,6 +10,16 @@ AMG V-cycle on the Galerkin vertex system Pᵀ K P (rigid-body near-null space, 
 strength threshold, energy-minimising prolongation smoothing, sparse LU at the coarsest
 level), the correction prolonged by P, and a backward sweep. Forward then backward sweeps
 around a symmetric coarse cycle make the operator symmetric positive definite, as CG needs.
+
+Cost (issue 12: the solve was ~60 % of the as-cut study): the sweeps run on a float32 copy
+of the quadratic stiffness (the sweeps are memory-bound; a preconditioner only has to be a
+fixed SPD operator, its rounding at 1e-7 does not limit CG's 1e-10, and CG's own products
+stay in float64); the residual after the forward sweep from zero is -U x (U the strict
+upper triangle: (D + L) x = r holds by construction), half a product instead of one; the
+AMG levels smooth with point Gauss-Seidel on CSR (on D1's level-2 vertex system pyamg's
+3 x 3 block sweep takes 14x as long, a point sweep on BSR storage 2x). Together ~25 % less
+time per CG iteration at the same iteration count; with MAX_COARSE, 36 instead of 48
+iterations at level 2.
 """
 
 from __future__ import annotations
@@ -28,8 +38,11 @@ STRENGTH = 0.05
 walls want the weak ones dropped: 38 instead of 55 iterations on the optimised notch)."""
 ENERGY_STEPS = 4
 """CG steps of pyamg's energy-minimising prolongation smoothing."""
-MAX_COARSE = 1000
-"""Unknowns at which the AMG stops coarsening and factorises (sparse LU)."""
+MAX_COARSE = 5000
+"""Nodes (3 x 3 blocks) at or below which the AMG stops coarsening and factorises (sparse
+LU). One aggregation step of the vertex system of D1's as-cut tubes leaves ~2000-3000
+nodes; aggregating those once more (to ~150) cost 48 instead of 36 CG iterations at level 2
+(issue 12), while their LU is small (~7000 unknowns)."""
 
 
 def linear_prolongator(basis: CellBasis) -> sp.csr_matrix:
@@ -54,12 +67,19 @@ def linear_prolongator(basis: CellBasis) -> sp.csr_matrix:
     )
 
 
+SMOOTHER_DTYPE = np.float32
+"""Precision of the Gauss-Seidel sweeps on the quadratic level (see the module docstring)."""
+
+
 @dataclass(frozen=True, eq=False)
 class TwoLevel:
     """The p-multigrid preconditioner of a clamped stiffness (see the module docstring)."""
 
     matrix: sp.csr_matrix
-    """(n, n) N/mm, the free (clamped) stiffness, interleaved 3 x 3 node blocks."""
+    """(n, n) N/mm, the free (clamped) stiffness, interleaved 3 x 3 node blocks, in
+    SMOOTHER_DTYPE, sorted indices (the sweeps' copy)."""
+    upper: sp.csr_matrix
+    """Its strict upper triangle (the residual of the forward sweep from zero)."""
     prolongator: sp.csr_matrix
     """(n, m) vector interpolation from the free vertices."""
     restrictor: sp.csr_matrix
@@ -70,14 +90,18 @@ class TwoLevel:
     """AMG levels of the vertex system (the quadratic level not counted)."""
 
     def apply(self, residual: np.ndarray) -> np.ndarray:
-        """The correction for a residual (n,)."""
-        from pyamg.relaxation.relaxation import gauss_seidel
+        """The correction (n,) float64 for a residual (n,)."""
+        from pyamg.amg_core import gauss_seidel
 
-        x = np.zeros_like(residual)
-        gauss_seidel(self.matrix, x, residual, iterations=1, sweep="forward")
-        x += self.prolongator @ self.coarse.matvec(self.restrictor @ (residual - self.matrix @ x))
-        gauss_seidel(self.matrix, x, residual, iterations=1, sweep="backward")
-        return x
+        a = self.matrix
+        rows = a.shape[0]
+        r = residual.astype(a.dtype)
+        x = np.zeros_like(r)
+        gauss_seidel(a.indptr, a.indices, a.data, x, r, 0, rows, 1)  # forward
+        coarse = self.coarse.matvec(self.restrictor @ -(self.upper @ x).astype(float))
+        x += (self.prolongator @ coarse).astype(a.dtype)
+        gauss_seidel(a.indptr, a.indices, a.data, x, r, rows - 1, -1, -1)  # backward
+        return x.astype(float)
 
     def operator(self) -> spl.LinearOperator:
         """As a scipy LinearOperator (the `M` of `scipy.sparse.linalg.cg`)."""
@@ -104,14 +128,16 @@ def two_level(
         symmetry="symmetric",
         strength=("symmetric", {"theta": STRENGTH}),
         smooth=("energy", {"krylov": "cg", "maxiter": ENERGY_STEPS}),
-        presmoother=("block_gauss_seidel", {"sweep": "forward"}),
-        postsmoother=("block_gauss_seidel", {"sweep": "backward"}),
+        presmoother=("gauss_seidel", {"sweep": "forward"}),
+        postsmoother=("gauss_seidel", {"sweep": "backward"}),
         max_coarse=MAX_COARSE,
         coarse_solver="splu",
     )
-    matrix = matrix.tocsr()
-    matrix.sort_indices()
+    for level in hierarchy.levels:  # the point sweeps are twice as fast on CSR as on BSR
+        level.A = level.A.tocsr()
+    sweeps = matrix.astype(SMOOTHER_DTYPE).tocsr()
+    sweeps.sort_indices()
     return TwoLevel(
-        matrix, prolongator, restrictor, hierarchy.aspreconditioner(cycle="V"),
-        len(hierarchy.levels),
+        sweeps, sp.triu(sweeps, 1, format="csr"), prolongator, restrictor,
+        hierarchy.aspreconditioner(cycle="V"), len(hierarchy.levels),
     )  # fmt: skip

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 from notchtube.solvers.design import Design
+from notchtube.solvers.fea._tie import solve_segment
 from notchtube.solvers.fea.cutmesh import CutMesh, build_cut_mesh
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
@@ -38,11 +39,10 @@ from notchtube.solvers.fea.verify import (
     _Analytic,
     _analytic,
     _corner_beams,
-    _ring_loads,
     end_couples,
+    segment_loads,
 )
 from notchtube.solvers.sections import section_for
-from skfem import MeshTet1
 
 CONVERGED = 0.05
 """The study is converged when its last two governing stresses differ by less than this."""
@@ -190,31 +190,92 @@ def corner_peaks(
     return out
 
 
-def interpolate(model: ElasticModel, u: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """(3, P) mm, displacement at points x (3, P) mm inside the mesh: the cell from the
-    straight-sided mesh of the vertices, the reference point by the curved mapping's inverse."""
-    basis = model.basis
-    mesh = basis.mesh
-    linear = MeshTet1(mesh.p, mesh.t)
-    cells = linear.element_finder()(*x)
-    ref = linear._mapping().invF(x[:, :, None], tind=cells)  # (3, P, 1) affine guess
+LOCATE_PAIRS = 1 << 21
+"""Cell-point pairs per block when locating points (bounds the (cells, points) arrays: ~50 MB)."""
+
+
+def locate(model: ElasticModel, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cells (P,) and reference coordinates (3, P) of points x (3, P) mm inside the mesh.
+
+    The cell: among the cells whose vertex bounding box meets the points' bounding box,
+    the one whose straight-sided (vertex) tetrahedron holds the point most deeply (largest
+    smallest barycentric coordinate; a point just outside every straight cell near a curved
+    face takes the nearest). The reference point: that cell's affine inverse, then Newton
+    on the curved (quadratic) mapping. Cost ~ candidates x points: a cross-section at z
+    meets only the cells that cross that plane (a few thousand, not the whole mesh)."""
+    mesh = model.basis.mesh
+    vertices = mesh.p[:, mesh.t]  # (3, 4, E)
+    low, high = vertices.min(axis=1), vertices.max(axis=1)  # (3, E)
+    pad = 1e-9 * float(np.ptp(mesh.p, axis=1).max())
+    meets = np.all(
+        (low <= x.max(axis=1, keepdims=True) + pad) & (high >= x.min(axis=1, keepdims=True) - pad),
+        axis=0,
+    )
+    candidates = np.flatnonzero(meets)
+    if len(candidates) == 0:
+        raise ValueError("locate: the points lie outside the mesh")
+    origin = vertices[:, 0, candidates]  # (3, C)
+    edges = vertices[:, 1:, candidates] - origin[:, None, :]  # (3, 3, C): columns v_k - v_0
+    inverse = np.linalg.inv(edges.transpose(2, 0, 1))  # (C, 3, 3)
+    cells = np.empty(x.shape[1], dtype=np.int64)
+    ref = np.empty(x.shape)
+    chunk = max(1, LOCATE_PAIRS // len(candidates))
+    for s in range(0, x.shape[1], chunk):
+        part = x[:, s : s + chunk]
+        local = np.einsum("cij,jcp->icp", inverse, part[:, None, :] - origin[:, :, None])
+        depth = np.minimum(local.min(axis=0), 1.0 - local.sum(axis=0))  # (C, P)
+        best = np.argmax(depth, axis=0)
+        cells[s : s + part.shape[1]] = candidates[best]
+        ref[:, s : s + part.shape[1]] = local[:, best, np.arange(part.shape[1])]
+    mapping = model.basis.mapping
+    guess = ref[:, :, None]
     for _ in range(NEWTON_STEPS):  # Newton on the curved (quadratic) mapping
-        miss = basis.mapping.F(ref, tind=cells)[:, :, 0] - x  # (3, P)
-        jac = basis.mapping.DF(ref, tind=cells)[:, :, :, 0]  # (3, 3, P)
-        ref = (
-            ref - np.linalg.solve(jac.transpose(2, 0, 1), miss.T[:, :, None])[:, :, 0].T[:, :, None]
-        )
-    values = np.array(
-        [basis.elem.gbasis(basis.mapping, ref, k, tind=cells)[0].value[:, 0]
-         for k in range(basis.Nbfun)]
-    )  # fmt: skip  # (nodal, P)
-    nodal = model.cell_displacements(u, cells)  # (nodal, P, 3)
-    return np.einsum("ap,apd->dp", values, nodal)
+        miss = mapping.F(guess, tind=cells)[:, :, 0] - x  # (3, P)
+        jac = mapping.DF(guess, tind=cells)[:, :, :, 0]  # (3, 3, P)
+        step = np.linalg.solve(jac.transpose(2, 0, 1), miss.T[:, :, None])[:, :, 0].T
+        guess = guess - step[:, :, None]
+    return cells, guess[:, :, 0]
 
 
-def section_fit(model: ElasticModel, u: np.ndarray, z: float) -> RigidMotion:
-    """Area-weighted rigid fit of the displacement over the full annular cross-section at
-    z (mm; it must lie in an uncut piece): Gauss points through the wall, equal angles."""
+@dataclass(frozen=True, eq=False)
+class SectionProbe:
+    """The fit points of one annular cross-section and the basis values there: built once
+    per mesh and plane, read for any number of displacement fields."""
+
+    points: np.ndarray
+    """(3, P) mm."""
+    area: np.ndarray
+    """(P,) mm², the quadrature weight of each point."""
+    cells: np.ndarray
+    """(P,) the cell holding each point."""
+    values: np.ndarray
+    """(nodal, P) the cell's basis functions at the point."""
+
+    def displacement(self, model: ElasticModel, u: np.ndarray) -> np.ndarray:
+        """(3, P) mm at the points of the displacement u (3N,) mm."""
+        nodal = model.cell_displacements(u, self.cells)  # (nodal, P, 3)
+        return np.einsum("ap,apd->dp", self.values, nodal)
+
+    def fit(self, model: ElasticModel, u: np.ndarray) -> RigidMotion:
+        """Area-weighted least-squares rigid motion of the displacement u (3N,) mm here."""
+        x, area = self.points, self.area
+        centre = (x * area).sum(axis=1) / area.sum()
+        r = x - centre[:, None]
+        sw = np.sqrt(area)
+        rows = np.zeros((r.shape[1], 3, 6))
+        rows[:, :, :3] = _EYE
+        rows[:, 0, 4], rows[:, 0, 5] = r[2], -r[1]
+        rows[:, 1, 3], rows[:, 1, 5] = -r[2], r[0]
+        rows[:, 2, 3], rows[:, 2, 4] = r[1], -r[0]
+        matrix = (rows * sw[:, None, None]).reshape(-1, 6)
+        rhs = (self.displacement(model, u).T * sw[:, None]).ravel()
+        params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
+        return RigidMotion(params[:3], params[3:], centre)
+
+
+def section_probe(model: ElasticModel, z: float) -> SectionProbe:
+    """The full annular cross-section at z (mm; it must lie in an uncut piece): FIT_POINTS
+    Gauss points through the wall at equal angles, located in their cells."""
     tube = model.tube
     r_i, r_o = tube.sections[0].inner_radius, tube.sections[0].outer_radius
     g, w = np.polynomial.legendre.leggauss(FIT_POINTS[0])
@@ -224,33 +285,44 @@ def section_fit(model: ElasticModel, u: np.ndarray, z: float) -> RigidMotion:
     area = (np.outer(0.5 * (r_o - r_i) * w, np.full(len(angles), 2.0 * math.pi / len(angles)))
             * rr).ravel()  # fmt: skip
     x = np.vstack([(rr * np.cos(aa)).ravel(), (rr * np.sin(aa)).ravel(), np.full(rr.size, z)])
-    disp = interpolate(model, u, x)
-    centre = (x * area).sum(axis=1) / area.sum()
-    r = x - centre[:, None]
-    sw = np.sqrt(area)
-    rows = np.zeros((r.shape[1], 3, 6))
-    rows[:, :, :3] = _EYE
-    rows[:, 0, 4], rows[:, 0, 5] = r[2], -r[1]
-    rows[:, 1, 3], rows[:, 1, 5] = -r[2], r[0]
-    rows[:, 2, 3], rows[:, 2, 4] = r[1], -r[0]
-    matrix = (rows * sw[:, None, None]).reshape(-1, 6)
-    rhs = (disp.T * sw[:, None]).ravel()
-    params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
-    return RigidMotion(params[:3], params[3:], centre)
+    cells, ref = locate(model, x)
+    basis = model.basis
+    values = np.array(
+        [basis.elem.gbasis(basis.mapping, ref[:, :, None], k, tind=cells)[0].value[:, 0]
+         for k in range(basis.Nbfun)]
+    )  # fmt: skip  # (nodal, P)
+    return SectionProbe(x, area, cells, values)
 
 
-def notch_rotations(model: ElasticModel, u: np.ndarray) -> np.ndarray:
-    """(K, 3) rad: rotation of the section just distal of each notch minus the one just
-    proximal of it."""
+def section_fit(model: ElasticModel, u: np.ndarray, z: float) -> RigidMotion:
+    """Area-weighted rigid fit of the displacement over the full annular cross-section at
+    z (mm; it must lie in an uncut piece): Gauss points through the wall, equal angles."""
+    return section_probe(model, z).fit(model, u)
+
+
+def notch_probes(model: ElasticModel) -> tuple[tuple[SectionProbe, SectionProbe], ...]:
+    """Per notch, the cross-sections just proximal and just distal of it (FACE_OFFSET h
+    outside its faces)."""
     tube = model.tube
     out = []
     for j in range(len(tube.sections)):
         part = tube.parts[tube.notch_part(j)]
         gap = FACE_OFFSET * (part.z1 - part.z0)
-        below = section_fit(model, u, part.z0 - gap)
-        above = section_fit(model, u, part.z1 + gap)
-        out.append(above.rotation - below.rotation)
-    return np.array(out)
+        out.append((section_probe(model, part.z0 - gap), section_probe(model, part.z1 + gap)))
+    return tuple(out)
+
+
+def notch_rotations(
+    model: ElasticModel,
+    u: np.ndarray,
+    probes: Sequence[tuple[SectionProbe, SectionProbe]] | None = None,
+) -> np.ndarray:
+    """(K, 3) rad: rotation of the section just distal of each notch minus the one just
+    proximal of it; `probes` (`notch_probes`, built once for several load cases) or built
+    here."""
+    pairs = notch_probes(model) if probes is None else probes
+    return np.array([above.fit(model, u).rotation - below.fit(model, u).rotation
+                     for below, above in pairs])  # fmt: skip
 
 
 def _corner_points(design: Design, notches: int, analytic: _Analytic) -> tuple[np.ndarray, int]:
@@ -286,13 +358,12 @@ def solve_level(
     )
     material = design.material
     model = assemble_cut(tube, material.youngs_modulus, material.poisson_ratio)
-    loads = np.column_stack(
-        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
-    )
-    solution = solve_elastic(model, clamped_dofs(model), loads, method)
+    loads, tie = segment_loads(design, model, notches, [analytic.bending, analytic.transverse])
+    solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
     u_a, u_b = solution.displacement.T
-    rotations = notch_rotations(model, u_a)[:, 1]
-    twists = notch_rotations(model, u_b)[:, 2]
+    probes = notch_probes(model)
+    rotations = notch_rotations(model, u_a, probes)[:, 1]
+    twists = notch_rotations(model, u_b, probes)[:, 2]
     radius = corner_radius(tube, min(design.notches.widths[:notches]))
     peaks = corner_peaks(model, u_b, points, radius)
     return CutLevel(
@@ -352,12 +423,11 @@ def cut_plain_tube_check(design: Design, level: int = 1) -> PlainTubeCheck:
     cells = np.flatnonzero(centre >= 0.75 * length)
     solution = solve_elastic(model, clamped_dofs(model), end_couples(model, cells))
     z1, z2 = 0.25 * length, 0.5 * length
+    near, far = section_probe(model, z1), section_probe(model, z2)
     turns = []
     for case, axis in ((0, 1), (1, 2)):
         u = solution.displacement[:, case]
-        turns.append(
-            float((section_fit(model, u, z2).rotation - section_fit(model, u, z1).rotation)[axis])
-        )
+        turns.append(float((far.fit(model, u).rotation - near.fit(model, u).rotation)[axis]))
     return PlainTubeCheck.against_beam_theory(design, z2 - z1, turns[0], turns[1], tube.elements)
 
 
@@ -365,10 +435,14 @@ __all__ = [
     "CONVERGED",
     "CutLevel",
     "RefinementStudy",
+    "SectionProbe",
     "corner_peaks",
     "cut_plain_tube_check",
+    "locate",
+    "notch_probes",
     "notch_rotations",
     "refinement_study",
     "section_fit",
+    "section_probe",
     "solve_level",
 ]

@@ -92,7 +92,8 @@ class CutMesh(PartLookup):
     corner_size: float
     """mm, element size at the fillets (sharp corner edges)."""
     notch_size: float
-    """mm, element size in the notches."""
+    """mm, element size in the notches (with `focus`: in the focused notch; the others have
+    their level-1 size)."""
     straightened: int = 0
     """Curved edges made straight because their cells folded (`unfold`; 0 normally)."""
 
@@ -213,8 +214,10 @@ def build_cut_mesh(
     SHARP_SIZE h / 2^(level-1)) and in the notches. `fillet_radius` (mm) overrides the
     design's (`modelled_fillet`). `plain_length` (mm) builds an uncut tube of that length
     instead (beam-theory checks; sized like the rings). `focus` (x, y, z mm, a corner
-    point) refines only the corner line nearest to it by `level`; the other corners keep
-    the level-1 size (the refinement study of one governing corner).
+    point) refines only the corner line nearest to it and its notch by `level`; the other
+    corners and notches keep their level-1 sizes (the refinement study of one governing
+    corner: at level 2 of D1's three notches 15 % fewer cells than refining every notch,
+    the governing stress the same within 0.1 %).
     """
     n = design.notches
     if isinstance(notches, bool) or not isinstance(notches, int) or not 1 <= notches <= n.count:
@@ -241,6 +244,7 @@ def build_cut_mesh(
         + [s.beam_area / (r_o - r_i) for s in sections]  # mean beam width
     )
     notch_size = narrow / (BEAM_CELLS + level - 1)
+    base_notch_size = narrow / BEAM_CELLS  # level 1
     ring_size = max(notch_size, r_o - r_i)
     if radius > 0.0:
         corner_size = 0.5 * math.pi * radius / (ARC_ELEMENTS * scale)
@@ -251,14 +255,20 @@ def build_cut_mesh(
     if radius > 0.0:
         coarse_size = min(coarse_size, 0.5 * math.pi * radius / MIN_ARC_ELEMENTS)
     fine: list[Corner] = corners
+    spans = []  # (z0, z1, element size) of every notch
+    if plain_length is None:
+        spans = [(n.notch_starts[j], n.notch_starts[j] + n.widths[j], notch_size)
+                 for j in range(notches)]  # fmt: skip
     if focus is not None and corners:
         point = np.array(focus, dtype=float)[:, None]
         nearest = int(np.argmin([float(_line_distance(c, point)[0]) for c in corners]))
         fine = [corners[nearest]]
+        spans = [(z0, z1, size if j == fine[0].notch else base_notch_size)
+                 for j, (z0, z1, size) in enumerate(spans)]  # fmt: skip
     length = float(planes[-1])
     nodes, tets = _gmsh_tets(
-        r_o, r_i, length, sections, design, notches, radius, corners, plain_length,
-        (corner_size, coarse_size, notch_size, ring_size), fine,
+        r_o, r_i, length, sections, design, radius, corners, plain_length,
+        (corner_size, coarse_size, ring_size), fine, spans,
     )  # fmt: skip
     mesh, straightened = _skfem_mesh(nodes, tets)
     centre = mesh.p[:, mesh.t].mean(axis=1)
@@ -284,14 +294,16 @@ def _gmsh_tets(
     length: float,
     sections: tuple[NotchSection, ...],
     design: Design,
-    notches: int,
     radius: float,
     corners: list[Corner],
     plain_length: float | None,
-    sizes: tuple[float, float, float, float],
+    sizes: tuple[float, float, float],
     fine: list[Corner],
+    spans: list[tuple[float, float, float]],
 ) -> tuple[np.ndarray, np.ndarray]:
-    """gmsh: build the solid, mesh it with 10-node tetrahedra; (3, nodes) mm and (10, E)."""
+    """gmsh: build the solid, mesh it with 10-node tetrahedra; (3, nodes) mm and (10, E).
+    `sizes`: corner, coarse corner and ring sizes (mm); `spans`: (z0, z1, size) mm of every
+    notch."""
     import gmsh
 
     n = design.notches
@@ -314,9 +326,7 @@ def _gmsh_tets(
             if cutters:
                 body, _ = occ.cut(body, cutters)
             occ.synchronize()
-            _size_fields(gmsh, r_o, corners, fine, radius, sizes,
-                         [(n.notch_starts[j], n.notch_starts[j] + n.widths[j])
-                          for j in range(notches)] if plain_length is None else [])  # fmt: skip
+            _size_fields(gmsh, r_o, corners, fine, radius, sizes, spans)
             gmsh.option.setNumber("Mesh.ElementOrder", 2)
             gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
             gmsh.option.setNumber("Mesh.SecondOrderLinear", 0)
@@ -370,19 +380,36 @@ def _cutter(
     return (3, result[0][1])
 
 
+ENTITY_SAMPLES = 5
+"""Parameter values per direction at which a curve or surface is tested for lying at a corner."""
+
+
+def _entity_distance(model: object, dim: int, tag: int, group: list[Corner]) -> float:
+    """mm, how far the curve or surface (dim, tag) reaches from its nearest corner line of
+    `group`: the largest distance of ENTITY_SAMPLES (squared, for a surface) points over its
+    parameter range. A fillet lies within its radius of its sharp corner line; a cylinder
+    or face that merely has its bounding-box centre on a corner line (the centre of a
+    cylinder piece is on the axis, which the radial wall lines meet) reaches far beyond."""
+    low, high = model.getParametrizationBounds(dim, tag)  # type: ignore[attr-defined]
+    axes = [np.linspace(a, b, ENTITY_SAMPLES) for a, b in zip(low, high, strict=True)]
+    params = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1)
+    points = np.reshape(model.getValue(dim, tag, params), (-1, 3)).T  # type: ignore[attr-defined]
+    return min(float(_line_distance(c, points).max()) for c in group)
+
+
 def _size_fields(
     gmsh: object,
     r_o: float,
     corners: list[Corner],
     fine: list[Corner],
     radius: float,
-    sizes: tuple[float, float, float, float],
-    notch_spans: list[tuple[float, float]],
+    sizes: tuple[float, float, float],
+    notch_spans: list[tuple[float, float, float]],
 ) -> None:
     """Mesh sizes (mm): the corner size at the fillets (or sharp corner edges) of `fine`,
-    the coarse corner size at the other corners, both growing by GRADING; the notch size
-    in the notches, the ring size elsewhere."""
-    corner_size, coarse_size, notch_size, ring_size = sizes
+    the coarse corner size at the other corners, both growing by GRADING; each notch's
+    size (z0, z1, size of `notch_spans`) in it, the ring size elsewhere."""
+    corner_size, coarse_size, ring_size = sizes
     g = gmsh  # the module
     model = g.model  # type: ignore[attr-defined]
     field = model.mesh.field
@@ -390,12 +417,9 @@ def _size_fields(
     fields = []
     for group, size in ((fine, corner_size), ([c for c in corners if c not in fine], coarse_size)):
         targets = []
+        reach = radius * (1.0 + 1e-3) if radius > 0.0 else 1e-6
         for _, tag in model.getEntities(dim) if group else []:
-            box = model.getBoundingBox(dim, tag)
-            centre = np.array([[0.5 * (box[0] + box[3])], [0.5 * (box[1] + box[4])],
-                               [0.5 * (box[2] + box[5])]])  # fmt: skip
-            nearest = min(float(_line_distance(c, centre)[0]) for c in group)
-            if nearest < (radius if radius > 0.0 else 1e-6):
+            if _entity_distance(model, dim, tag, group) < reach:
                 targets.append(tag)
         if not targets:
             continue
@@ -409,7 +433,7 @@ def _size_fields(
         field.setNumber(threshold, "DistMin", 0.5 * radius)
         field.setNumber(threshold, "DistMax", 0.5 * radius + (ring_size - size) / GRADING)
         fields.append(threshold)
-    for z0, z1 in notch_spans:
+    for z0, z1, notch_size in notch_spans:
         box = field.add("Box")
         field.setNumber(box, "VIn", notch_size)
         field.setNumber(box, "VOut", ring_size)
@@ -432,6 +456,8 @@ def _size_fields(
 _SAMPLES = np.hstack([ElementTetP2.doflocs.T, get_quadrature(RefTet, 5)[0]])
 """(3, 24) reference points where a cell's Jacobian is checked: its 10 nodes and the points
 of the stiffness quadrature (`elastic.TET_INTORDER`)."""
+_SAMPLE_GRADS = np.array([ElementTetP2().lbasis(_SAMPLES, a)[1] for a in range(10)])
+"""(10, 3, 24) reference gradients of the 10 quadratic basis functions at `_SAMPLES`."""
 
 
 def folded_cells(mesh: MeshTet2) -> np.ndarray:
@@ -439,11 +465,22 @@ def folded_cells(mesh: MeshTet2) -> np.ndarray:
     at a node or quadrature point is <= 0 or has the opposite sign of the straight cell's.
     A folded cell is not a valid element (its stiffness has no meaning; with a
     negative-weight rule it is indefinite)."""
-    jac = mesh._mapping().DF(_SAMPLES)  # (3, 3, E, P)
-    det = np.linalg.det(np.moveaxis(jac, (0, 1), (-2, -1)))  # (E, P)
-    v = mesh.p[:, mesh.t]  # (3, 4, E)
+    return _folded(mesh.doflocs, mesh.dofs.element_dofs)
+
+
+def _folded(doflocs: np.ndarray, element_dofs: np.ndarray) -> np.ndarray:
+    """`folded_cells` of node positions (3, N) mm and the cells' nodes (10, E) in
+    scikit-fem's ElementTetP2 order (vertices first): the Jacobian at every sample is
+    Σ_a x_a ⊗ ∇φ_a, one matrix product for all cells."""
+    x = doflocs[:, element_dofs].transpose(2, 0, 1)  # (E, 3, 10)
+    jac = (x @ _SAMPLE_GRADS.reshape(10, -1)).reshape(len(x), 3, 3, -1)  # (E, 3, 3, P)
+    (a, b, c), (d, e, f), (g, h, i) = jac.transpose(1, 2, 0, 3)  # rows of (3, 3, E, P)
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)  # (E, P)
+    v = x[:, :, :4]  # (E, 3, 4) the vertices
     straight = np.einsum(
-        "ie,ie->e", np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0], axis=0), v[:, 3] - v[:, 0]
+        "ei,ei->e",
+        np.cross(v[:, :, 1] - v[:, :, 0], v[:, :, 2] - v[:, :, 0]),
+        v[:, :, 3] - v[:, :, 0],
     )
     return np.flatnonzero((det * np.sign(straight)[:, None]).min(axis=1) <= 0.0)
 
@@ -475,10 +512,9 @@ def _skfem_mesh(points: np.ndarray, tets: np.ndarray) -> tuple[MeshTet2, int]:
         doflocs[:, edge_dofs[k]] = gmsh_mid[:, match[k], cols]
     straight = np.zeros(dofs.N, dtype=bool)
     while True:
-        mesh = MeshTet2(doflocs, linear.t)
-        folded = folded_cells(mesh)
+        folded = _folded(doflocs, dofs.element_dofs)
         if len(folded) == 0:
-            return mesh, int(straight.sum())
+            return MeshTet2(doflocs, linear.t), int(straight.sum())
         if straight[edge_dofs[:, folded]].all():  # straight and still folded: flat cells
             raise RuntimeError(f"gmsh returned {len(folded)} degenerate (flat) tetrahedra")
         for k in range(6):
