@@ -88,7 +88,9 @@ def test_both_set_ups_reproduce_beam_theory_on_the_plain_tube(d1: Design) -> Non
 
 @pytest.fixture(scope="module")
 def filleted_study(d1: Design):
-    return refinement_study(d1, 1, (1, 2), fillet_radius=TEST_FILLET)
+    """Levels 2 and 3: a 0.1 mm fillet is too small for level 1 (767.7 -> 812.3 MPa from 1
+    to 2, 5.5 %; 812.3 -> 813.9 from 2 to 3, 0.2 %; about a minute here)."""
+    return refinement_study(d1, 1, (2, 3), fillet_radius=TEST_FILLET)
 
 
 @SLOW
@@ -99,12 +101,18 @@ def test_filleted_corner_converges_and_the_set_ups_agree_on_rotation(
     first, second = (lv.governing_stress for lv in study.levels)
     assert abs(second - first) / second < CONVERGED
     assert study.converged and not study.singular
-    row = verify(d1, 1, 1).comparisons[0]
-    # the fillets barely change the notch's stiffness: two independent set-ups, a few %
-    assert study.levels[-1].rotations[0] == pytest.approx(row.rotation_fea, rel=0.05)
-    assert study.levels[-1].twists[0] == pytest.approx(row.twist_fea, rel=0.10)
+    row = verify(d1, 1, 2).comparisons[0]
     # a finite fillet concentrates stress above the beam model's corner value
     assert second > row.governing.analytic
+    # with D1's own fillet (0.02 mm on a 0.25 mm notch) the two independent set-ups agree
+    # on the notch's stiffness (measured 3.8 % and 2.6 %); a 0.1 mm fillet takes most of
+    # the beam's length and stiffens the notch (0.0243 against 0.0343 rad): the sharp hex
+    # notch is the most compliant, and the rotation falls as the fillet grows
+    own = refinement_study(d1, 1, (2,)).levels[0]
+    assert d1.manufacturing.fillet_radius == pytest.approx(0.02)
+    assert own.rotations[0] == pytest.approx(row.rotation_fea, rel=0.05)
+    assert own.twists[0] == pytest.approx(row.twist_fea, rel=0.10)
+    assert study.levels[-1].rotations[0] < own.rotations[0] < row.rotation_fea
 
 
 @SLOW
