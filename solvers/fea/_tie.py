@@ -12,17 +12,13 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.fea.elastic import (
-    CG_ACCEPT,
-    CG_MAXITER,
     CG_RTOL,
     DIRECT_MAX_UNKNOWNS,
     METHODS,
     ElasticModel,
     Solution,
-    SolverError,
     _check_positive_diagonal,
-    _Diverged,
-    _Watch,
+    cg_cases,
     rigid_modes,
     solve_elastic,
 )
@@ -132,7 +128,7 @@ def _tied_iterative(
     """CG on Pᵀ K P with a block-diagonal preconditioner: the two-level p-multigrid/AMG cycle
     of `elastic.solve_iterative` on the kept dofs (the tied nodes held as if clamped) and the
     exact inverse of the 6 x 6 block of the reference point. Both blocks are SPD, so is the
-    preconditioner; the iteration is watched as `solve_iterative`'s."""
+    preconditioner; the iteration is `elastic.cg_cases`, as `solve_iterative`'s."""
     from notchtube.solvers.fea._multigrid import two_level
 
     p, kept = tie_map(model, fixed, tie.nodes, (0, 1, 2), EVERY, tie.reference)
@@ -153,32 +149,9 @@ def _tied_iterative(
 
     size = p.shape[1]
     preconditioner = spl.LinearOperator((size, size), matvec=apply, dtype=float)
-    cases = tie.loads.shape[1]
-    out = np.zeros((model.dofs, cases))
-    worst = 0
-    for case in range(cases):
-        rhs = np.concatenate([nodal[kept, case], tie.loads[:, case]])
-        scale = float(np.linalg.norm(rhs))
-        if scale == 0.0:
-            continue
-        watch = _Watch(reduced, rhs, scale)
-        try:
-            x, _ = spl.cg(
-                reduced, rhs, rtol=CG_RTOL, maxiter=CG_MAXITER, M=preconditioner, callback=watch
-            )
-            relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
-            why = ""
-        except _Diverged as diverged:
-            x = watch.latest
-            relative, why = diverged.relative, f" ({diverged.why})"
-        if not relative <= CG_ACCEPT:
-            raise SolverError(
-                f"CG + AMG did not converge with the tied tip: relative residual {relative:.2e} "
-                f"after {watch.count} iterations{why} (target {CG_RTOL:g}) on {size} unknowns; "
-                "a direct solve (--solver direct) needs more memory but does not iterate"
-            )
-        out[:, case] = p @ x
-        worst = max(worst, watch.count)
+    rhs = np.vstack([nodal[kept], tie.loads])
+    x, worst = cg_cases(reduced, rhs, preconditioner, CG_RTOL, " with the tied tip")
+    out = p @ x
     return Solution(model, out, 0, "iterative", worst)
 
 

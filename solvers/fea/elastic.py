@@ -321,6 +321,44 @@ def _check_positive_diagonal(matrix: sp.spmatrix) -> None:
         )
 
 
+def cg_cases(
+    matrix: sp.spmatrix,
+    loads: np.ndarray,
+    preconditioner: spl.LinearOperator,
+    rtol: float = CG_RTOL,
+    what: str = "",
+) -> tuple[np.ndarray, int]:
+    """Preconditioned CG on an SPD `matrix` for each column of `loads` (n, L), watched by
+    `_Watch`: (solutions (n, L), the slowest case's iterations). A case that cannot reach
+    CG_ACCEPT is a one-line `SolverError` (`what` names the system in it)."""
+    out = np.zeros((matrix.shape[0], loads.shape[1]))
+    worst = 0
+    for case in range(loads.shape[1]):
+        rhs = np.ascontiguousarray(loads[:, case])
+        scale = float(np.linalg.norm(rhs))
+        if scale == 0.0:
+            continue
+        watch = _Watch(matrix, rhs, scale)
+        try:
+            x, _ = spl.cg(
+                matrix, rhs, rtol=rtol, maxiter=CG_MAXITER, M=preconditioner, callback=watch
+            )
+            relative = float(np.linalg.norm(rhs - matrix @ x)) / scale
+            why = ""
+        except _Diverged as diverged:
+            x = watch.latest
+            relative, why = diverged.relative, f" ({diverged.why})"
+        if not relative <= CG_ACCEPT:
+            raise SolverError(
+                f"CG + AMG did not converge{what}: relative residual {relative:.2e} after "
+                f"{watch.count} iterations{why} (target {rtol:g}) on {len(rhs)} unknowns; a "
+                "direct solve (--solver direct) needs more memory but does not iterate"
+            )
+        out[:, case] = x
+        worst = max(worst, watch.count)
+    return out, worst
+
+
 def solve_iterative(
     model: ElasticModel, fixed: np.ndarray, loads: np.ndarray, rtol: float = CG_RTOL
 ) -> Solution:
@@ -342,31 +380,9 @@ def solve_iterative(
     reduced = model.stiffness[free][:, free].tocsr()
     _check_positive_diagonal(reduced)
     preconditioner = two_level(reduced, model.basis, nodes, rigid_modes).operator()
+    x, worst = cg_cases(reduced, loads[free], preconditioner, rtol)
     out = np.zeros((model.dofs, loads.shape[1]))
-    worst = 0
-    for case in range(loads.shape[1]):
-        rhs = np.ascontiguousarray(loads[free, case])
-        scale = float(np.linalg.norm(rhs))
-        if scale == 0.0:
-            continue
-        watch = _Watch(reduced, rhs, scale)
-        try:
-            x, _ = spl.cg(
-                reduced, rhs, rtol=rtol, maxiter=CG_MAXITER, M=preconditioner, callback=watch
-            )
-            relative = float(np.linalg.norm(rhs - reduced @ x)) / scale
-            why = ""
-        except _Diverged as diverged:
-            x = watch.latest
-            relative, why = diverged.relative, f" ({diverged.why})"
-        if not relative <= CG_ACCEPT:
-            raise SolverError(
-                f"CG + AMG did not converge: relative residual {relative:.2e} after "
-                f"{watch.count} iterations{why} (target {rtol:g}) on {len(free)} unknowns; a "
-                "direct solve (--solver direct) needs more memory but does not iterate"
-            )
-        out[free, case] = x
-        worst = max(worst, watch.count)
+    out[free] = x
     return Solution(model, out, 0, "iterative", worst)
 
 
