@@ -81,7 +81,7 @@ def test_cg_on_the_tied_system_equals_its_direct_solve(thin: Design) -> None:
         assert gap < 1e-6 * scale
     tied = (3 * tie.nodes[:, None] + np.arange(3)).ravel()
     # the tip face moves rigidly: its displacement is a rigid motion of the reference
-    from notchtube.solvers.fea._tie import rigid_transformation
+    from notchtube.solvers.fea.elastic import rigid_transformation
 
     t = rigid_transformation(model.basis.doflocs[:, tie.nodes], tie.reference)
     q, *_ = np.linalg.lstsq(t, direct.displacement[tied, 1], rcond=None)

@@ -58,6 +58,12 @@ def _ring_loads(model: ElasticModel, wrenches: list[Wrench], tied: bool = False)
     return load
 
 
+def reaches_tip(design: Design, notches: int) -> bool:
+    """Whether a model of the `notches` most proximal notches ends in the design's tip piece
+    (then the gripper is tied to its face and the tip deflection is computed)."""
+    return notches == design.notches.count
+
+
 def segment_loads(
     design: Design, model: ElasticModel, notches: int, cases: list[list[Wrench]]
 ) -> tuple[np.ndarray, Tie | None]:
@@ -67,7 +73,7 @@ def segment_loads(
     (`_tie.Tie`), which carries the last notch's wrench (as the tip cell of the corrections
     and `cell.chain_check` hold it); the rings before it carry rigid-body-like body loads.
     Otherwise every ring, the last one too, is body-loaded (a truncated model)."""
-    tied = notches == design.notches.count
+    tied = reaches_tip(design, notches)
     nodal = np.column_stack([_ring_loads(model, case, tied) for case in cases])
     if not tied:
         return nodal, None

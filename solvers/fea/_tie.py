@@ -20,24 +20,12 @@ from notchtube.solvers.fea.elastic import (
     _check_positive_diagonal,
     cg_cases,
     rigid_modes,
+    rigid_transformation,
     solve_elastic,
 )
 
 EVERY = (0, 1, 2, 3, 4, 5)
 """All six rigid-motion columns [t_x, t_y, t_z, θ_x, θ_y, θ_z]."""
-
-
-def rigid_transformation(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """(3 P, 6) map from the 6 dof q = [t, θ] (mm, rad) of `reference` (3,) to the
-    interleaved displacements u = t + θ × (x - reference) of `points` (3, P) mm."""
-    d = points - reference[:, None]
-    count = points.shape[1]
-    out = np.zeros((count, 3, 6))
-    out[:, :, :3] = np.eye(3)
-    out[:, 0, 4], out[:, 0, 5] = d[2], -d[1]
-    out[:, 1, 3], out[:, 1, 5] = -d[2], d[0]
-    out[:, 2, 3], out[:, 2, 4] = d[1], -d[0]
-    return out.reshape(3 * count, 6)
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ from notchtube.solvers.fea.elastic import (
     assemble_cut,
     clamped_dofs,
     gradients,
+    rigid_fit,
     solve_elastic,
     stress,
     von_mises,
@@ -52,7 +53,6 @@ FIT_POINTS = (4, 128)
 """Gauss points through the wall and equally spaced angles of a cross-section fit."""
 NEWTON_STEPS = 4
 """Newton steps from the straight-sided guess to a point's reference coordinates."""
-_EYE = np.eye(3)
 
 
 @dataclass(frozen=True)
@@ -258,19 +258,7 @@ class SectionProbe:
 
     def fit(self, model: ElasticModel, u: np.ndarray) -> RigidMotion:
         """Area-weighted least-squares rigid motion of the displacement u (3N,) mm here."""
-        x, area = self.points, self.area
-        centre = (x * area).sum(axis=1) / area.sum()
-        r = x - centre[:, None]
-        sw = np.sqrt(area)
-        rows = np.zeros((r.shape[1], 3, 6))
-        rows[:, :, :3] = _EYE
-        rows[:, 0, 4], rows[:, 0, 5] = r[2], -r[1]
-        rows[:, 1, 3], rows[:, 1, 5] = -r[2], r[0]
-        rows[:, 2, 3], rows[:, 2, 4] = r[1], -r[0]
-        matrix = (rows * sw[:, None, None]).reshape(-1, 6)
-        rhs = (self.displacement(model, u).T * sw[:, None]).ravel()
-        params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
-        return RigidMotion(params[:3], params[3:], centre)
+        return rigid_fit(self.points, self.displacement(model, u), self.area)
 
 
 def section_probe(model: ElasticModel, z: float) -> SectionProbe:

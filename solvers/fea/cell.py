@@ -49,13 +49,14 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.design import Design
-from notchtube.solvers.fea._tie import EVERY, rigid_transformation, tied_solve
+from notchtube.solvers.fea._tie import EVERY, tied_solve
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
     assemble,
     face_fit,
     gradients,
     hex_tube,
+    rigid_transformation,
     stress,
 )
 from notchtube.solvers.fea.mesh import DEFAULT_REFINEMENT, Divisions, HexMesh, build_mesh

@@ -454,6 +454,30 @@ def hex_tube(model: ElasticModel) -> HexMesh:
     return model.tube
 
 
+def rigid_transformation(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """(3 P, 6) map from the 6 dof q = [t, θ] (mm, rad) of `reference` (3,) to the
+    interleaved displacements u = t + θ × (x - reference) of `points` (3, P) mm."""
+    d = points - reference[:, None]
+    count = points.shape[1]
+    out = np.zeros((count, 3, 6))
+    out[:, :, :3] = np.eye(3)
+    out[:, 0, 4], out[:, 0, 5] = d[2], -d[1]
+    out[:, 1, 3], out[:, 1, 5] = -d[2], d[0]
+    out[:, 2, 3], out[:, 2, 4] = d[1], -d[0]
+    return out.reshape(3 * count, 6)
+
+
+def rigid_fit(points: np.ndarray, displacement: np.ndarray, weight: np.ndarray) -> RigidMotion:
+    """Weighted least-squares rigid motion u ≈ t + ω × (x - c) of the displacements (3, P)
+    mm at `points` (3, P) mm, weights (P,) (areas, mm²); c the weighted centroid."""
+    centre = (points * weight).sum(axis=1) / weight.sum()
+    sw = np.sqrt(weight)
+    matrix = rigid_transformation(points, centre) * np.repeat(sw, 3)[:, None]
+    rhs = (displacement.T * sw[:, None]).ravel()
+    params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
+    return RigidMotion(params[:3], params[3:], centre)
+
+
 def face_fit(model: ElasticModel, u: np.ndarray, plane: int, side: int) -> RigidMotion:
     """Area-weighted rigid fit of the displacement over the grid plane `plane` (index into
     `tube.z`), on the cells just below (side -1) or above (side +1) it: a 3 x 3 Gauss rule on
@@ -472,16 +496,4 @@ def face_fit(model: ElasticModel, u: np.ndarray, plane: int, side: int) -> Rigid
     values = np.array([model.basis.elem.lbasis(ref, k)[0] for k in range(model.nodal)])
     nodal = model.cell_displacements(u, cells)  # (n, C, 3)
     disp = np.einsum("aq,acd->dcq", values, nodal)
-    centre = np.einsum("icq,cq->i", x, area) / area.sum()
-    r = (x - centre[:, None, None]).reshape(3, -1)
-    sw = np.sqrt(area.ravel())
-    rows = np.zeros((r.shape[1], 3, 6))
-    rows[:, :, :3] = _EYE
-    # ω × r = -[r]× ω
-    rows[:, 0, 4], rows[:, 0, 5] = r[2], -r[1]
-    rows[:, 1, 3], rows[:, 1, 5] = -r[2], r[0]
-    rows[:, 2, 3], rows[:, 2, 4] = r[1], -r[0]
-    matrix = (rows * sw[:, None, None]).reshape(-1, 6)
-    rhs = (disp.reshape(3, -1).T * sw[:, None]).ravel()
-    params = np.linalg.lstsq(matrix, rhs, rcond=None)[0]
-    return RigidMotion(params[:3], params[3:], centre)
+    return rigid_fit(x.reshape(3, -1), disp.reshape(3, -1), area.ravel())

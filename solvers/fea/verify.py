@@ -31,6 +31,7 @@ from notchtube.solvers.fea._analytic import (
     _analytic,
     _governing_state,
     _ring_loads,
+    reaches_tip,
     reference_tension,
     segment_loads,
 )
@@ -241,7 +242,7 @@ def verify(
     scale = np.where(kinds == "notch", 1.0, ring_scale) if ring_scale != 1.0 else None
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
     cases = [analytic.bending, analytic.transverse]
-    if notches == design.notches.count:  # (c): the tip deflection's wrenches (§12.1)
+    if reaches_tip(design, notches):  # (c): the tip deflection's wrenches (§12.1)
         cases.append(analytic.deflection)
     loads, tie = segment_loads(design, model, notches, cases)
     stage("assemble", 0.3, f"solving ({model.dofs} unknowns)")
