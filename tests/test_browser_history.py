@@ -191,6 +191,27 @@ def stable_pixels(page: Any) -> np.ndarray:
     raise AssertionError("the 3D view did not settle")
 
 
+def view_without(page: Any, nodes: list[Any]) -> tuple[np.ndarray, np.ndarray]:
+    """(shown, hidden): the free 3D view's pixels with the scene `nodes` shown and hidden
+    (the same camera), under the legend overlay's strip, left of the control panel and right
+    of the orientation gizmo. A late push (the analysis) between the shots changes the view
+    back: then they are taken again (three tries)."""
+    for _ in range(3):
+        shown = stable_pixels(page)
+        for node in nodes:
+            node.visible = False
+        hidden = stable_pixels(page)
+        for node in nodes:
+            node.visible = True
+        if np.array_equal(shown, stable_pixels(page)):
+            break
+    else:
+        raise AssertionError("the view kept changing")
+    height, width = shown.shape[:2]
+    view = (slice(int(0.15 * height), height), slice(80, int(0.68 * width)))
+    return shown[view], hidden[view]
+
+
 def test_the_baseline_ghost_leaves_the_current_tube_colours_unchanged(
     page_session: tuple[Any, Any],
 ) -> None:
@@ -216,25 +237,7 @@ def test_the_baseline_ghost_leaves_the_current_tube_colours_unchanged(
         page.wait_for_timeout(100)
     assert scene.baseline_shown and session.wait_idle(30)
 
-    def toggled() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        shown = stable_pixels(page)
-        scene._baseline_node.visible = False  # the same camera, the ghost and its label hidden
-        scene._baseline_label.visible = False
-        hidden = stable_pixels(page)
-        scene._baseline_node.visible = scene._baseline_label.visible = True
-        return shown, hidden, stable_pixels(page)
-
-    for _ in range(3):  # a late push (the analysis) between the shots: take them again
-        shown, hidden, again = toggled()
-        if np.array_equal(shown, again):
-            break
-    assert np.array_equal(shown, again), "the view kept changing"
-
-    # the free 3D view: under the legend overlay's strip, left of the control panel and
-    # right of the orientation gizmo in the bottom-left corner
-    height, width = shown.shape[:2]
-    view = (slice(int(0.15 * height), height), slice(80, int(0.68 * width)))
-    shown, hidden = shown[view], hidden[view]
+    shown, hidden = view_without(page, [scene._baseline_node, scene._baseline_label])
     changed = np.any(np.abs(shown - hidden) > 4, axis=2)
     assert changed.mean() > 0.002, "the ghost is not drawn"
     # the tube's stress colours (viridis / magenta: saturated; the grid, the straight
@@ -257,18 +260,7 @@ def test_the_straight_outline_does_not_tint_the_tube(page_session: tuple[Any, An
     assert session.wait_idle(30)
     scene = session.scene
     assert scene._ghost is not None and scene._ghost.visible
-    for _ in range(3):  # a late push (the analysis) between the shots: take them again
-        shown = stable_pixels(page)
-        scene._ghost.visible = False
-        hidden = stable_pixels(page)
-        scene._ghost.visible = True
-        if np.array_equal(shown, stable_pixels(page)):
-            break
-    else:
-        raise AssertionError("the view kept changing")
-    height, width = shown.shape[:2]
-    view = (slice(int(0.15 * height), height), slice(80, int(0.68 * width)))
-    shown, hidden = shown[view], hidden[view]
+    shown, hidden = view_without(page, [scene._ghost])
     changed = np.any(np.abs(shown - hidden) > 4, axis=2)
     assert changed.mean() > 0.0005, "the outline is not drawn"
     tube = (hidden.max(axis=2) - hidden.min(axis=2)) > 60
