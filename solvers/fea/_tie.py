@@ -13,11 +13,11 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.fea.elastic import (
     CG_RTOL,
-    DIRECT_MAX_UNKNOWNS,
     METHODS,
     ElasticModel,
     Solution,
     _check_positive_diagonal,
+    auto_method,
     cg_cases,
     rigid_modes,
     rigid_transformation,
@@ -152,15 +152,13 @@ def solve_segment(
 ) -> Solution:
     """`elastic.solve_elastic` of the nodal loads (3N, L) with the dofs `fixed` at zero, and
     with `tie` the nodes `tie.nodes` tied rigidly to `tie.reference`, where `tie.loads` act
-    (the gripper on the tip face). "auto" factorises up to DIRECT_MAX_UNKNOWNS unknowns and
-    iterates above, as `solve_elastic`."""
+    (the gripper on the tip face). "auto" chooses as `solve_elastic` (`auto_method`)."""
     if tie is None:
         return solve_elastic(model, fixed, nodal, method)
     if method not in METHODS:
         raise ValueError(f"method: {method!r} must be one of {METHODS}")
     if method == "auto":
-        free = model.dofs - len(fixed) - 3 * len(tie.nodes) + 6
-        method = "direct" if free <= DIRECT_MAX_UNKNOWNS else "iterative"
+        method = auto_method(model, model.dofs - len(fixed) - 3 * len(tie.nodes) + 6)
     if method == "iterative":
         return _tied_iterative(model, fixed, nodal, tie)
     u, _, nnz = tied_solve(

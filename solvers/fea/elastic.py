@@ -8,6 +8,7 @@ ElementVector numbers them); displacements in mm, forces in N, stresses in MPa.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -212,6 +213,38 @@ unknowns, the default hex mesh; ~7.4 GB at 265k, refinement 3). CG + p-multigrid
 far less memory: ~40-50 iterations per load case on the as-cut tetrahedra (5 s for both
 cases at 110k unknowns), but ~120 on the structured hexahedra (~1.5 min at 100k), so the
 hexahedral default stays direct."""
+DIRECT_FACTOR_BYTES = 1.9e9
+"""Bytes of the LU factors of a 100k-unknown hexahedral model (the fill grows ~ n^1.4:
+7.4 GB at 265k, refinement 3)."""
+DIRECT_MEMORY_SHARE = 0.5
+"""`auto` factorises a hexahedral model above DIRECT_MAX_UNKNOWNS while its estimated LU
+factors take at most this share of the machine's memory: CG needs ~120 iterations there
+(minutes where the factorisation takes ~40 s at 240k unknowns)."""
+
+
+def direct_factor_bytes(unknowns: int) -> float:
+    """Estimated bytes of the sparse LU factors of a hexahedral model of `unknowns`."""
+    return DIRECT_FACTOR_BYTES * (unknowns / 1e5) ** 1.4
+
+
+def physical_memory() -> float:
+    """Bytes of memory of this machine (inf where the OS does not say)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, OSError, ValueError):
+        return math.inf
+
+
+def auto_method(model: ElasticModel, unknowns: int) -> str:
+    """ "direct" or "iterative" for `method="auto"` with `unknowns` free unknowns: direct up
+    to DIRECT_MAX_UNKNOWNS; above, direct for hexahedra while the factors fit in
+    DIRECT_MEMORY_SHARE of the memory (CG is slow on them), iterative otherwise."""
+    if unknowns <= DIRECT_MAX_UNKNOWNS:
+        return "direct"
+    fits = direct_factor_bytes(unknowns) <= DIRECT_MEMORY_SHARE * physical_memory()
+    return "direct" if isinstance(model.tube, HexMesh) and fits else "iterative"
+
+
 CG_RTOL = 1e-10
 """Relative residual at which the preconditioned conjugate gradients stop."""
 CG_ACCEPT = 1e-7
@@ -390,11 +423,12 @@ def solve_elastic(
     model: ElasticModel, fixed: np.ndarray, loads: np.ndarray, method: str = "auto"
 ) -> Solution:
     """`solve_clamped` (direct) or `solve_iterative` (CG + AMG): "auto" factorises up to
-    DIRECT_MAX_UNKNOWNS free unknowns and iterates above; "direct" / "iterative" force one."""
+    DIRECT_MAX_UNKNOWNS free unknowns and iterates above (`auto_method`: hexahedra stay
+    direct while the factors fit); "direct" / "iterative" force one."""
     if method not in METHODS:
         raise ValueError(f"method: {method!r} must be one of {METHODS}")
     if method == "auto":
-        method = "direct" if model.dofs - len(fixed) <= DIRECT_MAX_UNKNOWNS else "iterative"
+        method = auto_method(model, model.dofs - len(fixed))
     if method == "direct":
         return solve_clamped(model, fixed, loads)
     return solve_iterative(model, fixed, loads)
