@@ -7,7 +7,7 @@ One command (docs/model.md §13)::
 
 The campaign writes one sweep spec per (notch family, cell position) into
 static/corrections/specs/, runs `notchtube sweep SPEC --out build/corrections/NAME.csv` on
-the FE notch-cell task (`fea-cell`, refinement 1), then fits the closed forms of
+the FE notch-cell task (`fea-cell`, refinement 2), then fits the closed forms of
 `notchtube.solvers.corrections` to the cells and writes the JSON with its provenance
 (FEA settings, program version, date, domain, fit residuals). Linear elasticity is
 scale-free, so every cell is cut in an OD 3 mm tube and the results are kept as
@@ -34,14 +34,29 @@ SPECS = ROOT / "static" / "corrections" / "specs"
 TABLE = ROOT / "static" / "corrections" / "cells.csv"
 OUT = ROOT / "static" / "corrections.json"
 BUILD = ROOT / "build" / "corrections"
-REFINEMENT = 1
+REFINEMENT = 2
+"""Refinement of the campaign's cells: two wall layers and four cells along the notch, as
+the default `notchtube fea` (its FE is what `notchtube validate` compares with). Refinement
+1 was 3 % stiff in bending and 6-12 % in torsion against refinement 2, which is within
+1-1.5 % of refinement 3 (`mesh_study`); at 2 the corner stresses need no separate finer
+campaign (refinement 1's hot-spot extrapolation over two axial cells overstated the root
+stress: D1's base cell FE/analytic 2.1 at level 1, 1.21 at level 2)."""
+FITTED = ("bilateral-radial", "unilateral-parallel")
+"""Families whose cells are run and fitted; the others' specs (refinement 1) are kept for
+the campaign that will fit them (docs/model.md §13)."""
 MIN_SLENDERNESS = 0.5
-"""Shortest validated beam, h / b: stubbier notches carry the torque by ring shear (the
-guided-beam stress changes sign), outside what the corrections claim."""
+"""Shortest validated bilateral beam, h / b: stubbier notches carry the torque by ring
+shear (the guided-beam stress changes sign), outside what the corrections claim. A
+unilateral spine has no such limit: its range is the table's."""
 OD = 3.0
 R_O = 0.5 * OD
-POSITIONS = (("periodic", 1), ("base", 0), ("tip", 2))
-"""Cell position -> (ends, notch index) in the 3-notch campaign design."""
+POSITIONS = (("periodic", 1), ("base", 0), ("tip", 2), ("rigid", 1))
+"""Cell position -> (ends, notch index) in the 3-notch campaign design. "rigid" is the
+interior cell with its ring mid-planes held rigid (no warping, no distortion): its twist
+against the periodic cell's is the share of the twist that the rings' warping adds, which
+neighbouring notches with another torque change (`solvers.corrections`, the coupling)."""
+END_POSITIONS = ("base", "tip")
+"""Positions whose grid is the family's `ends_axes` (coarser on some axes)."""
 
 
 def _alpha_depth(alpha_deg: float) -> float:
@@ -62,26 +77,22 @@ FAMILIES: dict[str, dict[str, Any]] = {
             "notches.width": [0.075, 0.1, 0.2, 0.4, 0.8, 1.6, 2.3],
             "notches.spacing": [0.15, 0.375, 0.9, 2.25],
         },
-        # base and tip cells: a coarser grid of the same axes (the position factor is smooth)
-        "ends_axes": {
-            "notches.depth": [_alpha_depth(a) for a in (3.0, 6.0, 15.0)],
-            "notches.width": [0.075, 0.1, 0.4, 1.6],
-            "notches.spacing": [0.15, 0.375, 2.25],
-        },
+        # base and tip cells on the interior grid: a coarser one (4 widths up to h/r_o
+        # 1.07, 3 rings) left the base and tip twist 45 % high at h/r_o 1.45, u/r_o 0.58
+        "positions": ("periodic", "base", "tip", "rigid"),
     },
     "unilateral-parallel": {
         "set": {"notches.pattern": "unilateral", "notches.walls": "parallel"},
         "axes": {
             "tube.inner_diameter": _ids(0.08, 0.16, 0.30),
             "notches.depth": [round(f * OD, 6) for f in (0.5, 0.65, 0.8, 0.9, 0.95)],
-            "notches.width": [0.1, 0.4, 1.6],
-            "notches.spacing": [0.15, 0.9],
+            "notches.width": [0.1, 0.2, 0.4, 0.8, 1.6],
+            "notches.spacing": [0.15, 0.45, 1.5],
         },
         "ends_axes": {
-            "tube.inner_diameter": _ids(0.08, 0.30),
             "notches.depth": [round(f * OD, 6) for f in (0.5, 0.8, 0.95)],
             "notches.width": [0.1, 0.4, 1.6],
-            "notches.spacing": [0.15],
+            "notches.spacing": [0.15, 1.5],
         },
     },
     "bilateral-parallel": {
@@ -129,11 +140,13 @@ def write_specs() -> list[tuple[str, str, Path]]:
     SPECS.mkdir(parents=True, exist_ok=True)
     out = []
     for name, family in FAMILIES.items():
+        if name not in FITTED:
+            continue
         for ends, notch in POSITIONS:
             if ends not in family.get("positions", ("periodic", "base", "tip")):
                 continue
             axes = dict(family["axes"])
-            if ends != "periodic":
+            if ends in END_POSITIONS:
                 axes.update(family.get("ends_axes", {}))
             lines = [
                 f"# FE notch-cell campaign: {name}, {ends} cell (scripts/build_corrections.py)",
@@ -155,62 +168,6 @@ def write_specs() -> list[tuple[str, str, Path]]:
             path = SPECS / f"{name}-{ends}.toml"
             path.write_text("\n".join(lines) + "\n")
             out.append((name, ends, path))
-    return out
-
-
-STRESS_REFINEMENT = 2
-"""Corner stresses need two wall layers and four cells along the notch: at refinement 1
-the hot-spot extrapolation over two axial cells overstates the root stress (D1's base
-cell: FE/analytic 2.1 at level 1, 1.21 at level 2, 1.19 in the 3-notch FEA)."""
-STRESS_AXES = {
-    "tube.inner_diameter": _ids(0.08, 0.30),
-    "notches.depth": [_alpha_depth(a) for a in (3.0, 6.0, 15.0)],
-    "notches.width": [0.1, 0.2, 0.4, 0.8, 1.6],
-    "notches.spacing": [0.15, 0.9],
-}
-"""The refinement-2 stress grid of the base and interior cells (bilateral radial): t/r_o
-0.08-0.30, α 3-15°, h/r_o 0.067-1.07, u/r_o 0.1-0.6 at 2, 3, 5, 2 levels (60 cells each).
-The width needs the finer steps: r_T grows steeply towards short notches (h/b < 0.5 at
-h/r_o 0.067, α 6-15°), and a factor-4 step in h carried that into D1's base cell (+63 %)."""
-STRESS_TIP_AXES = {
-    "tube.inner_diameter": _ids(0.08, 0.30),
-    "notches.depth": [_alpha_depth(a) for a in (3.0, 15.0)],
-    "notches.width": [0.1, 0.2, 0.4, 1.6],
-    "notches.spacing": [0.15, 0.9],
-}
-"""The coarser tip-cell stress grid (32 cells, run last): the tip notch carries the smallest
-load effects. Without it the tip borrows the interior table times the refinement-1 tip /
-interior ratio (`fit`)."""
-
-
-def write_stress_specs() -> list[tuple[str, str, Path]]:
-    """The refinement-2 corner-stress specs (bilateral radial, every position)."""
-    out = []
-    for ends, notch in (("base", 0), ("periodic", 1), ("tip", 2)):  # governing first
-        lines = [
-            f"# FE notch-cell corner stresses: bilateral-radial, {ends} cell, refinement 2",
-            "[sweep]",
-            'base = "default"',
-            'task = "fea-cell"',
-            'sampling = "grid"',
-            "",
-            "[set]",
-            *(
-                f"{k} = {_toml_value(v)}"
-                for k, v in {**COMMON, **FAMILIES["bilateral-radial"]["set"]}.items()
-            ),
-            "",
-            "[task]",
-            f"notch = {notch}",
-            f"refinement = {STRESS_REFINEMENT}",
-            f'ends = "{ends}"',
-        ]
-        axes = STRESS_TIP_AXES if ends == "tip" else STRESS_AXES
-        for key, values in axes.items():
-            lines += ["", f"[axes.{key}]", f"values = {_toml_value(values)}"]
-        path = SPECS / f"stress-bilateral-radial-{ends}.toml"
-        path.write_text("\n".join(lines) + "\n")
-        out.append(("stress-bilateral-radial", ends, path))
     return out
 
 
@@ -248,7 +205,7 @@ def cell_quantities(fam: str, ends: str, row: dict[str, str]) -> dict[str, float
     """Groups and corrections of one cell row (the notch alone: the cell's uncut ring
     pieces, straight tube beams, are subtracted)."""
     from notchtube.solvers.corrections import cut_parameter, section_depth
-    from notchtube.solvers.fea.cell import ring_halves
+    from notchtube.solvers.fea.cell import lateral_shear, ring_halves
     from notchtube.solvers.sections import section_for
     from notchtube.solvers.stress._torsion import stress_coefficients, torsion_model
 
@@ -281,6 +238,12 @@ def cell_quantities(fam: str, ends: str, row: dict[str, str]) -> dict[str, float
         "k_bend": (bend * e * s.i_bend - h) / b,
         "k_transverse": (transverse * e * s.i_transverse - h) / b,
         "log_torsion": math.log(max(twist * tors.stiffness, 1e-9)),
+        "log_shear": math.log(
+            max(
+                lateral_shear(c, ring_halves(d, notch, ends), h, e * i_tube) * e * s.outer_radius,
+                1e-6,
+            )
+        ),
         "rotation_ratio": bend * e * s.i_bend / h,
         "transverse_ratio": transverse * e * s.i_transverse / h,
     }
@@ -331,12 +294,27 @@ def build_table(rows: list[dict[str, float]]) -> tuple[dict[str, Any], dict[str,
     return table, grids
 
 
-def loo_residuals(
-    grids: dict[str, np.ndarray], axes: dict[str, list[float]], stress_axes: dict[str, list[float]]
-) -> dict[str, Any]:
+SHEAR_FROM_PERIODIC = ("unilateral-parallel",)
+"""Families whose base and tip cells take the interior cells' lateral shear: off the
+spine's shear centre the two differently held load parts of a mirror-plane cell (§ cell
+module) leave C_yy, C_yθ unusable (a tenth of those cells had a Schur complement below
+the model's)."""
+
+
+def _periodic_values(periodic: dict[str, Any], table: dict[str, Any], q: str) -> list[Any]:
+    """Quantity `q` of the `periodic` JSON table at the grid points of `table` (a sub-grid)."""
+    from notchtube.solvers.corrections import AXES
+
+    values = np.array(periodic[q])
+    index = [[periodic["axes"][a].index(v) for v in table["axes"][a]] for a in AXES]
+    return values[np.ix_(*index)].tolist()
+
+
+def loo_residuals(grids: dict[str, np.ndarray], axes: dict[str, list[float]]) -> dict[str, Any]:
     """Leave-one-out along the width axis: every interior h predicted from its two
     neighbours (linear in ln h), as the table interpolates; errors of the physical
-    quantities: notch rotation (h + k b), twist (f_t), transverse rotation, corner stress."""
+    quantities: notch rotation (h + k b), twist (f_t), transverse rotation, lateral shear
+    compliance (s), corner stress."""
     h = np.log(np.array(axes["width"]))
     if len(h) < 3:
         return {}
@@ -353,19 +331,21 @@ def loo_residuals(
     kx, kxp = grids["k_transverse"][mid], predict(grids["k_transverse"])
     tra = (hb + kxp) / (hb + kx) - 1.0
     tw = np.exp(predict(grids["log_torsion"]) - grids["log_torsion"][mid]) - 1.0
-    hs = np.log(np.array(stress_axes["width"]))
-    ws = (hs[1:-1] - hs[:-2]) / (hs[2:] - hs[:-2])
-    st = []
-    for q in ("stress_torsion_proximal", "stress_torsion_distal"):
-        v = grids[q]
-        pred = v[:, :, :-2] + ws[None, None, :, None] * (v[:, :, 2:] - v[:, :, :-2])
-        st.append(pred / v[mid] - 1.0)
-    hbs = grids.get("stress_slenderness", grids["slenderness"])[mid]
-    errs = {"rotation": rot, "twist": tw, "transverse": tra, "stress_torsion": np.array(st)}
+    sh = np.exp(predict(grids["log_shear"]) - grids["log_shear"][mid]) - 1.0
+    st = [
+        predict(grids[q]) / grids[q][mid] - 1.0
+        for q in ("stress_torsion_proximal", "stress_torsion_distal")
+    ]
+    errs = {
+        "rotation": rot,
+        "twist": tw,
+        "transverse": tra,
+        "shear": sh,
+        "stress_torsion": np.array(st),
+    }
     out = {}
     for name, e in errs.items():
-        short = hbs if name == "stress_torsion" else hb
-        keep = np.broadcast_to(short >= MIN_SLENDERNESS, e.shape) & np.isfinite(e)
+        keep = np.broadcast_to(hb >= MIN_SLENDERNESS, e.shape) & np.isfinite(e)
         a = np.abs(e[keep])
         if a.size:
             out[name] = {
@@ -406,17 +386,24 @@ def fit_bending_closed_form(rows: list[dict[str, float]]) -> dict[str, Any]:
 _MESH_D1 = {"note": "not rerun (--no-mesh)"}
 
 
+MESH_KEY = f"mesh_refinement_{REFINEMENT + 1}_over_{REFINEMENT}"
+"""JSON key of `mesh_study`'s ratios."""
+
+
 def mesh_study() -> dict[str, Any]:
-    """D1's cells at refinement 1 and 2 (one factorisation each): the discretisation
-    share of the error band (FE converges from the stiff side)."""
+    """D1's cells at the campaign's refinement and the next (one factorisation each): the
+    discretisation share of the error band (FE converges from the stiff side)."""
     from notchtube.solvers.design import Design
     from notchtube.solvers.fea.cell import characterise_cell
 
     d = Design.preset("default")
     out: dict[str, Any] = {}
     for ends, notch in (("base", 0), ("periodic", 5), ("tip", d.notches.count - 1)):
-        r1, r2 = (characteristic(characterise_cell(d, notch, level, ends)) for level in (1, 2))
-        out[ends] = {k: r2[k] / r1[k] for k in r1}
+        coarse, fine = (
+            characteristic(characterise_cell(d, notch, level, ends))
+            for level in (REFINEMENT, REFINEMENT + 1)
+        )
+        out[ends] = {k: fine[k] / coarse[k] for k in coarse}
     return out
 
 
@@ -431,89 +418,6 @@ def characteristic(cell: Any) -> dict[str, float]:
     }
 
 
-STRESS_QUANTITIES = (
-    "stress_torsion_proximal",
-    "stress_torsion_distal",
-    "stress_bending_proximal",
-    "stress_bending_distal",
-)
-
-
-def _stress_rows(name: str, ends: str) -> list[dict[str, float]] | None:
-    """The refinement-2 cells of one position, None unless its grid is complete."""
-    path = BUILD / f"stress-{name}-{ends}.csv"
-    if not path.exists():
-        return None
-    with path.open(newline="") as handle:
-        raw = [r for r in csv.DictReader(handle) if not r["error"]]
-    axes = STRESS_TIP_AXES if ends == "tip" else STRESS_AXES
-    if len(raw) < math.prod(len(v) for v in axes.values()):
-        return None
-    return [cell_quantities(name, ends, r) for r in raw]
-
-
-def _stress_seconds() -> float:
-    """s, summed cell time of the refinement-2 stress campaign."""
-    total = 0.0
-    for path in BUILD.glob("stress-*.csv"):
-        with path.open(newline="") as handle:
-            total += sum(float(r["elapsed_s"] or 0.0) for r in csv.DictReader(handle))
-    return total
-
-
-def attach_stress_tables(
-    name: str, positions: dict[str, dict[str, Any]]
-) -> tuple[dict[str, dict[str, np.ndarray]], dict[str, str]]:
-    """Corner-stress ratios r_T, r_M of every position from refinement-2 cells (the
-    refinement-1 values overstate the hot spot, `STRESS_REFINEMENT`): a position without a
-    complete refinement-2 grid borrows the interior refinement-2 table times its
-    refinement-1 position / interior ratio at the same points. Replaces the refinement-1
-    stress values of `positions` (JSON tables) by a "stress" sub-table; returns the stress
-    grids (with "slenderness") and the source of each position's table."""
-    from notchtube.solvers.corrections import AXES, Table
-
-    grids: dict[str, dict[str, np.ndarray]] = {}
-    source: dict[str, str] = {}
-    for ends, table in positions.items():
-        rows = _stress_rows(name, ends)
-        if rows is None:
-            continue
-        stable, sgrids = build_table(rows)
-        table["stress"] = {"axes": stable["axes"], **{q: stable[q] for q in STRESS_QUANTITIES}}
-        grids[ends] = sgrids
-        source[ends] = f"refinement-{STRESS_REFINEMENT} cells ({len(rows)})"
-    if "periodic" not in grids:
-        raise SystemExit("no complete refinement-2 interior stress grid: run --stress-only")
-
-    def r1_table(table: dict[str, Any]) -> Table:
-        axes = {a: np.array(table["axes"][a], dtype=float) for a in AXES}
-        return Table(axes, {q: np.array(table[q], dtype=float) for q in STRESS_QUANTITIES})
-
-    inner = positions["periodic"]["stress"]
-    mesh = np.meshgrid(*(np.array(inner["axes"][a]) for a in AXES), indexing="ij")
-    points = np.column_stack([m.ravel() for m in mesh])
-    inner_r1 = r1_table(positions["periodic"]).lookup(points)
-    for ends, table in positions.items():
-        if ends in grids:
-            continue
-        here = r1_table(table).lookup(points)
-        borrowed = {"axes": inner["axes"]}
-        grids[ends] = {"slenderness": grids["periodic"]["slenderness"]}
-        for q in STRESS_QUANTITIES:
-            ratio = (here[q] / inner_r1[q]).reshape(mesh[0].shape)
-            value = np.array(inner[q]) * ratio
-            borrowed[q] = np.round(value, 6).tolist()
-            grids[ends][q] = value
-        table["stress"] = borrowed
-        source[ends] = (
-            f"interior refinement-{STRESS_REFINEMENT} table x refinement-1 {ends}/interior ratio"
-        )
-    for table in positions.values():
-        for q in STRESS_QUANTITIES:
-            table.pop(q, None)
-    return grids, source
-
-
 def fit(wall_s: float | None) -> dict[str, Any]:
     """Read build/corrections/*.csv, grid, fit and write static/corrections.json."""
     from importlib.metadata import version
@@ -525,8 +429,6 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     domain: dict[str, dict[str, list[float]]] = {}
     cells: list[dict[str, Any]] = []
     closed: dict[str, Any] = {}
-    r1_grids: dict[str, dict[str, np.ndarray]] = {}
-    stress_source: dict[str, str] = {}
     seconds = 0.0
     count = 0
     for name, family in FAMILIES.items():
@@ -543,40 +445,32 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             rows = [cell_quantities(name, ends, r) for r in raw if not r["error"]]
             if not rows:
                 continue
-            if name != "bilateral-radial":
-                continue  # only the bilateral radial campaign is complete (docs/model.md §13)
+            if name not in FITTED:
+                continue  # docs/model.md §13: only the fitted campaigns enter the tables
             table, grids = build_table(rows)
+            if name in SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
+                table["log_shear"] = _periodic_values(tables[name]["periodic"], table, "log_shear")
             tables.setdefault(name, {})[ends] = table
-            r1_grids[ends] = grids
+            residuals.setdefault(name, {})[ends] = loo_residuals(grids, table["axes"])
+            if name in SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
+                residuals[name][ends]["shear"] = "the interior table's (SHEAR_FROM_PERIODIC)"
             cells += [{"family": name, "position": ends, **r} for r in rows]
             if ends == "periodic":
                 dom = {a: [min(table["axes"][a]), max(table["axes"][a])] for a in table["axes"]}
                 hb = [r["slenderness"] for r in rows]
-                dom["slenderness"] = [MIN_SLENDERNESS, max(hb)]
+                short = MIN_SLENDERNESS if name.startswith("bilateral") else min(hb)
+                dom["slenderness"] = [short, max(hb)]
                 domain[name] = dom
-                closed["bending"] = fit_bending_closed_form(rows)
-        if name == "bilateral-radial":
-            stress_grids, stress_source = attach_stress_tables(name, tables[name])
-            for ends, table in tables[name].items():
-                stress_only = {
-                    q: v for q, v in stress_grids[ends].items() if q.startswith("stress")
-                }
-                grids = {**r1_grids[ends], **stress_only}
-                grids["stress_slenderness"] = stress_grids[ends]["slenderness"]
-                residuals.setdefault(name, {})[ends] = loo_residuals(
-                    grids, table["axes"], table["stress"]["axes"]
-                )
+                if name == STRESS_FAMILY:
+                    closed["bending"] = fit_bending_closed_form(rows)
     mesh = mesh_study() if "--no-mesh" not in sys.argv else _MESH_D1
     if "--no-mesh" in sys.argv and OUT.exists():  # keep the last mesh study
-        mesh = json.loads(OUT.read_text()).get("mesh_refinement_2_over_1", mesh)
+        mesh = json.loads(OUT.read_text()).get(MESH_KEY, mesh)
 
-    def p90(what: str) -> float:
-        values = [
-            fam["periodic"][what]["p90"]
-            for fam in residuals.values()
-            if what in fam.get("periodic", {})
-        ]
-        return max(values) if values else 0.0
+    def p90(what: str) -> float:  # of the family the band is validated on (STRESS_FAMILY)
+        return float(
+            residuals.get(STRESS_FAMILY, {}).get("periodic", {}).get(what, {}).get("p90", 0.0)
+        )
 
     def mesh_share(what: str) -> float:
         return max((abs(v[what] - 1.0) for v in mesh.values() if isinstance(v, dict)), default=0.0)
@@ -589,7 +483,7 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     }
     today = datetime.date.today().isoformat()
     data = {
-        "version": f"{today}-r{REFINEMENT}s{STRESS_REFINEMENT}",
+        "version": f"{today}-r{REFINEMENT}",
         "program_version": str(program_version),
         "date": today,
         "command": "python scripts/build_corrections.py",
@@ -601,13 +495,7 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "1 mm tied rigidly: the gripper)",
             "tube": f"OD {OD} mm (linear elasticity is scale-free: groups only)",
             "stress": "structural corner-edge sigma_zz (hot spot, h/4 and h/2 extrapolated)",
-            "stress_refinement": STRESS_REFINEMENT,
-            "stress_tables": stress_source,
-            "stress_cells_run": sum(
-                int(v.split("(")[1][:-1]) for v in stress_source.values() if "(" in v
-            ),
-            "stress_cell_seconds": round(_stress_seconds(), 1),
-            "stress_specs": "static/corrections/specs/stress-*.toml",
+            "stress_tables": "the corner stresses of the same cells",
             "cells_run": count,
             "cell_seconds": round(seconds, 1),
             "campaign_wall_seconds": None if wall_s is None else round(wall_s, 1),
@@ -628,7 +516,7 @@ def fit(wall_s: float | None) -> dict[str, Any]:
         },
         "domain": domain,
         "residuals": residuals,
-        "mesh_refinement_2_over_1": mesh,
+        MESH_KEY: mesh,
         "band": band,
         "band_rule": BAND_RULE,
         "closed_form": closed,
@@ -640,7 +528,8 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     }
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",
-            "rotation_ratio", "transverse_ratio", "log_torsion", "stress_torsion_proximal",
+            "rotation_ratio", "transverse_ratio", "log_torsion", "log_shear",
+            "stress_torsion_proximal",
             "stress_torsion_distal", "stress_bending_proximal", "stress_bending_distal"]  # fmt: skip
     TABLE.parent.mkdir(parents=True, exist_ok=True)
     with TABLE.open("w", newline="") as handle:
@@ -747,6 +636,9 @@ STRESS_TOLERANCE = 0.10
 otherwise the check falls back to the analytic σ_z times the FE-measured bound ("bound")."""
 
 
+STRESS_FAMILY = "bilateral-radial"
+"""The family the stress bound and the held-out designs are measured on: other families'
+domains carry no "stress" range, so their corner stress is "verify with FEA"."""
 STRESS_DOMAIN = {"slenderness": 1.0, "ring": 1.0 / 3.0}
 """Smallest h/b and u/r_o where the stress bound is claimed: the bound is measured on
 held-out designs at h/b 1.08-1.2 and u/r_o 0.5; the optimised preset (h/b 0.56, u/r_o
@@ -787,7 +679,10 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
             "corner edge (no corner shear) and band.stress = the FE-measured bound "
             "validation.stress.paper_bound (docs/model.md §13.4)"
         )
-        for dom in data["domain"].values():
+        for fam, dom in data["domain"].items():
+            if fam != STRESS_FAMILY:  # the bound is measured on bilateral radial notches
+                dom.pop("stress", None)
+                continue
             dom["stress"] = {
                 "slenderness": [STRESS_DOMAIN["slenderness"], dom["slenderness"][1]],
                 "ring": [round(STRESS_DOMAIN["ring"], 6), dom["ring"][1]],
@@ -880,7 +775,7 @@ BAND_RULE = (
     "the random held-out designs of `notchtube validate` (validation.stress.held_out_random, "
     "added by --band-from-validate); "
     "rotation and deflection: p90 of the leave-one-out (width axis, h/b >= 0.5) error of "
-    "the interior (periodic) tables plus the largest refinement-2/refinement-1 change of "
+    "the interior (periodic) tables plus the largest refinement-3/refinement-2 change of "
     "D1's cells (leave-one-out interpolates over twice the table's spacing: conservative); "
     "deflection, when larger: the largest FE / model tip deflection - 1 of the random "
     "held-out designs (validation.deflection, added by --band-from-validate)"
@@ -893,9 +788,6 @@ def main() -> None:
     fresh process: it must read the new tables) that sets the stress band."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fit-only", action="store_true", help="refit the existing cells")
-    parser.add_argument(
-        "--stress-only", action="store_true", help="run the refinement-2 stress campaign only"
-    )
     parser.add_argument(
         "--validate", action="store_true", help="only validate the shipped tables (FEA)"
     )
@@ -912,9 +804,6 @@ def main() -> None:
     )
     parser.add_argument("--workers", type=int, default=2, help="dask worker processes")
     args = parser.parse_args()
-    if args.stress_only:
-        run_campaign(write_stress_specs(), args.workers)
-        return
     if args.band_from_validate:
         sys.stdout.write(json.dumps(apply_held_out_report(args.band_from_validate)) + "\n")
         return
@@ -925,7 +814,6 @@ def main() -> None:
     wall = None
     if not args.fit_only:
         wall = run_campaign(write_specs(), args.workers)
-        wall += run_campaign(write_stress_specs(), args.workers)
     data = fit(wall)
     if not args.no_validate:
         subprocess.run([sys.executable, __file__, "--validate"], check=True)

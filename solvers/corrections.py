@@ -8,7 +8,16 @@ What each correction multiplies (per notch j, position base / interior / tip):
   length h plus the elastic rotation of its beam roots into the rings (effective length
   h + k b, b the section depth in the bending plane); k from the cells;
 - torsion: 1 / k_t,FE = f_t / k_t (k_t the guided-beam or open-arc stiffness of §7);
+- torsion coupling: a share w of each notch's twist compliance c = f_t / k_t is the
+  warping of its ring mid-planes, which both notches beside a ring drive; w = 1 - c_r / c
+  with c_r the interior cell's twist with its mid-planes held rigid ("rigid" table). A ring
+  between notches j and k couples their twists by g = (w_j c_j + w_k c_k) / 8: θ_j =
+  c_j T_j + Σ g (T_k - T_j) (`stress.notch_twist`; a uniform torque gives c T, the cells');
 - transverse bending: M_x h_eff,x / (E₁ I_x) with h_eff,x = h + k_x b;
+- lateral shear: the transverse force F_y moves the notch's far ring sideways by s F_y
+  with no rotation (the beams bending about their own weak axis between elastic rings, the
+  rings' ovalisation, shear); s = S / (E₁ r_o), S from the cells, adds F Σ s to the tip
+  deflection (the paper's and the Euler-Bernoulli chain's s = 0);
 - corner stress: on the traction-free corner edge the stress is uniaxial, σ = |σ_z| (no
   corner shear). `stress_model` "tables": σ_z = r_T σ_T + r_M σ_M, r_T and r_M the FE /
   analytic ratios of the refinement-2 cells' corner stress per unit torque and per unit
@@ -23,6 +32,7 @@ shear of §7.3 kept and rings rigid.
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import math
 from dataclasses import dataclass
@@ -33,7 +43,6 @@ import numpy as np
 from notchtube.solvers.cache import BuildCache
 from notchtube.solvers.design import STATIC_DIR
 from notchtube.solvers.sections import NotchSection
-from scipy.interpolate import RegularGridInterpolator
 
 if TYPE_CHECKING:
     from notchtube.solvers.design import Design
@@ -50,12 +59,14 @@ QUANTITIES = (
     "k_bend",
     "k_transverse",
     "log_torsion",
+    "log_shear",
     "stress_torsion_proximal",
     "stress_torsion_distal",
     "stress_bending_proximal",
     "stress_bending_distal",
 )
-"""Tabulated quantities: k, k_x (-), ln f_t, r_T and r_M at each face (-)."""
+"""Tabulated quantities: k, k_x (-), ln f_t, ln S (S = s E₁ r_o), r_T and r_M at each face
+(-)."""
 AXES = ("wall", "cut", "width", "ring")
 """Table axes: t / r_o, the cut (beam half-angle α in degrees, bilateral; depth g / OD,
 unilateral), h / r_o and u / r_o (the last two interpolated in their logarithm)."""
@@ -89,6 +100,10 @@ def family(section: NotchSection) -> str:
     return f"{section.pattern}-{section.walls}"
 
 
+_CORNERS = np.array(list(itertools.product((False, True), repeat=len(AXES))))
+"""(16, 4) the corners of a grid cell: upper (True) or lower node on each axis."""
+
+
 @dataclass(frozen=True)
 class Table:
     """One family and position: axes and gridded quantities (NaN-free)."""
@@ -97,35 +112,37 @@ class Table:
     """Axis values (natural units: t/r_o, α deg or g/OD, h/r_o, u/r_o)."""
     values: dict[str, np.ndarray]
     """Quantity -> array of shape (len(axes[a]) for a in AXES)."""
-    stress_axes: dict[str, np.ndarray] | None = None
-    """Axes of the corner-stress quantities when they have their own (finer-mesh) grid."""
-
-    def _axes(self, quantity: str) -> dict[str, np.ndarray]:
-        if quantity.startswith("stress") and self.stress_axes is not None:
-            return self.stress_axes
-        return self.axes
 
     @functools.cached_property
-    def interpolators(self) -> dict[str, RegularGridInterpolator]:
-        """Linear interpolation in (t/r_o, cut, ln h/r_o, ln u/r_o)."""
-        out = {}
-        for q, v in self.values.items():
-            axes = self._axes(q)
-            grid = tuple(np.log(axes[a]) if a in ("width", "ring") else axes[a] for a in AXES)
-            out[q] = RegularGridInterpolator(grid, v, bounds_error=False, fill_value=None)
-        return out
+    def _grid(self) -> tuple[tuple[np.ndarray, ...], np.ndarray, tuple[int, ...]]:
+        """Coordinates per axis (t/r_o, cut, ln h/r_o, ln u/r_o), the values stacked on a
+        last axis (in the order of `values`) and flattened over the grid, and its shape."""
+        coords = tuple(
+            np.log(self.axes[a]) if a in ("width", "ring") else np.asarray(self.axes[a])
+            for a in AXES
+        )
+        stacked = np.stack(list(self.values.values()), axis=-1)
+        return coords, stacked.reshape(-1, stacked.shape[-1]), stacked.shape[:-1]
 
     def lookup(self, groups: np.ndarray) -> dict[str, np.ndarray]:
-        """Quantities at (K, 4) groups [t/r_o, cut, h/r_o, u/r_o], clamped to the table."""
-        out = {}
-        for q, f in self.interpolators.items():
-            axes = self._axes(q)
-            g = np.array(groups, dtype=float, ndmin=2)
-            for i, a in enumerate(AXES):
-                g[:, i] = np.clip(g[:, i], axes[a][0], axes[a][-1])
-            g[:, 2:] = np.log(g[:, 2:])
-            out[q] = f(g)
-        return out
+        """Quantities at (K, 4) groups [t/r_o, cut, h/r_o, u/r_o], clamped to the table:
+        multilinear in (t/r_o, cut, ln h/r_o, ln u/r_o), all quantities at once."""
+        coords, flat, shape = self._grid
+        g = np.array(groups, dtype=float, ndmin=2)
+        g[:, 2:] = np.log(g[:, 2:])
+        index, weight = [], np.ones((len(g), len(_CORNERS)))
+        for axis, c in enumerate(coords):
+            x = np.clip(g[:, axis], c[0], c[-1])
+            i = np.clip(np.searchsorted(c, x, side="right") - 1, 0, max(len(c) - 2, 0))
+            j = np.minimum(i + 1, len(c) - 1)
+            span = c[j] - c[i]
+            t = np.where(span > 0.0, (x - c[i]) / np.where(span > 0.0, span, 1.0), 0.0)
+            up = _CORNERS[:, axis]
+            index.append(np.where(up, j[:, None], i[:, None]))
+            weight *= np.where(up, t[:, None], 1.0 - t[:, None])
+        values = flat[np.ravel_multi_index(tuple(index), shape)]  # (K, 16, Q)
+        out = np.einsum("kc,kcq->kq", weight, values)
+        return {q: out[:, k] for k, q in enumerate(self.values)}
 
 
 @dataclass(frozen=True)
@@ -161,15 +178,8 @@ def load_corrections(path: str | None = None) -> Corrections:
         tables[fam] = {}
         for position, body in positions.items():
             axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
-            stress = body.get("stress")
-            values = {
-                q: np.array(stress[q] if stress and q in stress else body[q], dtype=float)
-                for q in QUANTITIES
-            }
-            stress_axes = (
-                {a: np.array(stress["axes"][a], dtype=float) for a in AXES} if stress else None
-            )
-            tables[fam][position] = Table(axes, values, stress_axes)
+            values = {q: np.array(body[q], dtype=float) for q in QUANTITIES}
+            tables[fam][position] = Table(axes, values)
     return Corrections(
         version=str(data["version"]),
         tables=tables,
@@ -204,6 +214,13 @@ class NotchCorrection:
     """mm: h_eff,x = h + k_x b, the length of the notch in transverse bending."""
     torsion_factor: np.ndarray
     """f_t (-): twist per torque = f_t / k_t."""
+    shear_compliance: np.ndarray
+    """s, mm/N: lateral motion of the notch's far ring per unit transverse force at fixed
+    rotation (0 for the paper model)."""
+    warping_share: np.ndarray
+    """w (-): the share of the notch's twist compliance that its ring mid-planes' warping
+    adds (interior cells periodic vs rigid); 0 for the paper model or without a "rigid"
+    table."""
     stress_torsion: np.ndarray
     """(N, 2) r_T at the proximal and distal face."""
     stress_bending: np.ndarray
@@ -315,6 +332,13 @@ def _domain(
     margins = np.full(count, -1.0 if count < 2 else np.inf)
     if count < 2:
         out.append("a single notch has no ring for the cell model; verify with FEA")
+    if corr.stress_model == "bound" and "stress" not in dom:
+        out.append(
+            f"corner stress: the FE-measured stress bound covers bilateral radial notches, "
+            f"not {fam} ones (their angles, twist and deflection are corrected); verify "
+            "the stress with FEA"
+        )
+        margins[:] = -1.0
     for j, row in enumerate(groups):
         bad = []
         for i, a in enumerate(AXES):
@@ -380,6 +404,26 @@ def _lookup(corr: Corrections, fam: str, position: str, groups: np.ndarray) -> d
     return out
 
 
+WARPING_SHARE_MAX = 0.95
+"""Upper clip of w: the rigid cell is never free of the beams' own compliance."""
+
+
+def _warping_share(
+    corr: Corrections, fam: str, groups: np.ndarray, finite: np.ndarray
+) -> np.ndarray:
+    """(N,) w = 1 - c_rigid / c_periodic of the interior cells at each notch's groups (0
+    where the family has no "rigid" table or a group is not finite)."""
+    out = np.zeros(len(groups))
+    periodic, rigid = corr.table(fam, "periodic"), corr.table(fam, "rigid")
+    if periodic is None or rigid is None or not finite.any():
+        return out
+    at = groups[finite]
+    free = periodic.lookup(at)["log_torsion"]
+    held = rigid.lookup(at)["log_torsion"]
+    out[finite] = np.clip(1.0 - np.exp(held - free), 0.0, WARPING_SHARE_MAX)
+    return out
+
+
 _CACHE: BuildCache[NotchCorrection] = BuildCache(256)
 
 
@@ -420,6 +464,8 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
             bend_root=np.zeros(count),
             transverse_length=widths.copy(),
             torsion_factor=ones,
+            shear_compliance=np.zeros(count),
+            warping_share=np.zeros(count),
             stress_torsion=np.ones((count, 2)),
             stress_bending=np.ones((count, 2)),
             corner_shear=True,
@@ -435,6 +481,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     k = np.zeros(count)
     k_x = np.zeros(count)
     f_t = np.ones(count)
+    shear = np.zeros(count)
     r_t = np.ones((count, 2))
     r_m = np.ones((count, 2))
     finite = np.isfinite(groups).all(axis=1)
@@ -448,6 +495,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         k[rows] = got["k_bend"]
         k_x[rows] = got["k_transverse"]
         f_t[rows] = np.exp(got["log_torsion"])
+        shear[rows] = np.exp(got["log_shear"]) / (youngs * r_o)
         r_t[rows] = np.column_stack([got["stress_torsion_proximal"], got["stress_torsion_distal"]])
         r_m[rows] = np.column_stack([got["stress_bending_proximal"], got["stress_bending_distal"]])
     i_bend = np.array([s.i_bend for s in sections])
@@ -464,6 +512,8 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         bend_root=k * depth / (youngs * i_bend),
         transverse_length=widths + k_x * depth,
         torsion_factor=f_t,
+        shear_compliance=shear,
+        warping_share=_warping_share(corr, fam, groups, finite),
         stress_torsion=r_t,
         stress_bending=r_m,
         corner_shear=False,

@@ -88,17 +88,19 @@ def test_moment_routes_agree_superelastic_with_gripper() -> None:
 @pytest.mark.parametrize("correction", ["none", "fea"])
 def test_angle_non_decreasing_in_tension_and_proximal_bends_more(correction: str) -> None:
     """Loading: the moment falls distally, so the proximal notch bends more; with the FEA
-    correction the base notch is the exception (its roots sit in the stiff clamped base,
-    k_base < k_interior) and the rule holds from notch 2 on."""
+    correction the first and the last notch are measured by their own cells (D1 at
+    refinement 2: k_base 0.669 and k_tip above k_interior 0.653, their roots sit next to
+    the long base and tip pieces rather than a shared ring), so the rule holds between the
+    interior notches."""
     design = Design.default().with_values({"model.correction": correction})
-    first = 0 if correction == "none" else 1
+    first, last = (0, None) if correction == "none" else (1, -1)
     previous = -1.0
     for f_b in np.linspace(0.0, 12.0, 49):
         state = solve(design, f_b)
         assert state.converged
         assert state.bending_angle >= previous - 1e-12
         previous = state.bending_angle
-        diff = np.diff(state.angles[first:])
+        diff = np.diff(state.angles[first:last])
         assert np.all(diff <= 1e-12), "distal notch bent more than proximal"
 
 

@@ -1,6 +1,6 @@
 """FEA corrections of the notch model (docs/model.md §13) against FE cells of held-out
 designs (off the campaign grid: D1's α = 4°, t/r_o = 0.167, h/r_o = 0.167, u/r_o = 0.5, and
-a stock 2.0 x 1.7 tube), at the coarse refinement the tables were built with."""
+a stock 2.0 x 1.7 tube), at the refinement the tables were built with."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 from notchtube.solvers.bending import segment_model, solve
 from notchtube.solvers.corrections import load_corrections
 from notchtube.solvers.design import Design
-from notchtube.solvers.fea.cell import characterise_cell, ring_halves
+from notchtube.solvers.fea.cell import characterise_cell, lateral_shear, ring_halves
 from notchtube.solvers.stress import branch_angles, check, load_response
 from notchtube.solvers.stress._segment import segment
 
@@ -28,9 +28,6 @@ HELD_OUT = {
     },
 }
 CASES = [("d1", 5, "periodic"), ("d1", 0, "base"), ("stock-2.0", 5, "periodic")]
-BASE_TWIST_KNOWN = pytest.mark.xfail(
-    strict=True, reason="base-cell twist table is coarse (4 widths): D1 +13 % (model.md §13.7)"
-)
 
 
 def _design(name: str) -> Design:
@@ -39,7 +36,8 @@ def _design(name: str) -> Design:
 
 @pytest.fixture(scope="module")
 def cells() -> dict[tuple[str, int, str], object]:
-    return {c: characterise_cell(_design(c[0]), c[1], 1, c[2]) for c in CASES}
+    level = load_corrections().raw["fea"]["refinement"]  # the tables' own refinement
+    return {c: characterise_cell(_design(c[0]), c[1], level, c[2]) for c in CASES}
 
 
 def _notch_only(design: Design, cell: object, j: int, ends: str) -> tuple[float, float]:
@@ -53,9 +51,7 @@ def _notch_only(design: Design, cell: object, j: int, ends: str) -> tuple[float,
     )
 
 
-@pytest.mark.parametrize(
-    "case", [pytest.param(c, marks=BASE_TWIST_KNOWN) if c[2] == "base" else c for c in CASES]
-)
+@pytest.mark.parametrize("case", CASES)
 def test_corrected_rotation_and_twist_match_the_fe_cell(cells, case) -> None:
     name, j, ends = case
     design = _design(name)
@@ -71,6 +67,15 @@ def test_corrected_rotation_and_twist_match_the_fe_cell(cells, case) -> None:
     paper_twist = 1.0 / paper.torsion_stiffness[j]
     assert bend / bend_fe == pytest.approx(1.0, abs=0.05)
     assert twist / twist_fe == pytest.approx(1.0, abs=0.10)
+    # the lateral shear the Euler chain leaves out (beams' weak-axis bending, ring
+    # ovalisation) to 20 %, the table's interpolation of a steep quantity (D1 1.12, stock
+    # 1.16; leave-one-out p90 22 % over twice the spacing), which is 10-25 % of the tip
+    # deflection; the paper model has none
+    c = cells[case].compliance  # type: ignore[attr-defined]
+    rigidity = e * design.tube.second_moment
+    shear_fe = lateral_shear(c, ring_halves(design, j, ends), h, rigidity)
+    assert seg.shear_compliance[j] / shear_fe == pytest.approx(1.0, abs=0.20)
+    assert paper.shear_compliance[j] == 0.0
     # the paper model is outside both bands: a regression to it fails here
     assert abs(paper_bend / bend_fe - 1.0) > 0.05
     assert abs(paper_twist / twist_fe - 1.0) > 0.10
@@ -122,7 +127,6 @@ def test_corrected_frictionless_linear_bending_is_the_root_rotation_closed_form(
         np.testing.assert_allclose(state.angles, expected, rtol=1e-9)
     corr = model.correction
     assert np.all(corr.bend_k > 0.3)  # the roots add at least 0.3 b: a regression fails
-    assert corr.bend_k[0] < corr.bend_k[5]  # the clamped base restrains the first roots
 
 
 @pytest.mark.parametrize("branch", ["loading", "unloading"])
@@ -225,3 +229,37 @@ def test_domain_margin_has_the_sign_of_the_validity_messages() -> None:
     paper = segment_model(short_notch.with_values({"model.correction": "none"})).correction
     assert paper.validity_margin == 1.0 and paper.knock_downs == (1.0, 1.0)
     assert corr.knock_downs == (1.0 + corr.band["stress"], 1.0 + corr.band["deflection"])
+
+
+def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> None:
+    """The ring coupling of the twist (docs/model.md §13.1): a uniform torque twists every
+    notch as its cell; the flexibility matrix (twists under a unit torque through one notch)
+    is symmetric (Maxwell-Betti) and positive definite; its smallest twist mode, torques of
+    alternating sign, twists less than the cells (their rings' warping cancels); the
+    Castigliano tip deflection is F armᵀ A arm, i.e. the coupling lowers it by
+    F Σ g (Δ arm)²; the paper model has none."""
+    import dataclasses
+
+    from notchtube.solvers.stress import notch_twist
+    from notchtube.solvers.stress._field import levers, load_field
+
+    d1 = Design.preset("default")
+    seg = segment(d1)
+    n = len(seg.torsion_stiffness)
+    c = 1.0 / seg.torsion_stiffness
+    np.testing.assert_allclose(notch_twist(seg, np.full(n, 2.0)), 2.0 * c, rtol=1e-12)
+    flex = notch_twist(seg, np.eye(n))
+    np.testing.assert_allclose(flex, flex.T, rtol=1e-12)
+    assert np.all(seg.twist_coupling > 0.0) and np.linalg.eigvalsh(flex).min() > 0.0
+    alternating = (-1.0) ** np.arange(n)
+    assert np.all(np.abs(notch_twist(seg, alternating)[1:-1]) < c[1:-1])
+    angles = np.linspace(0.1, 0.3, n)[None, :]
+    arm = levers(seg, angles).mid_lateral + seg.lever_offset
+    force = d1.load.transverse_tip_force
+    uncoupled = dataclasses.replace(seg, twist_coupling=np.zeros(n - 1))
+    drop = load_field(uncoupled, angles).deflection - load_field(seg, angles).deflection
+    expected = force * np.sum(seg.twist_coupling * np.diff(arm, axis=-1) ** 2, axis=-1)
+    np.testing.assert_allclose(drop, expected, rtol=1e-9)
+    assert np.all(expected > 0.0)
+    paper = segment(d1.with_values({"model.correction": "none"}))
+    assert not paper.twist_coupling.any()

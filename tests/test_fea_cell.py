@@ -13,11 +13,15 @@ from notchtube.app.cli import main
 from notchtube.solvers.design import Design
 from notchtube.solvers.fea import chain_check, characterise_cell
 from notchtube.solvers.fea.cell import (
+    beam_compliance,
+    chain,
     chain_cells,
+    lateral_shear,
     solve_base,
     solve_coupled,
     solve_periodic,
     solve_tip,
+    timoshenko_shear_factor,
     tube_compliance,
 )
 from notchtube.solvers.fea.elastic import assemble
@@ -104,6 +108,56 @@ def test_plain_tube_periodic_cell_is_beam_theory(plain) -> None:
     # L³/3EI + L/(κGA): Timoshenko with Cowper's κ, the shear term is 60 % of it here
     assert periodic[0, 0] == pytest.approx(beam[0, 0], rel=0.05)
     assert periodic[1, 1] == pytest.approx(beam[1, 1], rel=0.05)
+
+
+def test_lateral_shear_of_timoshenko_pieces_is_their_shear_and_the_notch_spread() -> None:
+    """A cell of three Timoshenko beams (ring, "notch" of its own E I and G A, ring): the
+    lateral compliance beyond the live model's chain (Euler rings, the notch's bending
+    compliance as a hinge at mid-notch) is each piece's shear L / (κ G A) plus the notch's
+    spread of bending over its length, h³ / (12 E I_n): exactly, whatever the rings."""
+    e, g, kappa = 50_000.0, 19_000.0, 0.55
+    area, inertia = 2.6, 1.2
+    n_area, n_inertia = 0.4, 0.15
+    for proximal, h, distal in ((0.3, 0.4, 0.3), (2.0, 0.1, 0.45), (0.5, 1.6, 1.0)):
+        pieces = [
+            (beam_compliance(proximal, e, g, area, inertia, inertia, 2 * inertia, kappa), proximal),
+            (
+                beam_compliance(h, e, g, n_area, n_inertia, n_inertia, 2 * n_inertia, kappa),
+                proximal + h,
+            ),
+            (
+                beam_compliance(distal, e, g, area, inertia, inertia, 2 * inertia, kappa),
+                proximal + h + distal,
+            ),
+        ]
+        c = chain(pieces, proximal + h + distal)
+        got = lateral_shear(c, (proximal, distal), h, e * inertia)
+        shear = (proximal + distal) / (kappa * g * area) + h / (kappa * g * n_area)
+        assert got == pytest.approx(shear + h**3 / (12.0 * e * n_inertia), rel=1e-9)
+        # Euler pieces (no shear) and no notch length: nothing is left out
+        euler = [
+            (beam_compliance(piece, e, g, area, inertia, inertia, 2 * inertia, math.inf), z)
+            for piece, z in ((proximal, proximal), (distal, proximal + distal))
+        ]
+        left = lateral_shear(chain(euler, proximal + distal), (proximal, distal), 0.0, e * inertia)
+        assert abs(left) < 1e-12 * c[1, 1]
+
+
+def test_plain_tube_periodic_cell_lateral_shear_is_timoshenko(d1: Design, plain) -> None:
+    """The FE periodic cell of an uncut tube: what the Euler chain leaves out is the
+    Timoshenko shear L / (κ G A) (Cowper's κ), to the FE's 10 %."""
+    beam, periodic, _, _ = plain
+    length, m = 3.0, d1.material
+    r_o, r_i = d1.tube.outer_radius, d1.tube.inner_radius
+    rigidity = m.youngs_modulus * d1.tube.second_moment
+    kappa = timoshenko_shear_factor(r_o, r_i, m.poisson_ratio)
+    shear = length / (kappa * m.shear_modulus * math.pi * (r_o**2 - r_i**2))
+    assert lateral_shear(beam, (length / 2, length / 2), 0.0, rigidity) == pytest.approx(
+        shear, rel=1e-9
+    )
+    assert lateral_shear(periodic, (length / 2, length / 2), 0.0, rigidity) == pytest.approx(
+        shear, rel=0.10
+    )
 
 
 def test_plain_tube_rigid_cell_torsion_exact_bending_restrained(plain) -> None:

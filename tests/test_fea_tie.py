@@ -99,18 +99,38 @@ def test_the_last_notch_rotates_as_the_tip_cell_says(thin: Design) -> None:
 
 def test_the_tip_deflection_is_the_work_of_the_checks_load() -> None:
     """FE tip deflection = uᵀ K u / F under the wrenches at each notch's middle (the ones
-    the model's §7.5 sum integrates): on a thick-walled held-out design (t/r_o 0.21, where
-    the notch's transverse shear is small) it is the live model's within 10 % at
-    refinement 1 (measured 0.97); the governing-face wrenches of the stress comparison
-    would give 1.36. A truncated model reports no tip deflection."""
+    the model's §7.5 sum integrates): on a thick-walled held-out design (t/r_o 0.21) it is
+    the live model's within 15 % at refinement 2, the tables' own (measured 0.905: the
+    twist tables are 9-12 % above this design's FE, inside the deflection knock-down
+    1.22; the governing-face wrenches of the stress comparison gave 1.36 at refinement
+    1). A truncated model reports no tip deflection."""
     design = held_out_designs(1, seed=0)[0]
-    result = verify(design, design.notches.count, 1)
+    result = verify(design, design.notches.count, 2)
     data = result.to_dict()
     assert data["tip_deflection_fea_mm"] == pytest.approx(result.tip_deflection_fea)
     assert data["tip_deflection_analytic_mm"] == pytest.approx(result.tip_deflection_model)
-    assert 0.9 < data["tip_deflection_ratio"] < 1.1, data["tip_deflection_ratio"]
+    assert 0.85 < data["tip_deflection_ratio"] < 1.1, data["tip_deflection_ratio"]
     assert data["tip_deflection_limit_mm"] == design.optimisation.max_tip_deflection
     assert data["tip_deflection_check_mm"] > data["tip_deflection_analytic_mm"]
     assert any(m.startswith("tip deflection under 1 N") for m in data["messages"])
     short = verify(design, 2, 1).to_dict()
     assert short["tip_deflection_fea_mm"] is None and short["tip_deflection_ratio"] is None
+
+
+def test_auto_solver_keeps_hexahedra_direct_while_the_factors_fit(monkeypatch) -> None:
+    """ "auto": direct up to DIRECT_MAX_UNKNOWNS for every mesh; above it, hexahedra stay
+    direct while the estimated LU factors take at most half the memory (CG needs ~120
+    iterations on them), and go iterative when they would not fit."""
+    from notchtube.solvers.fea import elastic
+    from notchtube.solvers.fea.mesh import HexMesh
+
+    hexes = type("M", (), {"tube": object.__new__(HexMesh)})()
+    tets = type("M", (), {"tube": object()})()
+    limit = elastic.DIRECT_MAX_UNKNOWNS
+    monkeypatch.setattr(elastic, "physical_memory", lambda: 24 * 2.0**30)
+    assert elastic.auto_method(tets, limit) == elastic.auto_method(hexes, limit) == "direct"
+    assert elastic.auto_method(tets, limit + 1) == "iterative"
+    assert elastic.auto_method(hexes, 240_000) == "direct"  # the optimised preset, 5 notches
+    assert elastic.direct_factor_bytes(100_000) == pytest.approx(1.9e9)
+    monkeypatch.setattr(elastic, "physical_memory", lambda: 8 * 2.0**30)
+    assert elastic.auto_method(hexes, 240_000) == "iterative"  # 6.5 GB of 8

@@ -192,7 +192,9 @@ def test_branch_poses_equal_the_bending_solver(branch: str) -> None:
         poses = branch_angles(design, tensions, branch)
         for f_b, pose in zip(tensions, poses, strict=True):
             state = solve(design, f_b, unloading=branch == "unloading")
-            np.testing.assert_allclose(pose, state.angles, atol=1e-6)
+            # 2e-6 rad: the tension -> angle nodes' interpolation; the FEA-corrected
+            # unilateral wrist is the largest, 1.8e-6 at 1.4° (docs/model.md §13.7)
+            np.testing.assert_allclose(pose, state.angles, atol=2e-6)
 
 
 def test_sweep_covers_the_whole_range_on_both_branches() -> None:

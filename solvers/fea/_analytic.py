@@ -11,7 +11,14 @@ from notchtube.solvers.design import Design, DesignError
 from notchtube.solvers.fea._probes import _corner_beams
 from notchtube.solvers.fea._tie import Tie
 from notchtube.solvers.fea.elastic import ElasticModel, Wrench, body_load
-from notchtube.solvers.stress import Governing, LoadResponse, check, load_response
+from notchtube.solvers.stress import (
+    Governing,
+    LoadResponse,
+    check,
+    load_response,
+    notch_twist,
+    segment,
+)
 from notchtube.solvers.stress import torsion_model as analytic_torsion
 
 
@@ -111,8 +118,10 @@ class _Analytic:
     wrenches the model's tip deflection integrates (§7.5; case (c) of `verify`)."""
     twist_stiffness: list[float]
     """N·mm/rad, k_t of every notch."""
-    twist_factor: np.ndarray
-    """(N,) f_t of the live model (twist = f_t T / k_t; 1 with the paper model)."""
+    twist_model: np.ndarray
+    """(K,) rad, the live model's twist of each modelled notch under the transverse
+    wrenches' torques (`stress.notch_twist`: f_t T / k_t and the coupling through the rings
+    between modelled notches; T / k_t with the paper model)."""
     paper: LoadResponse
     """Case (b) with the paper's uncorrected model (model.correction = "none"), same pose."""
     stress_knock_down: float
@@ -159,7 +168,7 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
         transverse=transverse,
         deflection=deflection,
         twist_stiffness=stiffness,
-        twist_factor=np.asarray(corr.torsion_factor, dtype=float),
+        twist_model=notch_twist(segment(design), np.array([w.moment[2] for w in transverse])),
         paper=load_response(design.with_values({"model.correction": "none"}), pose.angles),
         stress_knock_down=1.0 + corr.band.get("stress", 0.0),
     )

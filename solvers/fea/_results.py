@@ -140,7 +140,8 @@ class NotchComparison:
     """rad, T / k_t: the paper's guided beams or open arc (solvers.stress), uncorrected."""
     twist_model: float
     """rad, the live model's twist: f_t T / k_t with the FEA correction's torsion factor
-    f_t (T / k_t with the paper model)."""
+    f_t and the coupling through the rings to the modelled neighbours (`stress.notch_twist`;
+    T / k_t with the paper model)."""
     twist_fea: float
     """rad, relative rotation of the ring faces about the tube axis."""
     governing: CornerStress

@@ -425,6 +425,42 @@ def chain(pieces: list[tuple[np.ndarray, float]], tip: float) -> np.ndarray:
     )
 
 
+def lateral_shear(
+    compliance: np.ndarray, rings: tuple[float, float], width: float, rigidity: float
+) -> float:
+    """mm/N, the lateral compliance under F_y of a cell that the live model's transverse
+    bending and twist leave out. The Schur complement C_yy - C_yθ C_θθ⁻¹ C_θy (θ = [θ_x,
+    θ_z]) of the cell's (6, 6) `compliance` is its lateral motion under F_y with θ_x and θ_z
+    held: it does not depend on where along the cell the bending compliance sits, nor on
+    where F_y acts (off the shear centre of a unilateral spine F_y also twists the cell,
+    which the model's torque about the shear centre holds): the shear part alone. The same
+    of the live model's cell is subtracted: Euler-Bernoulli ring pieces `rings` (proximal, distal
+    mm; 1 / `rigidity` rad/(N·mm) per mm, E I of the tube) either side of a notch of
+    `width` mm whose bending compliance C_θθ - rings is a hinge at mid-notch (what
+    `solvers.stress` integrates). What is left: the notch beams' bending about their own
+    weak axis between elastic rings, the rings' ovalisation under the beams' radial
+    forces, the shear of every piece and the notch's own h³ / (12 E I_x)."""
+    proximal, distal = rings
+    length = proximal + width + distal
+    hinge = compliance[3, 3] - (proximal + distal) / rigidity
+
+    def moment(p: int) -> float:  # ∫ w (L - z)^p dz, w the bending compliance per mm
+        def ring(z0: float, z1: float) -> float:
+            return ((length - z0) ** (p + 1) - (length - z1) ** (p + 1)) / ((p + 1) * rigidity)
+
+        return (
+            ring(0.0, proximal)
+            + ring(proximal + width, length)
+            + hinge * (distal + 0.5 * width) ** p
+        )
+
+    model = moment(2) - moment(1) ** 2 / moment(0)
+    held = [3, 5]
+    coupling = compliance[1, held]
+    cell = compliance[1, 1] - coupling @ np.linalg.solve(compliance[np.ix_(held, held)], coupling)
+    return float(cell - model)
+
+
 def analytic_notch(design: Design, notch: int) -> dict[str, float]:
     """The analytic model's compliances of notch `notch` alone (Euler-Bernoulli beams between
     rigid rings, docs/model.md §2/§5/§7): rad/(N·mm) and mm/N."""

@@ -218,7 +218,8 @@ def verify(
     `study_levels` (ascending refinement levels, e.g. (1, 2, 3)) adds the as-cut refinement
     study (`ascut.refinement_study`: gmsh tetrahedra with the design's corner fillets, the
     same loads): the governing corner stress per level and `FeaResult.converged`. `method`
-    picks the linear solver ("auto": direct up to `elastic.DIRECT_MAX_UNKNOWNS` unknowns,
+    picks the linear solver ("auto": `elastic.auto_method`, direct up to
+    `elastic.DIRECT_MAX_UNKNOWNS` unknowns and for hexahedra whose factors fit in memory,
     CG + AMG above; or "direct" / "iterative").
     """
     if not (math.isfinite(ring_scale) and ring_scale > 0.0):
@@ -270,9 +271,7 @@ def verify(
                 torsion=float(wrench.moment[2]),
                 transverse_moment=float(-wrench.moment[0]),
                 twist_paper=float(wrench.moment[2]) / analytic.twist_stiffness[j],
-                twist_model=float(wrench.moment[2])
-                * float(analytic.twist_factor[j])
-                / analytic.twist_stiffness[j],
+                twist_model=float(analytic.twist_model[j]),
                 twist_fea=float(twists[j]),
                 governing=max(corners, key=lambda c: c.analytic),
                 corners=corners,

@@ -25,7 +25,7 @@ from notchtube.solvers.stress._poses import (
     POSES_PER_BRANCH,
     branch_angles,
 )
-from notchtube.solvers.stress._segment import FACE_SIGN, FACES
+from notchtube.solvers.stress._segment import FACE_SIGN, FACES, notch_twist, segment
 from notchtube.solvers.stress._sweep import Evaluation, evaluate
 from notchtube.solvers.stress._torsion import (
     CORNERS,
@@ -61,7 +61,9 @@ __all__ = [
     "evaluate",
     "knock_down_suffix",
     "load_response",
+    "notch_twist",
     "section_stress",
+    "segment",
     "stress_coefficients",
     "torsion_model",
 ]

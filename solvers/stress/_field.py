@@ -13,7 +13,7 @@ import numpy as np
 from notchtube.solvers.bending import State, segment_model
 from notchtube.solvers.chain import ChainBatch
 from notchtube.solvers.design import Design
-from notchtube.solvers.stress._segment import Segment, segment
+from notchtube.solvers.stress._segment import Segment, notch_twist, segment
 from notchtube.solvers.stress._torsion import stress_coefficients
 
 
@@ -99,8 +99,9 @@ class Field(NamedTuple):
     stress: Stress
     """(P, N, 2, Q) MPa at the check points of both faces."""
     deflection: np.ndarray
-    """(P,) mm, Castigliano tip deflection: notches (and, rings elastic, the uncut tube
-    pieces); gripper rigid."""
+    """(P,) mm, Castigliano tip deflection: notches (transverse bending, twist and, FEA
+    correction, lateral shear F Σ s) and, rings elastic, the uncut tube pieces; gripper
+    rigid."""
     tube_deflection: np.ndarray
     """(P,) mm, the uncut tube pieces' (base, rings, tip) share: in `deflection` when the
     rings are elastic (FEA correction), what they would add otherwise."""
@@ -125,8 +126,8 @@ def load_field(
     youngs = seg.design.material.youngs_modulus
     arm = lev.mid_lateral + seg.lever_offset
     compliance = lev.mid_axial**2 * seg.transverse_length / (youngs * seg.i_transverse)
-    compliance = compliance + arm**2 / seg.torsion_stiffness
-    deflection = force * compliance.sum(axis=1)
+    compliance = compliance + arm * notch_twist(seg, arm)  # T = arm F; Castigliano
+    deflection = force * (compliance.sum(axis=1) + seg.shear_compliance.sum())
     if seg.rings_elastic:  # FEA correction: rings, base and tip are elastic (§13)
         deflection = deflection + force * lev.tube
     return Field(

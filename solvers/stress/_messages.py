@@ -85,9 +85,10 @@ def check_messages(
     limit = design.optimisation.max_tip_deflection
     tube = r["tube_deflection"]
     if seg.rings_elastic:  # FEA-corrected model: the rings are in the deflection (§13)
+        shear = abs(force) * float(seg.shear_compliance.sum())
         what = (
-            f"FEA-corrected notches plus elastic base, rings and tip ({tube:.3f} mm of it); "
-            "gripper rigid"
+            f"FEA-corrected notches, their lateral shear {shear:.3f} mm of it, plus elastic "
+            f"base, rings and tip ({tube:.3f} mm of it); gripper rigid"
         )
         extra = ""
     else:  # the paper's model: rigid rings; say what elastic ones would add

@@ -51,6 +51,11 @@ class Segment:
     model)."""
     transverse_length: np.ndarray
     """(N,) mm, h_eff,x of transverse bending (h for the paper model)."""
+    shear_compliance: np.ndarray
+    """(N,) mm/N, lateral shear compliance s of each notch (0 for the paper model)."""
+    twist_coupling: np.ndarray
+    """(N - 1,) rad/(N·mm), g of each ring between notches: notch j twists by g (T_k - T_j)
+    more when its neighbour k carries T_k (`notch_twist`; 0 for the paper model)."""
     rings_elastic: bool
     """The uncut tube pieces' compliance is part of the tip deflection (FEA correction)."""
     coefficients: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -80,6 +85,22 @@ class Segment:
 
 
 _SEGMENTS: BuildCache[Segment] = BuildCache(256)
+
+
+def notch_twist(seg: Segment, torque: np.ndarray) -> np.ndarray:
+    """rad, twist of the first n notches under torques (..., n) N·mm carried through them:
+    T_j / k_j (k_j = k_t / f_t) plus, for each ring between two of them, g (T_k - T_j) (the
+    ring's warping is driven by the beams of both notches beside it; docs/model.md §13.1).
+    A uniform torque gives T / k_j, the cells' twist; `n` < N leaves the coupling to the
+    notches beyond out (a model truncated after notch n)."""
+    torque = np.asarray(torque, dtype=float)
+    n = torque.shape[-1]
+    twist = torque / seg.torsion_stiffness[:n]
+    if n > 1:
+        pull = np.diff(torque, axis=-1) * seg.twist_coupling[: n - 1]
+        twist[..., :-1] += pull
+        twist[..., 1:] -= pull
+    return twist
 
 
 def segment(design: Design) -> Segment:
@@ -177,6 +198,7 @@ def _build_segment(design: Design) -> Segment:
         shear_t = np.where(corner, 0.0, shear_t)
         shear_v = np.where(corner, 0.0, shear_v)
     stiffness = np.array([t.stiffness for t in torsion]) / corr.torsion_factor
+    warping = corr.warping_share / stiffness  # w c, rad/(N·mm)
     bilateral = design.notches.pattern == "bilateral"
     return Segment(
         design=design,
@@ -191,6 +213,8 @@ def _build_segment(design: Design) -> Segment:
         lever_offset=-np.array([t.shear_centre_x for t in torsion]),
         torsion_stiffness=stiffness,
         transverse_length=corr.transverse_length,
+        shear_compliance=corr.shear_compliance,
+        twist_coupling=0.125 * (warping[:-1] + warping[1:]),
         rings_elastic=corr.rings_elastic,
         coefficients=(warp, bend, shear_t, shear_v, collinear[:, None, None].astype(float)),
         primary=np.array([0, 1, 2, 3, 8, 9]) if bilateral else np.arange(len(labels)),
