@@ -11,12 +11,13 @@ def benchmarks(quick: bool = False) -> dict[str, dict[str, float]]:
     re-check; target 3 s) and, unless `quick`, the whole shipped catalogue (target 30 s).
     Section tables cached by earlier runs make repeats faster than a first run.
 
-    Runs on the paper model (model.correction = "none"): under the FE-corrected model the
-    default 1 N problem has no feasible stock tube yet (docs/model.md §13), and an
-    infeasible search is not the operation the target is about."""
+    Runs on the FE-corrected model (the default, docs/model.md §13), the live model the
+    budget is about. The one tube is the `optimised` preset's 4.0 x 3.5 tube, the catalogue's
+    only one with a feasible design for the default 1 N problem (an infeasible search is
+    not the operation the target is about)."""
     from notchtube.solvers.timing import timeit
 
-    design = Design.default().with_values({"model.correction": "none"})
+    design = Design.preset("optimised")
     out = {
         "optimise_one_tube": {
             **timeit(lambda: optimise_tube(design), 1 if quick else 3, warmup=0),
