@@ -201,6 +201,13 @@ def _design(fam: str, row: dict[str, str]) -> Any:
     return Design.preset("default").with_values(values)
 
 
+def _log_floor(value: float, floor: float = 1e-6) -> float:
+    """ln max(value, floor); a non-finite value (a degenerate cell) raises."""
+    if not math.isfinite(value):
+        raise ValueError(f"cell quantity {value!r} is not finite")
+    return math.log(max(value, floor))
+
+
 def cell_quantities(fam: str, ends: str, row: dict[str, str]) -> dict[str, float]:
     """Groups and corrections of one cell row (the notch alone: the cell's uncut ring
     pieces, straight tube beams, are subtracted)."""
@@ -238,11 +245,8 @@ def cell_quantities(fam: str, ends: str, row: dict[str, str]) -> dict[str, float
         "k_bend": (bend * e * s.i_bend - h) / b,
         "k_transverse": (transverse * e * s.i_transverse - h) / b,
         "log_torsion": math.log(max(twist * tors.stiffness, 1e-9)),
-        "log_shear": math.log(
-            max(
-                lateral_shear(c, ring_halves(d, notch, ends), h, e * i_tube) * e * s.outer_radius,
-                1e-6,
-            )
+        "log_shear": _log_floor(
+            lateral_shear(c, ring_halves(d, notch, ends), h, e * i_tube) * e * s.outer_radius
         ),
         "rotation_ratio": bend * e * s.i_bend / h,
         "transverse_ratio": transverse * e * s.i_transverse / h,
@@ -294,11 +298,12 @@ def build_table(rows: list[dict[str, float]]) -> tuple[dict[str, Any], dict[str,
     return table, grids
 
 
-SHEAR_FROM_PERIODIC = ("unilateral-parallel",)
-"""Families whose base and tip cells take the interior cells' lateral shear: off the
-spine's shear centre the two differently held load parts of a mirror-plane cell (§ cell
-module) leave C_yy, C_yθ unusable (a tenth of those cells had a Schur complement below
-the model's)."""
+SHEAR_FROM_PERIODIC = True
+"""Base and tip cells take the interior cells' lateral shear (every family): their C_yy and
+C_yθ come from the two differently held load parts of a mirror-plane cell (`cell` module:
+not reciprocal), and the Schur complement of a quarter of the bilateral tip cells (short
+rings) and a tenth of the unilateral ones fell below the model chain's, which a notch's
+beams cannot do."""
 
 
 def _periodic_values(periodic: dict[str, Any], table: dict[str, Any], q: str) -> list[Any]:
@@ -448,11 +453,11 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             if name not in FITTED:
                 continue  # docs/model.md §13: only the fitted campaigns enter the tables
             table, grids = build_table(rows)
-            if name in SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
+            if SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
                 table["log_shear"] = _periodic_values(tables[name]["periodic"], table, "log_shear")
             tables.setdefault(name, {})[ends] = table
             residuals.setdefault(name, {})[ends] = loo_residuals(grids, table["axes"])
-            if name in SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
+            if SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
                 residuals[name][ends]["shear"] = "the interior table's (SHEAR_FROM_PERIODIC)"
             cells += [{"family": name, "position": ends, **r} for r in rows]
             if ends == "periodic":
@@ -775,7 +780,8 @@ BAND_RULE = (
     "the random held-out designs of `notchtube validate` (validation.stress.held_out_random, "
     "added by --band-from-validate); "
     "rotation and deflection: p90 of the leave-one-out (width axis, h/b >= 0.5) error of "
-    "the interior (periodic) tables plus the largest refinement-3/refinement-2 change of "
+    "the bilateral radial interior (periodic) tables plus the largest refinement-3/"
+    "refinement-2 change of "
     "D1's cells (leave-one-out interpolates over twice the table's spacing: conservative); "
     "deflection, when larger: the largest FE / model tip deflection - 1 of the random "
     "held-out designs (validation.deflection, added by --band-from-validate)"

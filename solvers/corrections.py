@@ -11,8 +11,9 @@ What each correction multiplies (per notch j, position base / interior / tip):
 - torsion coupling: a share w of each notch's twist compliance c = f_t / k_t is the
   warping of its ring mid-planes, which both notches beside a ring drive; w = 1 - c_r / c
   with c_r the interior cell's twist with its mid-planes held rigid ("rigid" table). A ring
-  between notches j and k couples their twists by g = (w_j c_j + w_k c_k) / 8: θ_j =
-  c_j T_j + Σ g (T_k - T_j) (`stress.notch_twist`; a uniform torque gives c T, the cells');
+  between notches j and k couples their twists by g = min(w_j c_j, w_k c_k) / 4: θ_j =
+  c_j T_j + Σ g (T_k - T_j) (`stress.notch_twist`; a uniform torque gives c T, the cells';
+  the smaller side bounds it, so the flexibility stays positive definite);
 - transverse bending: M_x h_eff,x / (E₁ I_x) with h_eff,x = h + k_x b;
 - lateral shear: the transverse force F_y moves the notch's far ring sideways by s F_y
   with no rotation (the beams bending about their own weak axis between elastic rings, the
@@ -178,6 +179,12 @@ def load_corrections(path: str | None = None) -> Corrections:
         tables[fam] = {}
         for position, body in positions.items():
             axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
+            missing = [q for q in QUANTITIES if q not in body]
+            if missing:
+                raise ValueError(
+                    f"{file}: table {fam}/{position} has no {', '.join(missing)}; rebuild it "
+                    "with python scripts/build_corrections.py"
+                )
             values = {q: np.array(body[q], dtype=float) for q in QUANTITIES}
             tables[fam][position] = Table(axes, values)
     return Corrections(
@@ -217,7 +224,7 @@ class NotchCorrection:
     shear_compliance: np.ndarray
     """s, mm/N: lateral motion of the notch's far ring per unit transverse force at fixed
     rotation (0 for the paper model)."""
-    warping_share: np.ndarray
+    ring_share: np.ndarray
     """w (-): the share of the notch's twist compliance that its ring mid-planes' warping
     adds (interior cells periodic vs rigid); 0 for the paper model or without a "rigid"
     table."""
@@ -335,8 +342,7 @@ def _domain(
     if corr.stress_model == "bound" and "stress" not in dom:
         out.append(
             f"corner stress: the FE-measured stress bound covers bilateral radial notches, "
-            f"not {fam} ones (their angles, twist and deflection are corrected); verify "
-            "the stress with FEA"
+            f"not {fam} ones; verify the stress with FEA"
         )
         margins[:] = -1.0
     for j, row in enumerate(groups):
@@ -404,13 +410,11 @@ def _lookup(corr: Corrections, fam: str, position: str, groups: np.ndarray) -> d
     return out
 
 
-WARPING_SHARE_MAX = 0.95
+RING_SHARE_MAX = 0.95
 """Upper clip of w: the rigid cell is never free of the beams' own compliance."""
 
 
-def _warping_share(
-    corr: Corrections, fam: str, groups: np.ndarray, finite: np.ndarray
-) -> np.ndarray:
+def _ring_share(corr: Corrections, fam: str, groups: np.ndarray, finite: np.ndarray) -> np.ndarray:
     """(N,) w = 1 - c_rigid / c_periodic of the interior cells at each notch's groups (0
     where the family has no "rigid" table or a group is not finite)."""
     out = np.zeros(len(groups))
@@ -420,7 +424,7 @@ def _warping_share(
     at = groups[finite]
     free = periodic.lookup(at)["log_torsion"]
     held = rigid.lookup(at)["log_torsion"]
-    out[finite] = np.clip(1.0 - np.exp(held - free), 0.0, WARPING_SHARE_MAX)
+    out[finite] = np.clip(1.0 - np.exp(held - free), 0.0, RING_SHARE_MAX)
     return out
 
 
@@ -465,7 +469,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
             transverse_length=widths.copy(),
             torsion_factor=ones,
             shear_compliance=np.zeros(count),
-            warping_share=np.zeros(count),
+            ring_share=np.zeros(count),
             stress_torsion=np.ones((count, 2)),
             stress_bending=np.ones((count, 2)),
             corner_shear=True,
@@ -513,7 +517,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         transverse_length=widths + k_x * depth,
         torsion_factor=f_t,
         shear_compliance=shear,
-        warping_share=_warping_share(corr, fam, groups, finite),
+        ring_share=_ring_share(corr, fam, groups, finite),
         stress_torsion=r_t,
         stress_bending=r_m,
         corner_shear=False,

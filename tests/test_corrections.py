@@ -71,10 +71,20 @@ def test_corrected_rotation_and_twist_match_the_fe_cell(cells, case) -> None:
     # ovalisation) to 20 %, the table's interpolation of a steep quantity (D1 1.12, stock
     # 1.16; leave-one-out p90 22 % over twice the spacing), which is 10-25 % of the tip
     # deflection; the paper model has none
+    # (a base or tip notch takes the interior table's: its mirror-plane cell's C_yy, C_yθ
+    # are not reciprocal, docs/model.md §13.2)
     c = cells[case].compliance  # type: ignore[attr-defined]
     rigidity = e * design.tube.second_moment
-    shear_fe = lateral_shear(c, ring_halves(design, j, ends), h, rigidity)
-    assert seg.shear_compliance[j] / shear_fe == pytest.approx(1.0, abs=0.20)
+    if ends == "periodic":
+        shear_fe = lateral_shear(c, ring_halves(design, j, ends), h, rigidity)
+        assert seg.shear_compliance[j] / shear_fe == pytest.approx(1.0, abs=0.20)
+    else:
+        corr = model.correction
+        inner = load_corrections().table("bilateral-radial", "periodic")
+        assert inner is not None
+        log_shear = inner.lookup(corr.groups[j : j + 1])["log_shear"][0]
+        expected = math.exp(log_shear) / (e * design.tube.outer_radius)
+        assert seg.shear_compliance[j] == pytest.approx(expected, rel=1e-9)
     assert paper.shear_compliance[j] == 0.0
     # the paper model is outside both bands: a regression to it fails here
     assert abs(paper_bend / bend_fe - 1.0) > 0.05
@@ -263,3 +273,10 @@ def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> N
     assert np.all(expected > 0.0)
     paper = segment(d1.with_values({"model.correction": "none"}))
     assert not paper.twist_coupling.any()
+    # short notches between long ones: the smaller side bounds the ring's coupling, so no
+    # notch twists backwards under its own torque (a mean of both sides would)
+    mixed = segment(
+        Design.preset("optimised").with_values({"notches.width": [0.125, 2.5, 0.125, 2.5, 0.125]})
+    )
+    flex = notch_twist(mixed, np.eye(5))
+    assert np.all(np.diag(flex) > 0.0) and np.linalg.eigvalsh(flex).min() > 0.0

@@ -431,10 +431,10 @@ def lateral_shear(
     """mm/N, the lateral compliance under F_y of a cell that the live model's transverse
     bending and twist leave out. The Schur complement C_yy - C_yθ C_θθ⁻¹ C_θy (θ = [θ_x,
     θ_z]) of the cell's (6, 6) `compliance` is its lateral motion under F_y with θ_x and θ_z
-    held: it does not depend on where along the cell the bending compliance sits, nor on
-    where F_y acts (off the shear centre of a unilateral spine F_y also twists the cell,
-    which the model's torque about the shear centre holds): the shear part alone. The same
-    of the live model's cell is subtracted: Euler-Bernoulli ring pieces `rings` (proximal, distal
+    held: it does not depend on the reference point where F_y acts (off the shear centre
+    of a unilateral spine F_y also twists the cell, which the model's torque about the
+    shear centre holds), only on how the bending compliance is spread along the cell. The
+    same of the live model's cell is subtracted: Euler-Bernoulli ring pieces `rings` (proximal, distal
     mm; 1 / `rigidity` rad/(N·mm) per mm, E I of the tube) either side of a notch of
     `width` mm whose bending compliance C_θθ - rings is a hinge at mid-notch (what
     `solvers.stress` integrates). What is left: the notch beams' bending about their own

@@ -228,11 +228,12 @@ def direct_factor_bytes(unknowns: int) -> float:
 
 
 def physical_memory() -> float:
-    """Bytes of memory of this machine (inf where the OS does not say)."""
+    """Bytes of memory of this machine (0 where the OS does not say: then `auto_method`
+    never factorises above DIRECT_MAX_UNKNOWNS)."""
     try:
         return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (AttributeError, OSError, ValueError):
-        return math.inf
+        return 0.0
 
 
 def auto_method(model: ElasticModel, unknowns: int) -> str:

@@ -54,8 +54,9 @@ class Segment:
     shear_compliance: np.ndarray
     """(N,) mm/N, lateral shear compliance s of each notch (0 for the paper model)."""
     twist_coupling: np.ndarray
-    """(N - 1,) rad/(N·mm), g of each ring between notches: notch j twists by g (T_k - T_j)
-    more when its neighbour k carries T_k (`notch_twist`; 0 for the paper model)."""
+    """(N - 1,) rad/(N·mm), g = min(w_j c_j, w_k c_k) / 4 of each ring between notches j
+    and k: notch j twists by g (T_k - T_j) more when its neighbour carries T_k
+    (`notch_twist`; 0 for the paper model)."""
     rings_elastic: bool
     """The uncut tube pieces' compliance is part of the tip deflection (FEA correction)."""
     coefficients: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -198,7 +199,7 @@ def _build_segment(design: Design) -> Segment:
         shear_t = np.where(corner, 0.0, shear_t)
         shear_v = np.where(corner, 0.0, shear_v)
     stiffness = np.array([t.stiffness for t in torsion]) / corr.torsion_factor
-    warping = corr.warping_share / stiffness  # w c, rad/(N·mm)
+    warping = corr.ring_share / stiffness  # w c, rad/(N·mm)
     bilateral = design.notches.pattern == "bilateral"
     return Segment(
         design=design,
@@ -214,7 +215,7 @@ def _build_segment(design: Design) -> Segment:
         torsion_stiffness=stiffness,
         transverse_length=corr.transverse_length,
         shear_compliance=corr.shear_compliance,
-        twist_coupling=0.125 * (warping[:-1] + warping[1:]),
+        twist_coupling=0.25 * np.minimum(warping[:-1], warping[1:]),
         rings_elastic=corr.rings_elastic,
         coefficients=(warp, bend, shear_t, shear_v, collinear[:, None, None].astype(float)),
         primary=np.array([0, 1, 2, 3, 8, 9]) if bilateral else np.arange(len(labels)),
