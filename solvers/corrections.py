@@ -291,9 +291,9 @@ class NotchCorrection:
             else "; corner stress from the FE cells' ratios"
         )
         return (
-            f"model: FEA-corrected (corrections {self.version}; bending, torsion and "
-            f"transverse compliance from FE notch cells{stress}), design {state} the "
-            "validated range"
+            f"model: FEA-corrected (corrections {self.version}; bending, torsion with the "
+            "rings' coupling, transverse compliance and lateral shear from FE notch "
+            f"cells{stress}), design {state} the validated range"
         )
 
 
