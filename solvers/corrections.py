@@ -414,18 +414,14 @@ RING_SHARE_MAX = 0.95
 """Upper clip of w: the rigid cell is never free of the beams' own compliance."""
 
 
-def _ring_share(corr: Corrections, fam: str, groups: np.ndarray, finite: np.ndarray) -> np.ndarray:
-    """(N,) w = 1 - c_rigid / c_periodic of the interior cells at each notch's groups (0
-    where the family has no "rigid" table or a group is not finite)."""
-    out = np.zeros(len(groups))
-    periodic, rigid = corr.table(fam, "periodic"), corr.table(fam, "rigid")
-    if periodic is None or rigid is None or not finite.any():
-        return out
-    at = groups[finite]
-    free = periodic.lookup(at)["log_torsion"]
-    held = rigid.lookup(at)["log_torsion"]
-    out[finite] = np.clip(1.0 - np.exp(held - free), 0.0, RING_SHARE_MAX)
-    return out
+def _ring_share(corr: Corrections, fam: str, groups: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """(K,) w = 1 - c_rigid / c_periodic of the interior cells at the (K, 4) `groups`,
+    whose interior ln f_t is `free` (0 where the family has no "rigid" table)."""
+    rigid = corr.table(fam, "rigid")
+    if rigid is None or not len(groups):
+        return np.zeros(len(groups))
+    held = rigid.lookup(groups)["log_torsion"]
+    return np.clip(1.0 - np.exp(held - free), 0.0, RING_SHARE_MAX)
 
 
 _CACHE: BuildCache[NotchCorrection] = BuildCache(256)
@@ -488,14 +484,21 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     shear = np.zeros(count)
     r_t = np.ones((count, 2))
     r_m = np.ones((count, 2))
-    finite = np.isfinite(groups).all(axis=1)
+    at = np.flatnonzero(np.isfinite(groups).all(axis=1))
+    # the interior table at every notch: the interior notches' values and the ring share
+    inner = _lookup(corr, fam, "periodic", groups[at]) if len(at) else {}
+    ring_share = np.zeros(count)
+    if len(at):
+        ring_share[at] = _ring_share(corr, fam, groups[at], inner["log_torsion"])
+    where = np.array([_position(int(j), count) for j in at])
     for position in POSITIONS:
-        rows = np.flatnonzero(
-            finite & (np.array([_position(j, count) for j in range(count)]) == position)
-        )
+        rows = at[where == position]
         if len(rows) == 0:
             continue
-        got = _lookup(corr, fam, position, groups[rows])
+        if position == "periodic":
+            got = {q: v[where == position] for q, v in inner.items()}
+        else:
+            got = _lookup(corr, fam, position, groups[rows])
         k[rows] = got["k_bend"]
         k_x[rows] = got["k_transverse"]
         f_t[rows] = np.exp(got["log_torsion"])
@@ -517,7 +520,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         transverse_length=widths + k_x * depth,
         torsion_factor=f_t,
         shear_compliance=shear,
-        ring_share=_ring_share(corr, fam, groups, finite),
+        ring_share=ring_share,
         stress_torsion=r_t,
         stress_bending=r_m,
         corner_shear=False,
