@@ -17,10 +17,9 @@ from notchtube.solvers.fea.elastic import (
     assemble_cut,
     clamped_dofs,
     rigid_modes,
-    solve_clamped,
-    solve_iterative,
 )
-from notchtube.solvers.fea.verify import _analytic, _ring_loads
+
+from tests.support.solves import assert_same_displacements, both_solves
 
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
@@ -107,15 +106,6 @@ def test_cg_amg_on_the_as_cut_notch_equals_the_direct_solve(d1: Design, notch_mo
     """Both load cases of `verify` on the filleted as-cut notch: CG preconditioned by the
     p-multigrid cycle reaches the direct (SuperLU) displacements to 1e-6 in a few dozen
     iterations."""
-    analytic = _analytic(d1, 1, None)
-    loads = np.column_stack(
-        [_ring_loads(notch_model, analytic.bending), _ring_loads(notch_model, analytic.transverse)]
-    )
-    fixed = clamped_dofs(notch_model)
-    direct = solve_clamped(notch_model, fixed, loads)
-    iterative = solve_iterative(notch_model, fixed, loads)
-    assert 0 < iterative.iterations < 80
-    for case in range(2):
-        scale = np.abs(direct.displacement[:, case]).max()
-        gap = np.abs(iterative.displacement[:, case] - direct.displacement[:, case]).max()
-        assert gap < 1e-6 * scale
+    solves = both_solves(d1, notch_model)
+    assert 0 < solves.iterative.iterations < 80
+    assert_same_displacements(solves)

@@ -32,6 +32,8 @@ from notchtube.solvers.fea.elastic import (
 from notchtube.solvers.fea.mesh import build_mesh
 from notchtube.solvers.fea.verify import _analytic, _ring_loads
 
+from tests.support.solves import assert_same_displacements, both_solves
+
 pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning")
 
 SLOW = pytest.mark.skipif(
@@ -129,18 +131,10 @@ def test_sharp_corner_does_not_converge_and_is_flagged(d1: Design, filleted_stud
 def test_cg_amg_equals_the_direct_solve(d1: Design) -> None:
     tube = build_mesh(d1, 1, 1)
     model = assemble(tube, d1.material.youngs_modulus, d1.material.poisson_ratio)
-    analytic = _analytic(d1, 1, None)
-    loads = np.column_stack(
-        [_ring_loads(model, analytic.bending), _ring_loads(model, analytic.transverse)]
-    )
-    fixed = clamped_dofs(model)
-    direct = solve_clamped(model, fixed, loads)
-    iterative = solve_iterative(model, fixed, loads)
-    assert iterative.method == "iterative" and iterative.iterations > 0
-    for case in range(2):
-        scale = np.abs(direct.displacement[:, case]).max()
-        gap = np.abs(iterative.displacement[:, case] - direct.displacement[:, case]).max()
-        assert gap < 1e-6 * scale
+    solves = both_solves(d1, model)
+    fixed, loads = solves.fixed, solves.loads
+    assert solves.iterative.method == "iterative" and solves.iterative.iterations > 0
+    assert_same_displacements(solves)
     assert solve_elastic(model, fixed, loads).method == "direct"  # small: auto factorises
     with pytest.raises(ValueError, match="method"):
         solve_elastic(model, fixed, loads, "guess")
