@@ -298,14 +298,6 @@ def build_table(rows: list[dict[str, float]]) -> tuple[dict[str, Any], dict[str,
     return table, grids
 
 
-SHEAR_FROM_PERIODIC = True
-"""Base and tip cells take the interior cells' lateral shear (every family): their C_yy and
-C_yθ come from the two differently held load parts of a mirror-plane cell (`cell` module:
-not reciprocal), and the Schur complement of a quarter of the bilateral tip cells (short
-rings) and a tenth of the unilateral ones fell below the model chain's, which a notch's
-beams cannot do."""
-
-
 def _periodic_values(periodic: dict[str, Any], table: dict[str, Any], q: str) -> list[Any]:
     """Quantity `q` of the `periodic` JSON table at the grid points of `table` (a sub-grid)."""
     from notchtube.solvers.corrections import AXES
@@ -453,12 +445,16 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             if name not in FITTED:
                 continue  # docs/model.md §13: only the fitted campaigns enter the tables
             table, grids = build_table(rows)
-            if SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
-                table["log_shear"] = _periodic_values(tables[name]["periodic"], table, "log_shear")
             tables.setdefault(name, {})[ends] = table
             residuals.setdefault(name, {})[ends] = loo_residuals(grids, table["axes"])
-            if SHEAR_FROM_PERIODIC and ends in END_POSITIONS:
-                residuals[name][ends]["shear"] = "the interior table's (SHEAR_FROM_PERIODIC)"
+            if ends in END_POSITIONS:
+                # base and tip notches take the interior cells' lateral shear: their C_yy,
+                # C_yθ come from the two differently held load parts of a mirror-plane
+                # cell (not reciprocal), and the Schur complement of a quarter of the
+                # bilateral tip cells (short rings) and a tenth of the unilateral ones fell
+                # below the model chain's, which a notch's beams cannot do
+                table["log_shear"] = _periodic_values(tables[name]["periodic"], table, "log_shear")
+                residuals[name][ends]["shear"] = "the interior table's (base and tip)"
             cells += [{"family": name, "position": ends, **r} for r in rows]
             if ends == "periodic":
                 dom = {a: [min(table["axes"][a]), max(table["axes"][a])] for a in table["axes"]}
