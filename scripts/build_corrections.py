@@ -41,6 +41,9 @@ the default `notchtube fea` (its FE is what `notchtube validate` compares with).
 1-1.5 % of refinement 3 (`mesh_study`); at 2 the corner stresses need no separate finer
 campaign (refinement 1's hot-spot extrapolation over two axial cells overstated the root
 stress: D1's base cell FE/analytic 2.1 at level 1, 1.21 at level 2)."""
+INTERPOLATION_TAG = "cubic"
+"""Version suffix naming the tables' interpolation (`corrections.AXIS_NODES`, written to the
+JSON's "interpolation"): the bands hold for the interpolation they were measured with."""
 FITTED = ("bilateral-radial", "unilateral-parallel")
 """Families whose cells are run and fitted; the others' specs (refinement 1) are kept for
 the campaign that will fit them (docs/model.md §13)."""
@@ -116,6 +119,22 @@ FAMILIES: dict[str, dict[str, Any]] = {
         "positions": ("periodic",),
     },
 }
+CHAIN_FAMILY = "bilateral-radial"
+CHAIN_COUNTS = (2, 3, 5)
+"""Whole chains run at every point of `CHAIN_AXES` (task `fea-chain`): 2 and 3 notches
+(every notch next to an end) and 5 (each end's effect apart: notch 3 is the first whose
+neighbours are both interior notches)."""
+CHAIN_AXES = {
+    "tube.inner_diameter": _ids(0.08, 0.16, 0.30),
+    "notches.depth": [_alpha_depth(a) for a in (3.0, 6.0, 10.0, 15.0)],
+    "notches.width": [0.075, 0.2, 0.8, 2.3],
+    "notches.spacing": [0.15, 0.9, 2.25],
+}
+"""A sub-grid of the cells' (so every chain's cells are in the cell tables): every wall and
+angle, every other width and ring of the interior grid (h/r_o 0.05-1.53, u/r_o 0.1-1.5)."""
+CHAIN_STOP_GAP = 0.075
+"""mm: a stop gap (not meshed by the FEA) keeps 5 wide notches within the 360° closure
+limit; the FE of the cut is the same."""
 COMMON = {
     "tube.outer_diameter": OD,
     "notches.count": 3,
@@ -168,6 +187,33 @@ def write_specs() -> list[tuple[str, str, Path]]:
             path = SPECS / f"{name}-{ends}.toml"
             path.write_text("\n".join(lines) + "\n")
             out.append((name, ends, path))
+    for count in CHAIN_COUNTS:
+        ends = f"chain{count}"
+        fixed = {
+            **COMMON,
+            **FAMILIES[CHAIN_FAMILY]["set"],
+            "notches.count": count,
+            "notches.stop_gap": CHAIN_STOP_GAP,
+        }
+        lines = [
+            f"# FE whole-chain campaign: {CHAIN_FAMILY}, {count} notches "
+            "(scripts/build_corrections.py)",
+            "[sweep]",
+            'base = "default"',
+            'task = "fea-chain"',
+            'sampling = "grid"',
+            "",
+            "[set]",
+            *(f"{k} = {_toml_value(v)}" for k, v in fixed.items()),
+            "",
+            "[task]",
+            f"refinement = {REFINEMENT}",
+        ]
+        for key, values in CHAIN_AXES.items():
+            lines += ["", f"[axes.{key}]", f"values = {_toml_value(values)}"]
+        path = SPECS / f"{CHAIN_FAMILY}-{ends}.toml"
+        path.write_text("\n".join(lines) + "\n")
+        out.append((CHAIN_FAMILY, ends, path))
     return out
 
 
@@ -308,18 +354,25 @@ def _periodic_values(periodic: dict[str, Any], table: dict[str, Any], q: str) ->
 
 
 def loo_residuals(grids: dict[str, np.ndarray], axes: dict[str, list[float]]) -> dict[str, Any]:
-    """Leave-one-out along the width axis: every interior h predicted from its two
-    neighbours (linear in ln h), as the table interpolates; errors of the physical
-    quantities: notch rotation (h + k b), twist (f_t), transverse rotation, lateral shear
-    compliance (s), corner stress."""
+    """Leave-one-out along the width axis: every interior h predicted from the other widths
+    by the table's own interpolation along ln h (`corrections.stencil`: the local cubic
+    through the nearest two nodes either side, at a node left out, i.e. over twice the
+    table's spacing: conservative); errors of the physical quantities: notch rotation
+    (h + k b), twist (f_t), transverse rotation, lateral shear compliance (s), corner
+    stress."""
+    from notchtube.solvers.corrections import AXIS_NODES, stencil
+
     h = np.log(np.array(axes["width"]))
     if len(h) < 3:
         return {}
-    w = (h[1:-1] - h[:-2]) / (h[2:] - h[:-2])
+    rows = []  # per interior width: (index, weight) on the grid without it
+    for i in range(1, len(h) - 1):
+        rest = np.delete(np.arange(len(h)), i)
+        index, weight = stencil(h[rest], h[i : i + 1], AXIS_NODES["width"])
+        rows.append((rest[index[0]], weight[0]))
 
     def predict(v: np.ndarray) -> np.ndarray:
-        lo, hi = v[:, :, :-2], v[:, :, 2:]
-        return lo + w[None, None, :, None] * (hi - lo)
+        return np.stack([np.tensordot(v[:, :, at], w, axes=([2], [0])) for at, w in rows], 2)
 
     mid = (slice(None), slice(None), slice(1, -1))
     hb = grids["slenderness"][mid]
@@ -352,6 +405,78 @@ def loo_residuals(grids: dict[str, np.ndarray], axes: dict[str, list[float]]) ->
                 "points": int(a.size),
             }
     return out
+
+
+_RAW_KEYS = ("tube.inner_diameter", "notches.depth", "notches.width", "notches.spacing")
+
+
+def _raw_key(row: dict[str, str]) -> tuple[float, ...]:
+    return tuple(round(float(row[k]), 6) for k in _RAW_KEYS)
+
+
+def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
+    """The chain factors (`corrections.chain_factors`) from build/corrections/<family>-
+    chain<K>.csv and the family's cell CSVs: per chain point and notch j, m_j = (FE twist
+    of the cell between its boundary planes in the whole K-notch chain - its uncut ring
+    pieces) / (the cell's own C[5, 5] - the same pieces), as `cell_quantities` takes the
+    notch alone. Returns ({K: JSON table of ln m_j "notch_<j>"}, provenance)."""
+    from notchtube.solvers.corrections import AXES
+    from notchtube.solvers.fea.cell import chain_cells, ring_halves
+
+    fam = CHAIN_FAMILY
+    cells: dict[str, dict[tuple[float, ...], dict[str, str]]] = {}
+    for ends in ("base", "periodic", "tip"):
+        path = BUILD / f"{fam}-{ends}.csv"
+        with path.open(newline="") as handle:
+            cells[ends] = {_raw_key(r): r for r in csv.DictReader(handle) if not r["error"]}
+    tables: dict[str, Any] = {}
+    provenance: dict[str, Any] = {"task": "fea-chain (solvers.fea.cell.whole_chain)"}
+    for count in CHAIN_COUNTS:
+        path = BUILD / f"{fam}-chain{count}.csv"
+        if not path.exists():
+            continue
+        with path.open(newline="") as handle:
+            raw = list(csv.DictReader(handle))
+        rows = []
+        for r in raw:
+            key = _raw_key(r)
+            if r["error"] or any(key not in cells[e] for e in cells):
+                continue
+            d = _design(fam, r).with_values(
+                {"notches.count": count, "notches.stop_gap": CHAIN_STOP_GAP}
+            )
+            kinds = chain_cells(d, count)
+            fe = json.loads(r["out.twist_rad_per_nmm"])
+            tube = d.material.shear_modulus * 2.0 * d.tube.second_moment
+            out = cell_quantities(fam, "periodic", cells["periodic"][key])
+            for j, kind in enumerate(kinds):
+                pieces = sum(ring_halves(d, j, kind)) / tube
+                own = float(cells[kind][key]["out.compliance_66"]) - pieces
+                out[f"notch_{j + 1}"] = math.log((fe[j] - pieces) / own)
+            rows.append(out)
+        if len(rows) < math.prod(len(v) for v in CHAIN_AXES.values()):
+            provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
+            continue  # an unfinished campaign: `_fill` would invent the rest
+        axes = {a: sorted({round(r[a], 9) for r in rows}) for a in AXES}
+        shape = tuple(len(axes[a]) for a in AXES)
+        table: dict[str, Any] = {"axes": axes}
+        for j in range(count):
+            grid = np.full(shape, np.nan)
+            for r in rows:
+                grid[tuple(axes[a].index(round(r[a], 9)) for a in AXES)] = r[f"notch_{j + 1}"]
+            table[f"notch_{j + 1}"] = np.round(_fill(grid), 6).tolist()
+        factors = np.exp([[r[f"notch_{j + 1}"] for j in range(count)] for r in rows])
+        tables[str(count)] = table
+        provenance[f"chain{count}"] = {
+            "points_run": len(raw),
+            "points_valid": len(rows),
+            "cell_seconds": round(sum(float(r["elapsed_s"] or 0.0) for r in raw), 1),
+            "factor_range_per_notch": [
+                [round(float(factors[:, j].min()), 3), round(float(factors[:, j].max()), 3)]
+                for j in range(count)
+            ],
+        }
+    return tables, provenance
 
 
 def fit_bending_closed_form(rows: list[dict[str, float]]) -> dict[str, Any]:
@@ -419,6 +544,8 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     """Read build/corrections/*.csv, grid, fit and write static/corrections.json."""
     from importlib.metadata import version
 
+    from notchtube.solvers.corrections import AXIS_NODES
+
     program_version = version("notchtube")
 
     tables: dict[str, dict[str, Any]] = {}
@@ -484,7 +611,8 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     }
     today = datetime.date.today().isoformat()
     data = {
-        "version": f"{today}-r{REFINEMENT}",
+        "version": f"{today}-r{REFINEMENT}-{INTERPOLATION_TAG}",
+        "interpolation": dict(AXIS_NODES),
         "program_version": str(program_version),
         "date": today,
         "command": "python scripts/build_corrections.py",
@@ -511,7 +639,8 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "stress": "corner edge sigma = |r_T sigma_T + r_M sigma_M| (uniaxial, no corner "
             "shear); r per face",
             "groups": "t/r_o, cut (alpha deg | g/OD), h/r_o, u/r_o; linear in t/r_o and cut, "
-            "in ln h/r_o and ln u/r_o; clamped at the table's edges",
+            "local cubic (Lagrange, the two nodes either side) in ln h/r_o and ln u/r_o; "
+            "clamped at the table's edges",
             "ring": "u: the cell's ring (interior: mean of both spacings; base: first spacing; "
             "tip: last spacing); cells subtract their uncut ring pieces as tube beams",
         },
@@ -527,6 +656,10 @@ def fit(wall_s: float | None) -> dict[str, Any]:
         },
         "tables": tables,
     }
+    chain, chain_provenance = chain_tables()
+    if chain:
+        data["chain"] = {CHAIN_FAMILY: chain}
+        data["fea"]["chains"] = chain_provenance
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",
             "rotation_ratio", "transverse_ratio", "log_torsion", "log_shear",

@@ -32,8 +32,8 @@ shear of §7.3 kept and rings rigid.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
-import itertools
 import json
 import math
 from dataclasses import dataclass
@@ -101,8 +101,45 @@ def family(section: NotchSection) -> str:
     return f"{section.pattern}-{section.walls}"
 
 
-_CORNERS = np.array(list(itertools.product((False, True), repeat=len(AXES))))
-"""(16, 4) the corners of a grid cell: upper (True) or lower node on each axis."""
+AXIS_NODES = {"wall": 2, "cut": 2, "width": 4, "ring": 4}
+"""Interpolation stencil per axis: 2 nodes (linear) in t/r_o and the cut; 4 (a local cubic
+through the two nodes either side, Lagrange, in ln h / r_o and ln u / r_o). ln f_t and ln S
+are convex in ln h: linear interpolation over-predicts them between the nodes at 93 % of
+the leave-one-out points (+7 % median), the local cubic is unbiased (docs/model.md §13.3)."""
+
+
+def stencil(coords: np.ndarray, x: np.ndarray, nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """(index, weight), each (K, m): the m = min(`nodes`, len(coords)) grid nodes around each
+    x (clamped to the axis) and their Lagrange weights (sum 1; linear for m = 2). The
+    stencil is the node interval holding x and (m - 2) / 2 nodes either side, shifted
+    inward at the axis' ends: continuous across nodes (every stencil holds the node)."""
+    c = np.asarray(coords, dtype=float)
+    x = np.clip(np.asarray(x, dtype=float), c[0], c[-1])
+    m = max(min(nodes, len(c)), 1)
+    if m == 1:
+        return np.zeros((len(x), 1), dtype=int), np.ones((len(x), 1))
+    i = np.clip(np.searchsorted(c, x, side="right") - 1, 0, len(c) - 2)
+    start = np.clip(i - (m - 2) // 2, 0, len(c) - m)
+    index = start[:, None] + np.arange(m)[None, :]
+    at = c[index]  # (K, m)
+    other = ~np.eye(m, dtype=bool)  # Π over b != a
+    num = np.where(other, (x[:, None] - at)[:, None, :], 1.0).prod(axis=2)
+    den = np.where(other, at[:, :, None] - at[:, None, :], 1.0).prod(axis=2)
+    return index, num / den
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Where a table is read and with what weights, for K groups: (K, P) flat grid indices
+    and weights (P = the product of the axes' stencil sizes). Tables on the same grid share
+    them (`Table.weights` once, `Table.apply` per table)."""
+
+    index: np.ndarray
+    weight: np.ndarray
+
+    def rows(self, rows: np.ndarray) -> Weights:
+        """The weights of some of the groups."""
+        return Weights(self.index[rows], self.weight[rows])
 
 
 @dataclass(frozen=True)
@@ -125,25 +162,35 @@ class Table:
         stacked = np.stack(list(self.values.values()), axis=-1)
         return coords, stacked.reshape(-1, stacked.shape[-1]), stacked.shape[:-1]
 
-    def lookup(self, groups: np.ndarray) -> dict[str, np.ndarray]:
-        """Quantities at (K, 4) groups [t/r_o, cut, h/r_o, u/r_o], clamped to the table:
-        multilinear in (t/r_o, cut, ln h/r_o, ln u/r_o), all quantities at once."""
-        coords, flat, shape = self._grid
+    def same_grid(self, other: Table) -> bool:
+        """Whether `other` has the same axes (then `Weights` carry over)."""
+        return all(np.array_equal(self.axes[a], other.axes[a]) for a in AXES)
+
+    def weights(self, groups: np.ndarray) -> Weights:
+        """The stencil of (K, 4) groups [t/r_o, cut, h/r_o, u/r_o], clamped to the table: a
+        tensor product of each axis' `stencil` (linear in t/r_o and the cut, local cubic in
+        ln h/r_o and ln u/r_o)."""
+        coords, _, shape = self._grid
         g = np.array(groups, dtype=float, ndmin=2)
         g[:, 2:] = np.log(g[:, 2:])
-        index, weight = [], np.ones((len(g), len(_CORNERS)))
-        for axis, c in enumerate(coords):
-            x = np.clip(g[:, axis], c[0], c[-1])
-            i = np.clip(np.searchsorted(c, x, side="right") - 1, 0, max(len(c) - 2, 0))
-            j = np.minimum(i + 1, len(c) - 1)
-            span = c[j] - c[i]
-            t = np.where(span > 0.0, (x - c[i]) / np.where(span > 0.0, span, 1.0), 0.0)
-            up = _CORNERS[:, axis]
-            index.append(np.where(up, j[:, None], i[:, None]))
-            weight *= np.where(up, t[:, None], 1.0 - t[:, None])
-        values = flat[np.ravel_multi_index(tuple(index), shape)]  # (K, 16, Q)
-        out = np.einsum("kc,kcq->kq", weight, values)
-        return {q: out[:, k] for k, q in enumerate(self.values)}
+        k = len(g)
+        flat, weight = np.zeros((k, 1), dtype=int), np.ones((k, 1))
+        for axis, (a, c) in enumerate(zip(AXES, coords, strict=True)):
+            i, w = stencil(c, g[:, axis], AXIS_NODES[a])
+            # outer product with the stencils so far: (K, P) x (K, m) -> (K, P m), C order
+            flat = (flat[:, :, None] * shape[axis] + i[:, None, :]).reshape(k, -1)
+            weight = (weight[:, :, None] * w[:, None, :]).reshape(k, -1)
+        return Weights(flat, weight)
+
+    def apply(self, weights: Weights) -> dict[str, np.ndarray]:
+        """Every quantity at the groups `weights` were made for (on this table's grid)."""
+        _, flat, _ = self._grid
+        out = np.einsum("kc,kcq->kq", weights.weight, flat[weights.index])
+        return {q: out[:, n] for n, q in enumerate(self.values)}
+
+    def lookup(self, groups: np.ndarray) -> dict[str, np.ndarray]:
+        """Quantities at (K, 4) groups [t/r_o, cut, h/r_o, u/r_o] (`weights`, `apply`)."""
+        return self.apply(self.weights(groups))
 
 
 @dataclass(frozen=True)
@@ -163,6 +210,10 @@ class Corrections:
     raw: dict[str, Any]
     stress_model: str = "tables"
     """"tables" (r_T, r_M from the cells) or "bound" (analytic σ_z, band = FE bound)."""
+    chains: dict[str, dict[int, Table]] = dataclasses.field(default_factory=dict)
+    """family -> notch count K of the FE chain (2, 3, 5) -> table of ln m_j, "notch_<j>"
+    (j = 1..K): the twist of notch j of a whole K-notch chain over its cell's
+    (`chain_factors`)."""
 
     def table(self, fam: str, position: str) -> Table | None:
         """The table of a family at a position (None when the campaign has none)."""
@@ -174,6 +225,13 @@ def load_corrections(path: str | None = None) -> Corrections:
     """Read and parse the corrections file once per process (cached on its path)."""
     file = Path(path) if path is not None else CORRECTIONS_FILE
     data = json.loads(file.read_text(encoding="utf-8"))
+    built = data.get("interpolation")
+    if built != AXIS_NODES:
+        raise ValueError(
+            f"{file}: interpolation {built!r} is not this program's {AXIS_NODES} (nodes per "
+            "axis); its bands were measured with another interpolation: rebuild it with "
+            "python scripts/build_corrections.py"
+        )
     tables: dict[str, dict[str, Table]] = {}
     for fam, positions in data["tables"].items():
         tables[fam] = {}
@@ -187,9 +245,17 @@ def load_corrections(path: str | None = None) -> Corrections:
                 )
             values = {q: np.array(body[q], dtype=float) for q in QUANTITIES}
             tables[fam][position] = Table(axes, values)
+    chains: dict[str, dict[int, Table]] = {}
+    for fam, counts in data.get("chain", {}).items():
+        for count, body in counts.items():
+            axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
+            names = [f"notch_{j + 1}" for j in range(int(count))]
+            values = {q: np.array(body[q], dtype=float) for q in names}
+            chains.setdefault(fam, {})[int(count)] = Table(axes, values)
     return Corrections(
         version=str(data["version"]),
         tables=tables,
+        chains=chains,
         fallback=dict(data.get("fallback", {})),
         band={k: float(v) for k, v in data["band"].items()},
         domain=data["domain"],
@@ -220,7 +286,10 @@ class NotchCorrection:
     transverse_length: np.ndarray
     """mm: h_eff,x = h + k_x b, the length of the notch in transverse bending."""
     torsion_factor: np.ndarray
-    """f_t (-): twist per torque = f_t / k_t."""
+    """f_t (-): twist per torque = f_t / k_t (the chain factor in it)."""
+    chain_factor: np.ndarray
+    """m (-): the whole chain's FE twist of each notch over its cell's (`chain_factors`;
+    1 for the paper model), a factor of `torsion_factor`."""
     shear_compliance: np.ndarray
     """s, mm/N: lateral motion of the notch's far ring per unit transverse force at fixed
     rotation (0 for the paper model)."""
@@ -387,21 +456,43 @@ def _domain(
     return out, margins
 
 
-def _lookup(corr: Corrections, fam: str, position: str, groups: np.ndarray) -> dict[str, Any]:
+@dataclass(frozen=True)
+class _At:
+    """Groups to read tables at, with the `Weights` of one grid (reused by every table on
+    that grid: a family's positions share their axes)."""
+
+    groups: np.ndarray
+    grid: Table
+    weights: Weights
+
+    @classmethod
+    def of(cls, table: Table, groups: np.ndarray) -> _At:
+        return cls(groups, table, table.weights(groups))
+
+    def rows(self, rows: np.ndarray) -> _At:
+        return _At(self.groups[rows], self.grid, self.weights.rows(rows))
+
+    def read(self, table: Table) -> dict[str, np.ndarray]:
+        if table is self.grid or table.same_grid(self.grid):
+            return table.apply(self.weights)
+        return table.lookup(self.groups)
+
+
+def _lookup(corr: Corrections, fam: str, position: str, at: _At) -> dict[str, Any]:
     table = corr.table(fam, position)
     if table is not None:
-        return table.lookup(groups)
+        return at.read(table)
     periodic = corr.table(fam, "periodic")
     ref = corr.fallback.get(fam)
     if periodic is None:
         raise KeyError(fam)
-    out = periodic.lookup(groups)
+    out = at.read(periodic)
     borrowed = None if ref is None else corr.table(ref, position)
     reference = None if ref is None else corr.table(ref, "periodic")
     if borrowed is None or reference is None:
         return out
     # borrow the position effect of the reference family (same groups, clamped)
-    here, there = borrowed.lookup(groups), reference.lookup(groups)
+    here, there = at.read(borrowed), at.read(reference)
     for q in QUANTITIES:
         if q.startswith("stress"):
             out[q] = out[q] * here[q] / np.where(there[q] == 0.0, 1.0, there[q])
@@ -414,14 +505,58 @@ RING_SHARE_MAX = 0.95
 """Upper clip of w: the rigid cell is never free of the beams' own compliance."""
 
 
-def _ring_share(corr: Corrections, fam: str, groups: np.ndarray, free: np.ndarray) -> np.ndarray:
-    """(K,) w = 1 - c_rigid / c_periodic of the interior cells at the (K, 4) `groups`,
-    whose interior ln f_t is `free` (0 where the family has no "rigid" table)."""
+def _ring_share(corr: Corrections, fam: str, at: _At, free: np.ndarray) -> np.ndarray:
+    """(K,) w = 1 - c_rigid / c_periodic of the interior cells at the groups `at`, whose
+    interior ln f_t is `free` (0 where the family has no "rigid" table)."""
     rigid = corr.table(fam, "rigid")
-    if rigid is None or not len(groups):
-        return np.zeros(len(groups))
-    held = rigid.lookup(groups)["log_torsion"]
+    if rigid is None or not len(at.groups):
+        return np.zeros(len(at.groups))
+    held = at.read(rigid)["log_torsion"]
     return np.clip(1.0 - np.exp(held - free), 0.0, RING_SHARE_MAX)
+
+
+CHAIN_EFFECTS = ((0, 1, 1.0), (1, 2, 1.0), (2, 3, 0.5), (-1, 5, 1.0), (-2, 4, 1.0), (-3, 3, 0.5))
+"""(notch index from an end: 0, 1, 2 from the base, -1, -2, -3 from the tip; notch of the
+5-notch chain; share of its ln m): how a chain without an FE chain of its own length takes
+the 5-notch chain's factors. Each end's effect reaches two notches in (in 5- and 7-notch
+FE chains the third notch in is within 4 %), so the base's first two notches take the
+5-chain's m_1, m_2 and the tip's last two m_5, m_4; notch 3 of the 5-chain has an effect
+from each end, half of its ln m_3 each, taken by the third notch from either end. Where
+both ends reach a notch (N < 6) the effects multiply: a 3-notch interior notch takes
+m_2 m_4 (held-out OD 3.36, t/r_o 0.13, α 13.5°: 0.737 from the 5-chain, 0.735 from its own
+3-notch FE chain)."""
+
+
+def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray:
+    """(N,) m_j: the FE twist of notch j in the whole chain over the cells' chain (the base,
+    interior and tip cells, uniform torque). The cells hold an end cell's ring mid-plane
+    in place; in the chain the ring between an end notch and its neighbour warps and
+    distorts with both, and its twist is the end notch's more and its neighbour's less
+    (held-out OD 3.36, t/r_o 0.13, α 13.5°: 1.25, 0.87, 0.97 from either end of 5 and 7
+    notches; the sum within 3 %). A chain whose length has an FE chain table takes it;
+    the others `CHAIN_EFFECTS` of the 5-notch chain. Each notch's factor is read at its
+    own groups; 1 where the family has no chain tables."""
+    count = len(groups)
+    tables = corr.chains.get(fam, {})
+    if count < 2 or not np.isfinite(groups).all():
+        return np.ones(count)
+    if count in tables:
+        got = tables[count].lookup(groups)
+        return np.exp([got[f"notch_{j + 1}"][j] for j in range(count)])
+    chain = tables.get(5)
+    if chain is None:
+        return np.ones(count)
+    effects = [
+        (j, notch, share)
+        for end, notch, share in CHAIN_EFFECTS
+        if 0 <= (j := end if end >= 0 else count + end) < count
+    ]
+    rows = sorted({j for j, _, _ in effects})
+    got = chain.lookup(groups[rows])
+    log_m = np.zeros(count)
+    for j, notch, share in effects:
+        log_m[j] += share * got[f"notch_{notch}"][rows.index(j)]
+    return np.exp(log_m)
 
 
 _CACHE: BuildCache[NotchCorrection] = BuildCache(256)
@@ -456,7 +591,8 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     fam = family(sections[0])
     messages, margins = _domain(corr, fam, groups, slender, count)
     ones = np.ones(count)
-    if mode == "none" or corr.table(fam, "periodic") is None:
+    periodic = corr.table(fam, "periodic")
+    if mode == "none" or periodic is None:
         return NotchCorrection(
             correction=mode,
             version="" if mode == "none" else corr.version,
@@ -464,6 +600,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
             bend_root=np.zeros(count),
             transverse_length=widths.copy(),
             torsion_factor=ones,
+            chain_factor=ones,
             shear_compliance=np.zeros(count),
             ring_share=np.zeros(count),
             stress_torsion=np.ones((count, 2)),
@@ -485,26 +622,31 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     r_t = np.ones((count, 2))
     r_m = np.ones((count, 2))
     at = np.flatnonzero(np.isfinite(groups).all(axis=1))
-    # the interior table at every notch: the interior notches' values and the ring share
-    inner = _lookup(corr, fam, "periodic", groups[at]) if len(at) else {}
+    # the interior table at every notch: the interior notches' values and the ring share;
+    # its stencil serves every table on the same grid
+    reads = _At.of(periodic, groups[at]) if len(at) else None
+    inner = _lookup(corr, fam, "periodic", reads) if reads is not None else {}
     ring_share = np.zeros(count)
-    if len(at):
-        ring_share[at] = _ring_share(corr, fam, groups[at], inner["log_torsion"])
+    if reads is not None:
+        ring_share[at] = _ring_share(corr, fam, reads, inner["log_torsion"])
     where = np.array([_position(int(j), count) for j in at])
     for position in POSITIONS:
         rows = at[where == position]
-        if len(rows) == 0:
+        if len(rows) == 0 or reads is None:
             continue
         if position == "periodic":
             got = {q: v[where == position] for q, v in inner.items()}
         else:
-            got = _lookup(corr, fam, position, groups[rows])
+            got = _lookup(corr, fam, position, reads.rows(np.flatnonzero(where == position)))
         k[rows] = got["k_bend"]
         k_x[rows] = got["k_transverse"]
         f_t[rows] = np.exp(got["log_torsion"])
         shear[rows] = np.exp(got["log_shear"]) / (youngs * r_o)
         r_t[rows] = np.column_stack([got["stress_torsion_proximal"], got["stress_torsion_distal"]])
         r_m[rows] = np.column_stack([got["stress_bending_proximal"], got["stress_bending_distal"]])
+    chain = np.ones(count)
+    chain[at] = chain_factors(corr, fam, groups[at]) if len(at) == count else 1.0
+    f_t = f_t * chain
     i_bend = np.array([s.i_bend for s in sections])
     # the compliances may only grow: an FE cell is never stiffer than the rigid-ring beam
     k = np.maximum(k, 0.0)
@@ -519,6 +661,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         bend_root=k * depth / (youngs * i_bend),
         transverse_length=widths + k_x * depth,
         torsion_factor=f_t,
+        chain_factor=chain,
         shear_compliance=shear,
         ring_share=ring_share,
         stress_torsion=r_t,

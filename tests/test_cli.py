@@ -507,12 +507,14 @@ def test_an_unwritable_out_is_refused_before_the_work(capsys, tmp_path) -> None:
 
 
 def test_check_messages_quote_the_value_the_verdict_uses(capsys) -> None:
-    _, out, _ = run(capsys, "check", "--set", "optimisation.max_tip_deflection=1.3")
-    (line,) = [m for m in out.splitlines() if m.startswith("- tip deflection")]
     design = Design.default()
-    judged = check(design).tip_deflection * segment_model(design).correction.knock_downs[1]
-    assert judged > 1.3  # the model's 1.18 mm passes 1.3 mm; with the knock-down it fails
-    assert f"model knock-down: {judged:.3f} mm, above the 1.3 mm limit" in line
+    model = check(design).tip_deflection
+    judged = model * segment_model(design).correction.knock_downs[1]
+    limit = round(0.5 * (model + judged), 4)  # the model passes it; with the knock-down not
+    assert model < limit < judged
+    _, out, _ = run(capsys, "check", "--set", f"optimisation.max_tip_deflection={limit}")
+    (line,) = [m for m in out.splitlines() if m.startswith("- tip deflection")]
+    assert f"model knock-down: {judged:.3f} mm, above the {limit:g} mm limit" in line
 
 
 def test_serve_warns_when_its_port_is_busy() -> None:

@@ -280,3 +280,63 @@ def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> N
     )
     flex = notch_twist(mixed, np.eye(5))
     assert np.all(np.diag(flex) > 0.0) and np.linalg.eigvalsh(flex).min() > 0.0
+
+
+@pytest.mark.parametrize("nodes", [2, 3, 4])
+def test_table_stencil_is_exact_for_its_polynomial_degree_and_continuous(nodes: int) -> None:
+    """`stencil` reproduces every polynomial of degree nodes - 1 on a non-uniform axis (the
+    table's ln h/r_o nodes), including at the clamped ends and at the nodes themselves, and
+    is continuous across nodes (both neighbouring stencils hold the node)."""
+    from notchtube.solvers.corrections import stencil
+
+    axis = np.log(np.array(load_corrections().table("bilateral-radial", "periodic").axes["width"]))
+    x = np.concatenate([np.linspace(axis[0], axis[-1], 101), axis])
+    rng = np.random.default_rng(3)
+    coeffs = rng.normal(size=nodes)
+    index, weight = stencil(axis, x, nodes)
+    assert index.shape == weight.shape == (len(x), nodes)
+    np.testing.assert_allclose(weight.sum(axis=1), 1.0, atol=1e-12)
+    got = (weight * np.polyval(coeffs, axis[index])).sum(axis=1)
+    np.testing.assert_allclose(got, np.polyval(coeffs, x), atol=1e-9)
+    # continuity: just either side of each interior node, any smooth function
+    values = np.sin(3.0 * axis)
+    for node in axis[1:-1]:
+        side = np.array([node - 1e-9, node + 1e-9])
+        i, w = stencil(axis, side, nodes)
+        left, right = (w * values[i]).sum(axis=1)
+        assert abs(left - right) < 1e-7
+    # clamped outside the axis
+    i, w = stencil(axis, np.array([axis[0] - 1.0, axis[-1] + 1.0]), nodes)
+    np.testing.assert_allclose((w * values[i]).sum(axis=1), values[[0, -1]], atol=1e-12)
+
+
+def test_table_lookup_returns_the_cells_at_the_grid_nodes() -> None:
+    """At a node of every axis the interpolated table is the FE cell's value."""
+    table = load_corrections().table("bilateral-radial", "periodic")
+    axes = [table.axes[a] for a in ("wall", "cut", "width", "ring")]
+    for pick in [(0, 0, 0, 0), (1, 2, 3, 1), (2, 3, 6, 3), (0, 3, 5, 2)]:
+        groups = np.array([[axes[a][i] for a, i in enumerate(pick)]])
+        got = table.lookup(groups)
+        for q, values in table.values.items():
+            assert got[q][0] == pytest.approx(values[pick], abs=1e-9)
+
+
+def test_a_corrections_file_of_another_interpolation_or_missing_a_table_is_refused(
+    tmp_path,
+) -> None:
+    """The bands hold for the interpolation they were measured with: a file written for
+    another one, or missing a quantity, gives one line naming what and how to rebuild."""
+    import json
+
+    from notchtube.solvers.corrections import CORRECTIONS_FILE
+
+    data = json.loads(CORRECTIONS_FILE.read_text())
+    older = dict(data, interpolation={"wall": 2, "cut": 2, "width": 2, "ring": 2})
+    path = tmp_path / "older.json"
+    path.write_text(json.dumps(older))
+    with pytest.raises(ValueError, match=r"interpolation .*'width': 2.*rebuild"):
+        load_corrections(str(path))
+    del data["tables"]["bilateral-radial"]["tip"]["log_shear"]
+    path.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match=r"bilateral-radial/tip has no log_shear; rebuild"):
+        load_corrections(str(path))

@@ -3,6 +3,7 @@ killed mid-sweep, resume after an interruption, CSV/Parquet round trips, the CLI
 
 from __future__ import annotations
 
+import json
 import logging
 import os
 import sys
@@ -190,7 +191,7 @@ BAD_SPECS = [
     ),
     (
         '[sweep]\ntask = "chek"\n[axes.notches.depth]\nmin = 1\nmax = 1.2\ncount = 2\n',
-        "error: sweep.task: 'chek' is not a task; known: check, fea, fea-cell, solve",
+        "error: sweep.task: 'chek' is not a task; known: check, fea, fea-cell, fea-chain, solve",
     ),
     (
         '[sweep]\ntask = "check"\n[axes.notches.depth]\nmin = 1\nmax = 1.2\ncount = 0\n',
@@ -390,3 +391,20 @@ def test_fea_cell_task_flattens_the_compliance() -> None:
     assert sum(1 for k in row if k.startswith("out.compliance_")) == 36
     assert "out.compliance" not in row
     assert all(v is None or isinstance(v, (bool, int, float, str)) for v in row.values())
+
+
+def test_fea_chain_task_writes_each_cells_rotation_and_adds_up_to_the_tip() -> None:
+    """`fea-chain` on a 3-notch design at refinement 1: one rotation per cell under each
+    unit moment, positive, and their sum is the tip plane's rotation (the clamp's is 0)."""
+    from notchtube.solvers.fea.cell import chain_cells, chain_turns
+
+    design = Design.default().with_values({"notches.count": 3})
+    row = TASKS["fea-chain"].evaluate(design, {"refinement": 1})
+    twist = json.loads(str(row["out.twist_rad_per_nmm"]))
+    bend = json.loads(str(row["out.bend_rad_per_nmm"]))
+    assert len(twist) == len(bend) == len(json.loads(str(row["out.planes_mm"]))) - 1 == 3
+    assert min(twist) > 0.0 and min(bend) > 0.0
+    _, turns = chain_turns(design, 3, 1, chain_cells(design, 3))
+    assert abs(turns[0]).max() < 1e-9 * abs(turns[-1]).max()  # the clamp
+    assert sum(twist) == pytest.approx(turns[-1, 1], rel=1e-9)
+    assert sum(bend) == pytest.approx(turns[-1, 0], rel=1e-9)

@@ -4,7 +4,7 @@ Format (docs in README.md, example in examples/sweep-d1-depth-width.toml)::
 
     [sweep]
     base = "default"        # preset name, or a design file (relative to the spec)
-    task = "check"          # solve | check | fea | fea-cell
+    task = "check"          # solve | check | fea | fea-cell | fea-chain
     sampling = "grid"       # grid: every combination; lhs: Latin hypercube
     samples = 32            # lhs only: number of points
     seed = 0                # lhs only
@@ -174,7 +174,7 @@ def _parse(data: Mapping[str, Any], folder: Path, path: str) -> SweepSpec:
             known = ", ".join(sorted(_SECTIONS_ALLOWED["sweep"]))
             raise SpecError(f"sweep.{key}", f"unknown key; known keys: {known}")
     if "task" not in head:
-        raise SpecError("sweep.task", "is missing (solve, check, fea or fea-cell)")
+        raise SpecError("sweep.task", "is missing (solve, check, fea, fea-cell or fea-chain)")
     task = get_task(head["task"])
     sampling = head.get("sampling", "grid")
     if sampling not in SAMPLINGS:

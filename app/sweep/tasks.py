@@ -186,6 +186,12 @@ def _run_cell(design: Design, settings: Mapping[str, Any]) -> Any:
     )
 
 
+def _run_chain(design: Design, settings: Mapping[str, Any]) -> Any:
+    from notchtube.solvers.fea.cell import whole_chain
+
+    return whole_chain(design, _refinement(settings))
+
+
 @dataclass(frozen=True)
 class Task:
     """A sweepable evaluation."""
@@ -306,3 +312,15 @@ def get_task(name: Any) -> Task:
         known = ", ".join(sorted(TASKS))
         raise DesignError("sweep.task", f"{name!r} is not a task; known: {known}")
     return TASKS[name]
+
+
+register(
+    Task(
+        "fea-chain",
+        _run_chain,
+        (_REFINEMENT,),
+        seconds_per_point=10.0,
+        doc="whole-chain FEA under unit moments: each cell's rotation (the twist's chain "
+        "factors of the corrections)",
+    )
+)

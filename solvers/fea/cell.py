@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
-from notchtube.solvers.design import Design
+from notchtube.solvers.design import Design, DesignError
 from notchtube.solvers.fea._tie import EVERY, tied_solve
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
@@ -823,29 +823,18 @@ def chain_cells(design: Design, notches: int, ends: str = "chain") -> list[str]:
     return kinds
 
 
-def chain_check(
-    design: Design,
-    notches: int = 3,
-    refinement: int | Divisions = 1,
-    ends: str = "chain",
-    cells: list[CellResult] | None = None,
-) -> ChainCheck:
-    """The K most proximal notches as `notchtube fea` models them (`build_mesh`, clamped at
-    the segment base) under a unit moment M_y and a unit torque M_z, against the chain of
-    the K cells (`characterise_cell`, same refinement, end conditions `chain_cells`).
-
-    Load: when the chain ends with a tip cell (K = all notches, `ends` "chain") the tip
-    piece's distal face is tied rigidly to its axis point, where the moments act (the
-    gripper, as the tip cell); otherwise a rigid-body-like body load (`elastic.body_load`,
-    as verify loads its rings) on the distal half of the last ring. Rotations are
-    area-weighted rigid fits (`elastic.face_fit`) on the grid planes nearest to the cell
-    boundaries (ring mid-planes; the clamp and the tip face for a base / tip cell). Pure
-    moments pass unchanged along the chain, so the chain's rotation is the sum of the
-    cells' C[4, 4], C[5, 5] (plus the base tube's, beam theory, without a base cell).
-    """
+def chain_turns(
+    design: Design, notches: int, refinement: int | Divisions, kinds: list[str]
+) -> tuple[tuple[float, ...], np.ndarray]:
+    """(planes mm, turns (K + 1, 2) rad): the K most proximal notches as `notchtube fea`
+    models them (`build_mesh`, clamped at the segment base) under a unit moment M_y and a
+    unit torque M_z (1 N·mm each), and the rigid-fit rotations [θ_y, θ_z] of the grid
+    planes nearest to the boundaries of the cells `kinds` (ring mid-planes; the clamp and
+    the tip face for a base / tip cell). With a tip cell last the tip face is tied rigidly
+    to its axis point, where the moments act (the gripper); otherwise a rigid-body-like
+    body load on the distal half of the last ring. See `chain_check`."""
     from notchtube.solvers.fea.elastic import Wrench, body_load, clamped_dofs, solve_clamped
 
-    kinds = chain_cells(design, notches, ends)
     n, material = design.notches, design.material
     tube = build_mesh(design, notches, refinement)
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio)
@@ -872,6 +861,67 @@ def chain_check(
             for i, k in enumerate(planes)
         ]
     )
+    return tuple(float(tube.z[k]) for k in planes), turns
+
+
+@dataclass(frozen=True)
+class ChainTurns:
+    """The whole chain of a design (base, interior and tip cells) under unit moments:
+    per-cell FE rotations between the cells' boundary planes (`chain_turns`), the campaign
+    of the twist's chain factors (scripts/build_corrections.py, task `fea-chain`)."""
+
+    notches: int
+    refinement: int | Divisions
+    planes: tuple[float, ...]
+    """mm, grid planes nearest to the cell boundaries."""
+    bend: np.ndarray
+    """(K,) rad per N·mm, θ_y of each cell under M_y."""
+    twist: np.ndarray
+    """(K,) rad per N·mm, θ_z of each cell under M_z."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON keys with units."""
+        return {
+            "notches": self.notches,
+            "refinement": self.refinement if isinstance(self.refinement, int) else None,
+            "planes_mm": list(self.planes),
+            "bend_rad_per_nmm": self.bend.tolist(),
+            "twist_rad_per_nmm": self.twist.tolist(),
+        }
+
+
+def whole_chain(design: Design, refinement: int | Divisions = CELL_REFINEMENT) -> ChainTurns:
+    """`chain_turns` of every notch of `design` with base, interior and tip cells."""
+    count = design.notches.count
+    if count < 2:
+        raise DesignError("notches.count", f"{count} is out of range: a chain needs >= 2")
+    planes, turns = chain_turns(design, count, refinement, chain_cells(design, count))
+    cells = np.diff(turns, axis=0)
+    return ChainTurns(count, refinement, planes, cells[:, 0], cells[:, 1])
+
+
+def chain_check(
+    design: Design,
+    notches: int = 3,
+    refinement: int | Divisions = 1,
+    ends: str = "chain",
+    cells: list[CellResult] | None = None,
+) -> ChainCheck:
+    """The K most proximal notches as `notchtube fea` models them (`build_mesh`, clamped at
+    the segment base) under a unit moment M_y and a unit torque M_z, against the chain of
+    the K cells (`characterise_cell`, same refinement, end conditions `chain_cells`).
+
+    Load: when the chain ends with a tip cell (K = all notches, `ends` "chain") the tip
+    piece's distal face is tied rigidly to its axis point, where the moments act (the
+    gripper, as the tip cell); otherwise a rigid-body-like body load (`elastic.body_load`,
+    as verify loads its rings) on the distal half of the last ring. Rotations are
+    area-weighted rigid fits (`elastic.face_fit`) on the grid planes nearest to the cell
+    boundaries (ring mid-planes; the clamp and the tip face for a base / tip cell). Pure
+    moments pass unchanged along the chain, so the chain's rotation is the sum of the
+    cells' C[4, 4], C[5, 5] (plus the base tube's, beam theory, without a base cell).
+    """
+    kinds = chain_cells(design, notches, ends)
+    planes, turns = chain_turns(design, notches, refinement, kinds)
     if cells is None:
         cells = [characterise_cell(design, j, refinement, kinds[j]) for j in range(notches)]
     if [c.ends for c in cells] != kinds or [c.notch for c in cells] != list(range(notches)):
@@ -879,13 +929,13 @@ def chain_check(
     cell = np.array([[c.compliance[4, 4], c.compliance[5, 5]] for c in cells])
     chain_total = cell.sum(axis=0)
     if kinds[0] != "base":
-        base = tube_compliance(design, float(tube.z[planes[0]]))
+        base = tube_compliance(design, planes[0])
         chain_total = chain_total + np.array([base[4, 4], base[5, 5]])
     return ChainCheck(
         notches=notches,
         refinement=refinement,
         ends=ends,
-        planes=tuple(float(tube.z[k]) for k in planes),
+        planes=planes,
         fea_cells=np.diff(turns, axis=0),
         cell=cell,
         fea_total=turns[-1],
