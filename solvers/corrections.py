@@ -456,6 +456,24 @@ def _domain(
     return out, margins
 
 
+def ring_range(design: Design) -> tuple[float, float]:
+    """mm, (u_lo, u_hi): the ring lengths (notch spacings) inside the validated range of the
+    design's corrections, the tables' ring axis and, with the "bound" stress model, the
+    stress bound's shortest ring (`_domain`); (0, inf) for the paper model or a family
+    without tables. What the optimiser takes as bounds on the spacing."""
+    corr = load_corrections()
+    n = design.notches
+    dom = corr.domain.get(f"{n.pattern}-{n.walls}")
+    if design.model.correction == "none" or dom is None:
+        return 0.0, math.inf
+    lo, hi = dom["ring"]
+    stress = dom.get("stress") if corr.stress_model == "bound" else None
+    if stress is not None:
+        lo = max(lo, stress["ring"][0])
+    r_o = design.tube.outer_radius
+    return lo * r_o, hi * r_o
+
+
 @dataclass(frozen=True)
 class _At:
     """Groups to read tables at, with the `Weights` of one grid (reused by every table on

@@ -212,3 +212,30 @@ def test_stock_csv_with_cr_line_endings(tmp_path) -> None:
     path = tmp_path / "tubes.csv"
     path.write_bytes(b"name,outer_diameter,inner_diameter\rA,2.0,1.7\r")
     assert load_stock(path) == (StockTube("A", 2.0, 1.7),)
+
+
+def test_corrected_problem_bounds_the_spacing_by_the_validated_rings() -> None:
+    """The corrections' validated ring range (u/r_o from the tables' shortest to their
+    longest ring, and the stress bound's shortest) bounds the width of each notch count,
+    so the search never spends evaluations on rings the check refuses; the paper model
+    keeps only the minimum spacing."""
+    from notchtube.solvers.corrections import load_corrections
+    from notchtube.solvers.optimise._problem import Problem
+
+    problem = Problem(Design.preset("optimised"))
+    dom = load_corrections().domain["bilateral-radial"]
+    u_lo, u_hi = problem.spacing_bounds
+    assert u_lo == pytest.approx(max(dom["ring"][0], dom["stress"]["ring"][0]) * problem.r_o)
+    assert u_hi == pytest.approx(dom["ring"][1] * problem.r_o)
+    counts = problem.counts()
+    for count in counts:
+        lo, hi = problem.width_bounds(count)
+        assert lo <= hi
+        assert problem.spacing(count, hi) >= u_lo - 1e-9
+        assert problem.spacing(count, lo) <= u_hi + 1e-9
+    for outside in (counts[0] - 1, counts[-1] + 1):
+        if outside >= 2:
+            lo, hi = problem.width_bounds(outside)
+            assert lo > hi, outside
+    paper = Problem(Design.preset("optimised").with_values({"model.correction": "none"}))
+    assert paper.spacing_bounds == (paper.base.optimisation.min_spacing, math.inf)

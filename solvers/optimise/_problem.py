@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from notchtube.solvers.corrections import ring_range
 from notchtube.solvers.design import Design, DesignError
 from notchtube.solvers.sections import depth_range, section_for
 from notchtube.solvers.stress import Evaluation, evaluate
@@ -105,22 +106,35 @@ class Problem:
         d_lo = 0.3 * self.r_o if n.pattern == "bilateral" else lowest + self.res
         self.depth_bounds = (d_lo, d_hi - 1e-9)
         self.h_lo = max(mf.kerf + self.res, n.stop_gap)
+        u_lo, u_hi = ring_range(base)
+        self.spacing_bounds = (max(op.min_spacing, u_lo), u_hi)
+        """mm: the minimum spacing and the rings the corrections' validated range allows
+        (its "validated range" constraint on the ring, as bounds on the width)."""
         self.memo: dict[tuple[int, float, float], tuple[Evaluation | None, np.ndarray]] = {}
         self.evaluations = 0
 
     # -- variables ----------------------------------------------------------------------
     def width_bounds(self, count: int) -> tuple[float, float]:
-        """(h_lo, h_hi) mm for N notches: kerf (or stop gap) to max_width, and the minimum
-        spacing within the notched length."""
+        """(h_lo, h_hi) mm for N notches: kerf (or stop gap) to max_width, and the spacings
+        within the notched length that `spacing_bounds` allows (the minimum spacing, the
+        validated range's shortest ring: the widest notches; its longest ring: the
+        narrowest). Empty (h_lo > h_hi) when no width fits."""
         op = self.base.optimisation
-        room = (self.length - (count - 1) * op.min_spacing) / count
-        return self.h_lo, min(op.max_width, room)
+        u_lo, u_hi = self.spacing_bounds
+        room = (self.length - (count - 1) * u_lo) / count
+        long = (self.length - (count - 1) * u_hi) / count if math.isfinite(u_hi) else -math.inf
+        return max(self.h_lo, long), min(op.max_width, room)
 
     def counts(self) -> range:
         """Notch counts for which some width fits (N >= 2: one ring at least)."""
-        op = self.base.optimisation
-        top = int((self.length + op.min_spacing) / (self.h_lo + op.min_spacing))
-        return range(2, max(2, top) + 1)
+        u_lo = self.spacing_bounds[0]
+        top = max(2, int((self.length + u_lo) / (self.h_lo + u_lo)))
+        fits = [c for c in range(2, top + 1) if np.subtract(*self.width_bounds(c)) <= 0.0]
+        if not fits:  # no ring fits the validated range: the constraint will say so
+            op = self.base.optimisation
+            top = int((self.length + op.min_spacing) / (self.h_lo + op.min_spacing))
+            return range(2, max(2, top) + 1)
+        return range(fits[0], fits[-1] + 1)
 
     def spacing(self, count: int, width: float) -> float:
         """u = (L - N h) / (N - 1), mm."""

@@ -53,12 +53,14 @@ def plan_counts(problem: Problem, depth: float) -> Plan:
         return feasible(problem.point(count, depth, problem.width_bounds(count)[1])[1])
 
     def narrow_fails(i: int) -> bool:
-        return not strength_ok(problem.point(counts[i], depth, problem.h_lo)[1])
+        narrowest = problem.width_bounds(counts[i])[0]
+        return not strength_ok(problem.point(counts[i], depth, narrowest)[1])
 
     start = _first(spacing_ok, 0, len(counts) - 1)
     fails = _first(narrow_fails, 0, len(counts) - 1)
     top = counts[-1] if fails is None else counts[max(fails - 1, 0)]
-    favourable = problem.point(counts[0], depth, problem.h_lo)[1]
+    # stress and closure strain only: the validated range's rings are not the question here
+    favourable = problem.point(2, depth, problem.h_lo)[1]
     return Plan(None if start is None else counts[start], top, favourable)
 
 
