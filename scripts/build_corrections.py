@@ -128,10 +128,12 @@ CHAIN_AXES = {
     "tube.inner_diameter": _ids(0.08, 0.16, 0.30),
     "notches.depth": [_alpha_depth(a) for a in (3.0, 6.0, 10.0, 15.0)],
     "notches.width": [0.075, 0.2, 0.8, 2.3],
-    "notches.spacing": [0.15, 0.9, 2.25],
+    "notches.spacing": [0.15, 0.375, 0.9, 2.25],
 }
-"""A sub-grid of the cells' (so every chain's cells are in the cell tables): every wall and
-angle, every other width and ring of the interior grid (h/r_o 0.05-1.53, u/r_o 0.1-1.5)."""
+"""A sub-grid of the cells' (so every chain's cells are in the cell tables): every wall,
+angle and ring, every other width of the interior grid (h/r_o 0.05-1.53, u/r_o 0.1-1.5).
+The factors change steeply between u/r_o 0.1 (interior notches of a 5-notch chain down to
+0.06 of their periodic cell's twist, ends up to 2.6x) and 0.6 (within 15 %)."""
 CHAIN_STOP_GAP = 0.075
 """mm: a stop gap (not meshed by the FEA) keeps 5 wide notches within the 360° closure
 limit; the FE of the cut is the same."""
@@ -452,7 +454,13 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
             for j, kind in enumerate(kinds):
                 pieces = sum(ring_halves(d, j, kind)) / tube
                 own = float(cells[kind][key]["out.compliance_66"]) - pieces
-                out[f"notch_{j + 1}"] = math.log((fe[j] - pieces) / own)
+                ratio = (fe[j] - pieces) / own
+                if not ratio > 0.0:
+                    raise ValueError(
+                        f"{path}: point {r['point_id']} notch {j + 1}: FE twist "
+                        f"{fe[j]:.4g} rad/(N·mm) is not above its ring pieces'"
+                    )
+                out[f"notch_{j + 1}"] = math.log(ratio)
             rows.append(out)
         if len(rows) < math.prod(len(v) for v in CHAIN_AXES.values()):
             provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
@@ -544,7 +552,7 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     """Read build/corrections/*.csv, grid, fit and write static/corrections.json."""
     from importlib.metadata import version
 
-    from notchtube.solvers.corrections import AXIS_NODES
+    from notchtube.solvers.corrections import INTERPOLATION
 
     program_version = version("notchtube")
 
@@ -612,7 +620,7 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     today = datetime.date.today().isoformat()
     data = {
         "version": f"{today}-r{REFINEMENT}-{INTERPOLATION_TAG}",
-        "interpolation": dict(AXIS_NODES),
+        "interpolation": INTERPOLATION,
         "program_version": str(program_version),
         "date": today,
         "command": "python scripts/build_corrections.py",
@@ -660,6 +668,13 @@ def fit(wall_s: float | None) -> dict[str, Any]:
     if chain:
         data["chain"] = {CHAIN_FAMILY: chain}
         data["fea"]["chains"] = chain_provenance
+        data["formulas"]["chain"] = (
+            "f_t = m_j x the cell's: m_j = (FE twist of cell j in the whole K-notch chain, "
+            "uniform torque, - its uncut ring pieces) / (the cell's own - the same); tables "
+            "per K (chain.<family>.<K>.notch_<j>, ln m_j), linear in every axis; a chain "
+            "without a table of its length (>= 3 notches) takes the 5-chain's "
+            "(corrections.CHAIN_EFFECTS), 2 notches their cells"
+        )
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",
             "rotation_ratio", "transverse_ratio", "log_torsion", "log_shear",

@@ -96,16 +96,34 @@ def cut_parameter(section: NotchSection) -> float:
     return section.depth / (2.0 * section.outer_radius)
 
 
-def family(section: NotchSection) -> str:
-    """ "bilateral-radial", "unilateral-parallel", ...: the campaign family of a section."""
-    return f"{section.pattern}-{section.walls}"
+def family(cut: NotchSection | Any) -> str:
+    """ "bilateral-radial", "unilateral-parallel", ...: the campaign family of a section (or
+    of anything with a `pattern` and `walls`, a design's notches)."""
+    return f"{cut.pattern}-{cut.walls}"
 
 
 AXIS_NODES = {"wall": 2, "cut": 2, "width": 4, "ring": 4}
 """Interpolation stencil per axis: 2 nodes (linear) in t/r_o and the cut; 4 (a local cubic
 through the two nodes either side, Lagrange, in ln h / r_o and ln u / r_o). ln f_t and ln S
 are convex in ln h: linear interpolation over-predicts them between the nodes at 93 % of
-the leave-one-out points (+7 % median), the local cubic is unbiased (docs/model.md §13.3)."""
+the leave-one-out points (+7 % median), the local cubic is unbiased (docs/model.md §13.3).
+The ring axis has four nodes, so there it is the one cubic through all of them: where a
+table is monotone in u it can wave between the nodes (by up to 0.07 in ln f_t, base and
+tip tables); against the held-out FEA it is still the better one (per-notch twist 2.4 %
+median, tip deflection 9.6 % worst, against 3.7 % and 11.6 % with linear rings)."""
+
+
+CHAIN_NODES = {"wall": 2, "cut": 2, "width": 2, "ring": 2}
+"""The chain factors' interpolation: linear on every axis. Their grid has four widths and
+four rings over the whole range, where a cubic would be one polynomial through ln m that
+changes by a factor 10 between u/r_o 0.1 and 0.6 (and overshoots beyond)."""
+
+
+INTERPOLATION = {"tables": AXIS_NODES, "chain": CHAIN_NODES}
+"""The interpolation a corrections file must have been built for (JSON "interpolation")."""
+
+
+_OFF_DIAGONAL = {m: ~np.eye(m, dtype=bool) for m in range(1, 9)}
 
 
 def stencil(coords: np.ndarray, x: np.ndarray, nodes: int) -> tuple[np.ndarray, np.ndarray]:
@@ -118,11 +136,14 @@ def stencil(coords: np.ndarray, x: np.ndarray, nodes: int) -> tuple[np.ndarray, 
     m = max(min(nodes, len(c)), 1)
     if m == 1:
         return np.zeros((len(x), 1), dtype=int), np.ones((len(x), 1))
-    i = np.clip(np.searchsorted(c, x, side="right") - 1, 0, len(c) - 2)
-    start = np.clip(i - (m - 2) // 2, 0, len(c) - m)
+    i = np.minimum(np.maximum(np.searchsorted(c, x, side="right") - 1, 0), len(c) - 2)
+    if m == 2:  # linear: the interval's two nodes
+        t = (x - c[i]) / (c[i + 1] - c[i])
+        return np.column_stack([i, i + 1]), np.column_stack([1.0 - t, t])
+    start = np.minimum(np.maximum(i - (m - 2) // 2, 0), len(c) - m)
     index = start[:, None] + np.arange(m)[None, :]
     at = c[index]  # (K, m)
-    other = ~np.eye(m, dtype=bool)  # Π over b != a
+    other = _OFF_DIAGONAL[m]  # Π over b != a
     num = np.where(other, (x[:, None] - at)[:, None, :], 1.0).prod(axis=2)
     den = np.where(other, at[:, :, None] - at[:, None, :], 1.0).prod(axis=2)
     return index, num / den
@@ -150,6 +171,8 @@ class Table:
     """Axis values (natural units: t/r_o, α deg or g/OD, h/r_o, u/r_o)."""
     values: dict[str, np.ndarray]
     """Quantity -> array of shape (len(axes[a]) for a in AXES)."""
+    nodes: dict[str, int] = dataclasses.field(default_factory=lambda: dict(AXIS_NODES))
+    """Stencil size per axis (`AXIS_NODES`; the chain factors' coarse grid is linear)."""
 
     @functools.cached_property
     def _grid(self) -> tuple[tuple[np.ndarray, ...], np.ndarray, tuple[int, ...]]:
@@ -163,8 +186,10 @@ class Table:
         return coords, stacked.reshape(-1, stacked.shape[-1]), stacked.shape[:-1]
 
     def same_grid(self, other: Table) -> bool:
-        """Whether `other` has the same axes (then `Weights` carry over)."""
-        return all(np.array_equal(self.axes[a], other.axes[a]) for a in AXES)
+        """Whether `other` has the same axes and stencils (then `Weights` carry over)."""
+        return self.nodes == other.nodes and all(
+            np.array_equal(self.axes[a], other.axes[a]) for a in AXES
+        )
 
     def weights(self, groups: np.ndarray) -> Weights:
         """The stencil of (K, 4) groups [t/r_o, cut, h/r_o, u/r_o], clamped to the table: a
@@ -176,7 +201,7 @@ class Table:
         k = len(g)
         flat, weight = np.zeros((k, 1), dtype=int), np.ones((k, 1))
         for axis, (a, c) in enumerate(zip(AXES, coords, strict=True)):
-            i, w = stencil(c, g[:, axis], AXIS_NODES[a])
+            i, w = stencil(c, g[:, axis], self.nodes[a])
             # outer product with the stencils so far: (K, P) x (K, m) -> (K, P m), C order
             flat = (flat[:, :, None] * shape[axis] + i[:, None, :]).reshape(k, -1)
             weight = (weight[:, :, None] * w[:, None, :]).reshape(k, -1)
@@ -226,10 +251,10 @@ def load_corrections(path: str | None = None) -> Corrections:
     file = Path(path) if path is not None else CORRECTIONS_FILE
     data = json.loads(file.read_text(encoding="utf-8"))
     built = data.get("interpolation")
-    if built != AXIS_NODES:
+    if built != INTERPOLATION:
         raise ValueError(
-            f"{file}: interpolation {built!r} is not this program's {AXIS_NODES} (nodes per "
-            "axis); its bands were measured with another interpolation: rebuild it with "
+            f"{file}: interpolation {built!r} is not this program's {INTERPOLATION} (nodes "
+            "per axis); its bands were measured with another interpolation: rebuild it with "
             "python scripts/build_corrections.py"
         )
     tables: dict[str, dict[str, Table]] = {}
@@ -250,8 +275,14 @@ def load_corrections(path: str | None = None) -> Corrections:
         for count, body in counts.items():
             axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
             names = [f"notch_{j + 1}" for j in range(int(count))]
+            missing = [q for q in names if q not in body]
+            if missing:
+                raise ValueError(
+                    f"{file}: chain table {fam}/{count} has no {', '.join(missing)}; rebuild "
+                    "it with python scripts/build_corrections.py"
+                )
             values = {q: np.array(body[q], dtype=float) for q in names}
-            chains.setdefault(fam, {})[int(count)] = Table(axes, values)
+            chains.setdefault(fam, {})[int(count)] = Table(axes, values, dict(CHAIN_NODES))
     return Corrections(
         version=str(data["version"]),
         tables=tables,
@@ -359,9 +390,12 @@ class NotchCorrection:
             if self.stress_model == "bound"
             else "; corner stress from the FE cells' ratios"
         )
+        chain = (
+            ", each notch's share from FE whole chains" if np.any(self.chain_factor != 1.0) else ""
+        )
         return (
             f"model: FEA-corrected (corrections {self.version}; bending, torsion with the "
-            "rings' coupling, transverse compliance and lateral shear from FE notch "
+            f"rings' coupling{chain}, transverse compliance and lateral shear from FE notch "
             f"cells{stress}), design {state} the validated range"
         )
 
@@ -426,8 +460,9 @@ def _domain(
         if not hb[0] * (1 - 1e-6) <= slender[j] <= hb[1] * (1 + 1e-6):
             bad.append(f"h/b = {slender[j]:.3g}, validated {hb[0]:.3g}–{hb[1]:.3g}")
         stress = dom.get("stress") if corr.stress_model == "bound" else None
-        if stress is not None:  # where the FE-measured stress bound was measured (§13.4)
-            s_lo, r_lo = stress["slenderness"][0], stress["ring"][0]
+        r_lo = _stress_ring(corr, dom)
+        if stress is not None and r_lo is not None:  # where the stress bound was measured
+            s_lo = stress["slenderness"][0]
             margins[j] = min(
                 margins[j],
                 _span_margin(float(slender[j]), s_lo, hb[1]),
@@ -456,20 +491,24 @@ def _domain(
     return out, margins
 
 
+def _stress_ring(corr: Corrections, dom: dict[str, Any]) -> float | None:
+    """u/r_o: the shortest ring of the FE-measured stress bound (None unless the stress
+    model is "bound" and the family has one): part of the validated range."""
+    stress = dom.get("stress") if corr.stress_model == "bound" else None
+    return None if stress is None else float(stress["ring"][0])
+
+
 def ring_range(design: Design) -> tuple[float, float]:
     """mm, (u_lo, u_hi): the ring lengths (notch spacings) inside the validated range of the
-    design's corrections, the tables' ring axis and, with the "bound" stress model, the
-    stress bound's shortest ring (`_domain`); (0, inf) for the paper model or a family
-    without tables. What the optimiser takes as bounds on the spacing."""
+    design's corrections, the tables' ring axis and the stress bound's shortest ring
+    (`_domain`); (0, inf) for the paper model or a family without tables. What the
+    optimiser takes as bounds on the spacing."""
     corr = load_corrections()
-    n = design.notches
-    dom = corr.domain.get(f"{n.pattern}-{n.walls}")
+    dom = corr.domain.get(family(design.notches))
     if design.model.correction == "none" or dom is None:
         return 0.0, math.inf
     lo, hi = dom["ring"]
-    stress = dom.get("stress") if corr.stress_model == "bound" else None
-    if stress is not None:
-        lo = max(lo, stress["ring"][0])
+    lo = max(lo, _stress_ring(corr, dom) or 0.0)
     r_o = design.tube.outer_radius
     return lo * r_o, hi * r_o
 
@@ -536,13 +575,15 @@ def _ring_share(corr: Corrections, fam: str, at: _At, free: np.ndarray) -> np.nd
 CHAIN_EFFECTS = ((0, 1, 1.0), (1, 2, 1.0), (2, 3, 0.5), (-1, 5, 1.0), (-2, 4, 1.0), (-3, 3, 0.5))
 """(notch index from an end: 0, 1, 2 from the base, -1, -2, -3 from the tip; notch of the
 5-notch chain; share of its ln m): how a chain without an FE chain of its own length takes
-the 5-notch chain's factors. Each end's effect reaches two notches in (in 5- and 7-notch
-FE chains the third notch in is within 4 %), so the base's first two notches take the
-5-chain's m_1, m_2 and the tip's last two m_5, m_4; notch 3 of the 5-chain has an effect
-from each end, half of its ln m_3 each, taken by the third notch from either end. Where
-both ends reach a notch (N < 6) the effects multiply: a 3-notch interior notch takes
-m_2 m_4 (held-out OD 3.36, t/r_o 0.13, α 13.5°: 0.737 from the 5-chain, 0.735 from its own
-3-notch FE chain)."""
+the 5-notch chain's factors. Each end's effect is taken to reach two notches in, so the
+base's first two notches take the 5-chain's m_1, m_2 and the tip's last two m_5, m_4;
+notch 3 of the 5-chain has an effect from each end, half of its ln m_3 each, taken by the
+third notch from either end. Where both ends reach a notch (N < 6) the effects multiply:
+a 3-notch interior notch takes m_2 m_4 (held-out OD 3.36, t/r_o 0.13, α 13.5°, u/r_o 0.55:
+0.737 from the 5-chain, 0.735 from its own 3-notch FE chain; its 7-notch chain's third
+and fourth notches are at 0.97 and 0.99). On short rings (u/r_o 0.1) the effect reaches
+further than that (notch 3 of 5 down to 0.06), which longer chains' notches four and more
+in do not get: not measured (§13.1)."""
 
 
 def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray:
@@ -551,9 +592,12 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
     in place; in the chain the ring between an end notch and its neighbour warps and
     distorts with both, and its twist is the end notch's more and its neighbour's less
     (held-out OD 3.36, t/r_o 0.13, α 13.5°: 1.25, 0.87, 0.97 from either end of 5 and 7
-    notches; the sum within 3 %). A chain whose length has an FE chain table takes it;
-    the others `CHAIN_EFFECTS` of the 5-notch chain. Each notch's factor is read at its
-    own groups; 1 where the family has no chain tables."""
+    notches; the sum within 3 %). On short rings the effect is large and reaches further
+    (u/r_o 0.1: the interior notches of a 5-notch chain twist down to 0.06 of their periodic
+    cell, its ends up to 2.6x). A chain whose length has an FE chain table takes it; the
+    others of 3 notches or more `CHAIN_EFFECTS` of the 5-notch chain; 2 notches keep their
+    cells. Each notch's factor is read at its own groups; 1 where the family has no chain
+    tables."""
     count = len(groups)
     tables = corr.chains.get(fam, {})
     if count < 2 or not np.isfinite(groups).all():
@@ -562,7 +606,10 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
         got = tables[count].lookup(groups)
         return np.exp([got[f"notch_{j + 1}"][j] for j in range(count)])
     chain = tables.get(5)
-    if chain is None:
+    if chain is None or count < 3:
+        # two notches: both end cells, their ring between them; the 5-chain's effects do
+        # not superpose there (30 FE 2-chains: m 0.83-1.29 at u/r_o 0.1, against 0.73 and
+        # 0.84 superposed; within 7 % from u/r_o 0.6), so the cells stand
         return np.ones(count)
     effects = [
         (j, notch, share)
@@ -662,14 +709,15 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         shear[rows] = np.exp(got["log_shear"]) / (youngs * r_o)
         r_t[rows] = np.column_stack([got["stress_torsion_proximal"], got["stress_torsion_distal"]])
         r_m[rows] = np.column_stack([got["stress_bending_proximal"], got["stress_bending_distal"]])
-    chain = np.ones(count)
-    chain[at] = chain_factors(corr, fam, groups[at]) if len(at) == count else 1.0
-    f_t = f_t * chain
     i_bend = np.array([s.i_bend for s in sections])
     # the compliances may only grow: an FE cell is never stiffer than the rigid-ring beam
     k = np.maximum(k, 0.0)
     k_x = np.maximum(k_x, 0.0)
     f_t = np.maximum(f_t, 1.0)
+    # then the whole chain moves twist between neighbours (a factor of the cells' f_t)
+    chain = np.ones(count)
+    chain[at] = chain_factors(corr, fam, groups[at]) if len(at) == count else 1.0
+    f_t = f_t * chain
     if corr.stress_model == "bound":  # the ratio tables did not validate (§13.4)
         r_t, r_m = np.ones((count, 2)), np.ones((count, 2))
     return NotchCorrection(

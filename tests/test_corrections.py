@@ -340,3 +340,59 @@ def test_a_corrections_file_of_another_interpolation_or_missing_a_table_is_refus
     path.write_text(json.dumps(data))
     with pytest.raises(ValueError, match=r"bilateral-radial/tip has no log_shear; rebuild"):
         load_corrections(str(path))
+
+
+@pytest.mark.parametrize("count", [3, 5])
+def test_each_notchs_twist_matches_the_whole_chain_fea(count: int) -> None:
+    """A held-out thin, wide-angle design off every grid point (OD 3.36, t/r_o 0.13,
+    α 13.5°, h/r_o 0.50, u/r_o 0.55) as a whole chain under a unit torque: the FE twist of
+    each notch (its cell's rotation between the ring mid-planes, the uncut ring pieces
+    removed) against the corrected model's, within 10 %. The cells alone, without the
+    chain factors, put the end notches' twist 15-30 % low and their neighbours' high."""
+    from notchtube.solvers.fea.cell import chain_cells, whole_chain
+    from notchtube.solvers.fea.validate import held_out_designs
+    from notchtube.solvers.stress import notch_twist
+
+    design = held_out_designs(20, 0)[6].with_values({"notches.count": count})
+    level = load_corrections().raw["fea"]["refinement"]
+    chain = whole_chain(design, level)
+    kinds = chain_cells(design, count)
+    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
+    pieces = np.array([sum(ring_halves(design, j, kinds[j])) for j in range(count)]) / tube
+    fe = chain.twist - pieces
+    model = notch_twist(segment(design), np.ones(count))
+    assert np.all(np.abs(fe / model - 1.0) < 0.10), fe / model
+    cells_only = model / segment_model(design).correction.chain_factor
+    assert np.abs(fe / cells_only - 1.0).max() > 0.15, fe / cells_only
+
+
+def test_chain_factors_take_each_ends_effect_two_notches_in_and_multiply_where_they_meet() -> None:
+    """With only a 5-notch chain table (constant m_1..m_5 here), an N-notch chain takes
+    m_1, m_2 at its first two notches, m_5, m_4 at its last two, √m_3 at the third from
+    either end; effects that reach the same notch multiply; 2 notches keep their cells."""
+    import dataclasses
+
+    from notchtube.solvers.corrections import CHAIN_NODES, Table, chain_factors
+
+    corr = load_corrections()
+    fam = "bilateral-radial"
+    axes = {a: np.array([0.05, 2.0]) for a in ("wall", "cut", "width", "ring")}
+    m = np.array([1.3, 0.8, 0.9, 0.85, 1.4])
+    values = {f"notch_{j + 1}": np.full((2, 2, 2, 2), math.log(m[j])) for j in range(5)}
+    only5 = dataclasses.replace(corr, chains={fam: {5: Table(axes, values, dict(CHAIN_NODES))}})
+    groups = lambda n: np.tile([0.16, 6.0, 0.3, 0.5], (n, 1))  # noqa: E731
+    r3 = math.sqrt(m[2])
+    expected = {
+        2: [1.0, 1.0],
+        3: [m[0] * r3, m[1] * m[3], r3 * m[4]],
+        4: [m[0], m[1] * r3, r3 * m[3], m[4]],
+        5: list(m),
+        8: [m[0], m[1], r3, 1.0, 1.0, r3, m[3], m[4]],
+    }
+    for count, want in expected.items():
+        np.testing.assert_allclose(chain_factors(only5, fam, groups(count)), want, rtol=1e-12)
+    # a table of the chain's own length wins; a family without chain tables gets 1
+    own = {f"notch_{j + 1}": np.full((2, 2, 2, 2), math.log(0.5 + j)) for j in range(3)}
+    both = dataclasses.replace(only5, chains={fam: {**only5.chains[fam], 3: Table(axes, own)}})
+    np.testing.assert_allclose(chain_factors(both, fam, groups(3)), [0.5, 1.5, 2.5])
+    np.testing.assert_allclose(chain_factors(only5, "unilateral-parallel", groups(4)), 1.0)

@@ -239,3 +239,11 @@ def test_corrected_problem_bounds_the_spacing_by_the_validated_rings() -> None:
             assert lo > hi, outside
     paper = Problem(Design.preset("optimised").with_values({"model.correction": "none"}))
     assert paper.spacing_bounds == (paper.base.optimisation.min_spacing, math.inf)
+    # no count has a width inside the validated rings (a minimum spacing beyond them): the
+    # bounds fall back to the minimum spacing alone, never to an inverted width range
+    tight = Problem(Design.preset("optimised").with_values({"optimisation.min_spacing": 3.5}))
+    assert tight.spacing_bounds == (3.5, math.inf)
+    for count in tight.counts():
+        lo, hi = tight.width_bounds(count)
+        assert hi <= tight.base.optimisation.max_width
+        assert tight.spacing(count, hi) >= 3.5 - 1e-9

@@ -393,18 +393,18 @@ def test_fea_cell_task_flattens_the_compliance() -> None:
     assert all(v is None or isinstance(v, (bool, int, float, str)) for v in row.values())
 
 
-def test_fea_chain_task_writes_each_cells_rotation_and_adds_up_to_the_tip() -> None:
-    """`fea-chain` on a 3-notch design at refinement 1: one rotation per cell under each
-    unit moment, positive, and their sum is the tip plane's rotation (the clamp's is 0)."""
-    from notchtube.solvers.fea.cell import chain_cells, chain_turns
+def test_fea_chain_task_writes_each_cells_rotation_as_the_cells_chain_has_it() -> None:
+    """`fea-chain` on D1 cut to 3 notches at refinement 1: one rotation per cell under each
+    unit moment; in bending each cell is its FE notch cell (chain_check: 1.000 in all,
+    per cell within 2 %), in torsion the chain's sum is the cells' (per cell the whole
+    chain moves twist between neighbours: the chain factors)."""
+    from notchtube.solvers.fea.cell import chain_check
 
     design = Design.default().with_values({"notches.count": 3})
     row = TASKS["fea-chain"].evaluate(design, {"refinement": 1})
-    twist = json.loads(str(row["out.twist_rad_per_nmm"]))
-    bend = json.loads(str(row["out.bend_rad_per_nmm"]))
+    twist = np.array(json.loads(str(row["out.twist_rad_per_nmm"])))
+    bend = np.array(json.loads(str(row["out.bend_rad_per_nmm"])))
     assert len(twist) == len(bend) == len(json.loads(str(row["out.planes_mm"]))) - 1 == 3
-    assert min(twist) > 0.0 and min(bend) > 0.0
-    _, turns = chain_turns(design, 3, 1, chain_cells(design, 3))
-    assert abs(turns[0]).max() < 1e-9 * abs(turns[-1]).max()  # the clamp
-    assert sum(twist) == pytest.approx(turns[-1, 1], rel=1e-9)
-    assert sum(bend) == pytest.approx(turns[-1, 0], rel=1e-9)
+    cells = chain_check(design, 3, 1).cell
+    np.testing.assert_allclose(bend, cells[:, 0], rtol=0.02)
+    assert twist.sum() == pytest.approx(cells[:, 1].sum(), rel=0.03)

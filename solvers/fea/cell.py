@@ -883,7 +883,9 @@ class ChainTurns:
         """JSON keys with units."""
         return {
             "notches": self.notches,
-            "refinement": self.refinement if isinstance(self.refinement, int) else None,
+            "refinement": self.refinement
+            if isinstance(self.refinement, int)
+            else vars(self.refinement),
             "planes_mm": list(self.planes),
             "bend_rad_per_nmm": self.bend.tolist(),
             "twist_rad_per_nmm": self.twist.tolist(),

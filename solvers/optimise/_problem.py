@@ -109,7 +109,11 @@ class Problem:
         u_lo, u_hi = ring_range(base)
         self.spacing_bounds = (max(op.min_spacing, u_lo), u_hi)
         """mm: the minimum spacing and the rings the corrections' validated range allows
-        (its "validated range" constraint on the ring, as bounds on the width)."""
+        (its "validated range" constraint on the ring, as bounds on the width); the
+        minimum spacing alone when no count has a width inside that range (then the
+        constraint says why)."""
+        if not self._fitting():
+            self.spacing_bounds = (op.min_spacing, math.inf)
         self.memo: dict[tuple[int, float, float], tuple[Evaluation | None, np.ndarray]] = {}
         self.evaluations = 0
 
@@ -125,12 +129,17 @@ class Problem:
         long = (self.length - (count - 1) * u_hi) / count if math.isfinite(u_hi) else -math.inf
         return max(self.h_lo, long), min(op.max_width, room)
 
-    def counts(self) -> range:
-        """Notch counts for which some width fits (N >= 2: one ring at least)."""
+    def _fitting(self) -> list[int]:
+        """Notch counts N >= 2 with a non-empty width range under `spacing_bounds`."""
         u_lo = self.spacing_bounds[0]
         top = max(2, int((self.length + u_lo) / (self.h_lo + u_lo)))
-        fits = [c for c in range(2, top + 1) if np.subtract(*self.width_bounds(c)) <= 0.0]
-        if not fits:  # no ring fits the validated range: the constraint will say so
+        return [c for c in range(2, top + 1) if np.subtract(*self.width_bounds(c)) < 0.0]
+
+    def counts(self) -> range:
+        """Notch counts for which some width fits (N >= 2: one ring at least; the range of
+        the minimum spacing alone when none does: the constraints then say why)."""
+        fits = self._fitting()
+        if not fits:
             op = self.base.optimisation
             top = int((self.length + op.min_spacing) / (self.h_lo + op.min_spacing))
             return range(2, max(2, top) + 1)

@@ -52,9 +52,8 @@ def plan_counts(problem: Problem, depth: float) -> Plan:
         count = counts[i]
         return feasible(problem.point(count, depth, problem.width_bounds(count)[1])[1])
 
-    def narrow_fails(i: int) -> bool:
-        narrowest = problem.width_bounds(counts[i])[0]
-        return not strength_ok(problem.point(counts[i], depth, narrowest)[1])
+    def narrow_fails(i: int) -> bool:  # stress and closure strain only, as `favourable`
+        return not strength_ok(problem.point(counts[i], depth, problem.h_lo)[1])
 
     start = _first(spacing_ok, 0, len(counts) - 1)
     fails = _first(narrow_fails, 0, len(counts) - 1)
