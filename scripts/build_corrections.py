@@ -169,54 +169,61 @@ def write_specs() -> list[tuple[str, str, Path]]:
             axes = dict(family["axes"])
             if ends in END_POSITIONS:
                 axes.update(family.get("ends_axes", {}))
-            lines = [
-                f"# FE notch-cell campaign: {name}, {ends} cell (scripts/build_corrections.py)",
-                "[sweep]",
-                'base = "default"',
-                'task = "fea-cell"',
-                'sampling = "grid"',
-                "",
-                "[set]",
-                *(f"{k} = {_toml_value(v)}" for k, v in {**COMMON, **family["set"]}.items()),
-                "",
-                "[task]",
-                f"notch = {notch}",
-                f"refinement = {REFINEMENT}",
-                f'ends = "{ends}"',
-            ]
-            for key, values in axes.items():
-                lines += ["", f"[axes.{key}]", f"values = {_toml_value(values)}"]
             path = SPECS / f"{name}-{ends}.toml"
-            path.write_text("\n".join(lines) + "\n")
+            _write_spec(
+                path,
+                f"FE notch-cell campaign: {name}, {ends} cell",
+                "fea-cell",
+                {**COMMON, **family["set"]},
+                {"notch": notch, "refinement": REFINEMENT, "ends": ends},
+                axes,
+            )
             out.append((name, ends, path))
     for count in CHAIN_COUNTS:
-        ends = f"chain{count}"
         fixed = {
             **COMMON,
             **FAMILIES[CHAIN_FAMILY]["set"],
             "notches.count": count,
             "notches.stop_gap": CHAIN_STOP_GAP,
         }
-        lines = [
-            f"# FE whole-chain campaign: {CHAIN_FAMILY}, {count} notches "
-            "(scripts/build_corrections.py)",
-            "[sweep]",
-            'base = "default"',
-            'task = "fea-chain"',
-            'sampling = "grid"',
-            "",
-            "[set]",
-            *(f"{k} = {_toml_value(v)}" for k, v in fixed.items()),
-            "",
-            "[task]",
-            f"refinement = {REFINEMENT}",
-        ]
-        for key, values in CHAIN_AXES.items():
-            lines += ["", f"[axes.{key}]", f"values = {_toml_value(values)}"]
-        path = SPECS / f"{CHAIN_FAMILY}-{ends}.toml"
-        path.write_text("\n".join(lines) + "\n")
-        out.append((CHAIN_FAMILY, ends, path))
+        path = SPECS / f"{CHAIN_FAMILY}-chain{count}.toml"
+        _write_spec(
+            path,
+            f"FE whole-chain campaign: {CHAIN_FAMILY}, {count} notches",
+            "fea-chain",
+            fixed,
+            {"refinement": REFINEMENT},
+            CHAIN_AXES,
+        )
+        out.append((CHAIN_FAMILY, f"chain{count}", path))
     return out
+
+
+def _write_spec(
+    path: Path,
+    title: str,
+    task: str,
+    fixed: dict[str, Any],
+    settings: dict[str, Any],
+    axes: dict[str, list[Any]],
+) -> None:
+    """One `notchtube sweep` grid spec on the default preset."""
+    lines = [
+        f"# {title} (scripts/build_corrections.py)",
+        "[sweep]",
+        'base = "default"',
+        f'task = "{task}"',
+        'sampling = "grid"',
+        "",
+        "[set]",
+        *(f"{k} = {_toml_value(v)}" for k, v in fixed.items()),
+        "",
+        "[task]",
+        *(f"{k} = {_toml_value(v)}" for k, v in settings.items()),
+    ]
+    for key, values in axes.items():
+        lines += ["", f"[axes.{key}]", f"values = {_toml_value(values)}"]
+    path.write_text("\n".join(lines) + "\n")
 
 
 def run_campaign(specs: list[tuple[str, str, Path]], workers: int) -> float:

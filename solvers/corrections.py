@@ -259,30 +259,22 @@ def load_corrections(path: str | None = None) -> Corrections:
         )
     tables: dict[str, dict[str, Table]] = {}
     for fam, positions in data["tables"].items():
-        tables[fam] = {}
-        for position, body in positions.items():
-            axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
-            missing = [q for q in QUANTITIES if q not in body]
-            if missing:
-                raise ValueError(
-                    f"{file}: table {fam}/{position} has no {', '.join(missing)}; rebuild it "
-                    "with python scripts/build_corrections.py"
-                )
-            values = {q: np.array(body[q], dtype=float) for q in QUANTITIES}
-            tables[fam][position] = Table(axes, values)
+        tables[fam] = {
+            position: _table(file, f"table {fam}/{position}", body, QUANTITIES, AXIS_NODES)
+            for position, body in positions.items()
+        }
     chains: dict[str, dict[int, Table]] = {}
     for fam, counts in data.get("chain", {}).items():
-        for count, body in counts.items():
-            axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
-            names = [f"notch_{j + 1}" for j in range(int(count))]
-            missing = [q for q in names if q not in body]
-            if missing:
-                raise ValueError(
-                    f"{file}: chain table {fam}/{count} has no {', '.join(missing)}; rebuild "
-                    "it with python scripts/build_corrections.py"
-                )
-            values = {q: np.array(body[q], dtype=float) for q in names}
-            chains.setdefault(fam, {})[int(count)] = Table(axes, values, dict(CHAIN_NODES))
+        chains[fam] = {
+            int(count): _table(
+                file,
+                f"chain table {fam}/{count}",
+                body,
+                tuple(f"notch_{j + 1}" for j in range(int(count))),
+                CHAIN_NODES,
+            )
+            for count, body in counts.items()
+        }
     return Corrections(
         version=str(data["version"]),
         tables=tables,
@@ -293,6 +285,21 @@ def load_corrections(path: str | None = None) -> Corrections:
         raw=data,
         stress_model=_stress_model(data),
     )
+
+
+def _table(
+    file: Path, where: str, body: dict[str, Any], names: tuple[str, ...], nodes: dict[str, int]
+) -> Table:
+    """One JSON table: its axes and the quantities `names` (one line naming a missing one)."""
+    missing = [q for q in names if q not in body]
+    if missing:
+        raise ValueError(
+            f"{file}: {where} has no {', '.join(missing)}; rebuild it with "
+            "python scripts/build_corrections.py"
+        )
+    axes = {a: np.array(body["axes"][a], dtype=float) for a in AXES}
+    values = {q: np.array(body[q], dtype=float) for q in names}
+    return Table(axes, values, dict(nodes))
 
 
 def _stress_model(data: dict[str, Any]) -> str:

@@ -101,6 +101,11 @@ END_TEXT = {
 # ----------------------------------------------------------------------------------------
 
 
+def _refinement_json(refinement: int | Divisions) -> int | dict[str, Any]:
+    """A refinement level, or the divisions of an explicit mesh, for JSON."""
+    return refinement if isinstance(refinement, int) else vars(refinement)
+
+
 @dataclass(frozen=True, eq=False)
 class CoupledSolution:
     """Displacements of load cases applied through a rigid coupling."""
@@ -590,9 +595,7 @@ class CellResult:
         return {
             "design": self.design,
             "notch": self.notch + 1,
-            "refinement": self.refinement
-            if isinstance(self.refinement, int)
-            else vars(self.refinement),
+            "refinement": _refinement_json(self.refinement),
             "ends": self.ends,
             "end_conditions": END_TEXT[self.ends],
             "ring_halves_mm": list(self.rings),
@@ -791,9 +794,7 @@ class ChainCheck:
         """JSON keys with units."""
         return {
             "notches": self.notches,
-            "refinement": self.refinement
-            if isinstance(self.refinement, int)
-            else vars(self.refinement),
+            "refinement": _refinement_json(self.refinement),
             "ends": self.ends,
             "planes_mm": list(self.planes),
             "fea_cells_rad": self.fea_cells.tolist(),
@@ -883,9 +884,7 @@ class ChainTurns:
         """JSON keys with units."""
         return {
             "notches": self.notches,
-            "refinement": self.refinement
-            if isinstance(self.refinement, int)
-            else vars(self.refinement),
+            "refinement": _refinement_json(self.refinement),
             "planes_mm": list(self.planes),
             "bend_rad_per_nmm": self.bend.tolist(),
             "twist_rad_per_nmm": self.twist.tolist(),
