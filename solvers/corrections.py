@@ -14,6 +14,9 @@ What each correction multiplies (per notch j, position base / interior / tip):
   between notches j and k couples their twists by g = min(w_j c_j, w_k c_k) / 4: θ_j =
   c_j T_j + Σ g (T_k - T_j) (`stress.notch_twist`; a uniform torque gives c T, the cells';
   the smaller side bounds it, so the flexibility stays positive definite);
+- whole chain: f_t of each notch times m, its twist in the whole FE chain over its cell's
+  under a uniform torque (`chain_factors`: the ring next to an end twists with the end
+  notch; 3- and 5-notch FE chains, table "chain");
 - transverse bending: M_x h_eff,x / (E₁ I_x) with h_eff,x = h + k_x b;
 - lateral shear: the transverse force F_y moves the notch's far ring sideways by s F_y
   with no rotation (the beams bending about their own weak axis between elastic rings, the
