@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import datetime
+import hashlib
 import json
 import math
 import subprocess
@@ -672,6 +673,12 @@ def fit(wall_s: float | None) -> dict[str, Any]:
         "tables": tables,
     }
     chain, chain_provenance = chain_tables()
+    # the version names the tables it carries: same day, refinement and interpolation but
+    # other cells or chains (a campaign completed later in the day) is another version
+    digest = hashlib.sha256(
+        json.dumps({"tables": tables, "chain": chain}, sort_keys=True).encode()
+    ).hexdigest()[:6]
+    data["version"] = f"{data['version']}-{digest}"
     if chain:
         data["chain"] = {CHAIN_FAMILY: chain}
         data["fea"]["chains"] = chain_provenance
@@ -679,8 +686,8 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "f_t = m_j x the cell's: m_j = (FE twist of cell j in the whole K-notch chain, "
             "uniform torque, - its uncut ring pieces) / (the cell's own - the same); tables "
             "per K (chain.<family>.<K>.notch_<j>, ln m_j), linear in every axis; a chain "
-            "without a table of its length (>= 3 notches) takes the 5-chain's "
-            "(corrections.CHAIN_EFFECTS), 2 notches their cells"
+            "without a table of its length takes the 5-chain's (corrections.CHAIN_EFFECTS; "
+            "2 notches without a table: their cells)"
         )
     OUT.write_text(json.dumps(data, indent=1) + "\n")
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",

@@ -16,7 +16,7 @@ What each correction multiplies (per notch j, position base / interior / tip):
   the smaller side bounds it, so the flexibility stays positive definite);
 - whole chain: f_t of each notch times m, its twist in the whole FE chain over its cell's
   under a uniform torque (`chain_factors`: the ring next to an end twists with the end
-  notch; 3- and 5-notch FE chains, table "chain");
+  notch; 2-, 3- and 5-notch FE chains, table "chain");
 - transverse bending: M_x h_eff,x / (E₁ I_x) with h_eff,x = h + k_x b;
 - lateral shear: the transverse force F_y moves the notch's far ring sideways by s F_y
   with no rotation (the beams bending about their own weak axis between elastic rings, the
@@ -604,10 +604,10 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
     (held-out OD 3.36, t/r_o 0.13, α 13.5°: 1.25, 0.87, 0.97 from either end of 5 and 7
     notches; the sum within 3 %). On short rings the effect is large and reaches further
     (u/r_o 0.1: the interior notches of a 5-notch chain twist down to 0.06 of their periodic
-    cell, its ends up to 2.6x). A chain whose length has an FE chain table takes it; the
-    others of 3 notches or more `CHAIN_EFFECTS` of the 5-notch chain; 2 notches keep their
-    cells. Each notch's factor is read at its own groups; 1 where the family has no chain
-    tables."""
+    cell, its ends up to 2.6x). A chain whose length has an FE chain table (2, 3 and 5
+    notches) takes it; the other lengths `CHAIN_EFFECTS` of the 5-notch chain (2 notches
+    without a table: their cells). Each notch's factor is read at its own groups; 1 where
+    the family has no chain tables."""
     count = len(groups)
     tables = corr.chains.get(fam, {})
     if count < 2 or not np.isfinite(groups).all():
@@ -617,9 +617,9 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
         return np.exp([got[f"notch_{j + 1}"][j] for j in range(count)])
     chain = tables.get(5)
     if chain is None or count < 3:
-        # two notches: both end cells, their ring between them; the 5-chain's effects do
-        # not superpose there (30 FE 2-chains: m 0.83-1.29 at u/r_o 0.1, against 0.73 and
-        # 0.84 superposed; within 7 % from u/r_o 0.6), so the cells stand
+        # two notches without a table of their own: both end cells, their ring between
+        # them; the 5-chain's effects do not superpose there (the 2-chains: m 0.81-1.37,
+        # 0.83 / 1.29 where superposing gives 0.73 / 0.84), so the cells stand
         return np.ones(count)
     effects = [
         (j, notch, share)

@@ -342,13 +342,14 @@ def test_a_corrections_file_of_another_interpolation_or_missing_a_table_is_refus
         load_corrections(str(path))
 
 
-@pytest.mark.parametrize("count", [3, 5])
+@pytest.mark.parametrize("count", [2, 3, 5])
 def test_each_notchs_twist_matches_the_whole_chain_fea(count: int) -> None:
     """A held-out thin, wide-angle design off every grid point (OD 3.36, t/r_o 0.13,
     α 13.5°, h/r_o 0.50, u/r_o 0.55) as a whole chain under a unit torque: the FE twist of
     each notch (its cell's rotation between the ring mid-planes, the uncut ring pieces
-    removed) against the corrected model's, within 10 %. The cells alone, without the
-    chain factors, put the end notches' twist 15-30 % low and their neighbours' high."""
+    removed) against the corrected model's, within 10 %. With 3 and 5 notches the cells
+    alone, without the chain factors, put the end notches' twist 15-30 % low and their
+    neighbours' high; with 2 (both end cells) they are within 7 % already."""
     from notchtube.solvers.fea.cell import chain_cells, whole_chain
     from notchtube.solvers.fea.validate import held_out_designs
     from notchtube.solvers.stress import notch_twist
@@ -363,7 +364,8 @@ def test_each_notchs_twist_matches_the_whole_chain_fea(count: int) -> None:
     model = notch_twist(segment(design), np.ones(count))
     assert np.all(np.abs(fe / model - 1.0) < 0.10), fe / model
     cells_only = model / segment_model(design).correction.chain_factor
-    assert np.abs(fe / cells_only - 1.0).max() > 0.15, fe / cells_only
+    if count >= 3:
+        assert np.abs(fe / cells_only - 1.0).max() > 0.15, fe / cells_only
 
 
 def test_chain_factors_take_each_ends_effect_two_notches_in_and_multiply_where_they_meet() -> None:
