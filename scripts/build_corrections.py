@@ -247,12 +247,16 @@ def run_campaign(specs: list[tuple[str, str, Path]], workers: int) -> float:
 # ----------------------------------------------------------------------------------------
 
 
+_RAW_KEYS = ("tube.inner_diameter", "notches.depth", "notches.width", "notches.spacing")
+"""The swept keys of every campaign (a cell's or a chain's point in a CSV row)."""
+
+
 def _design(fam: str, row: dict[str, str]) -> Any:
     from notchtube.solvers.design import Design
 
     pattern, walls = fam.split("-")
     values = {**COMMON, "notches.pattern": pattern, "notches.walls": walls}
-    for key in ("tube.inner_diameter", "notches.depth", "notches.width", "notches.spacing"):
+    for key in _RAW_KEYS:
         values[key] = float(row[key])
     return Design.preset("default").with_values(values)
 
@@ -415,9 +419,6 @@ def loo_residuals(grids: dict[str, np.ndarray], axes: dict[str, list[float]]) ->
                 "points": int(a.size),
             }
     return out
-
-
-_RAW_KEYS = ("tube.inner_diameter", "notches.depth", "notches.width", "notches.spacing")
 
 
 def _raw_key(row: dict[str, str]) -> tuple[float, ...]:

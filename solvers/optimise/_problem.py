@@ -129,21 +129,21 @@ class Problem:
         long = (self.length - (count - 1) * u_hi) / count if math.isfinite(u_hi) else -math.inf
         return max(self.h_lo, long), min(op.max_width, room)
 
+    def _top(self) -> int:
+        """The most notches of the narrowest width that the shortest spacing fits (>= 2)."""
+        u_lo = self.spacing_bounds[0]
+        return max(2, int((self.length + u_lo) / (self.h_lo + u_lo)))
+
     def _fitting(self) -> list[int]:
         """Notch counts N >= 2 with a non-empty width range under `spacing_bounds`."""
-        u_lo = self.spacing_bounds[0]
-        top = max(2, int((self.length + u_lo) / (self.h_lo + u_lo)))
-        return [c for c in range(2, top + 1) if np.subtract(*self.width_bounds(c)) < 0.0]
+        return [c for c in range(2, self._top() + 1) if np.subtract(*self.width_bounds(c)) < 0]
 
     def counts(self) -> range:
-        """Notch counts for which some width fits (N >= 2: one ring at least; the range of
-        the minimum spacing alone when none does: the constraints then say why)."""
+        """Notch counts for which some width fits (N >= 2: one ring at least; up to `_top`
+        when none does, the bounds then the minimum spacing alone: the constraints say
+        why)."""
         fits = self._fitting()
-        if not fits:
-            op = self.base.optimisation
-            top = int((self.length + op.min_spacing) / (self.h_lo + op.min_spacing))
-            return range(2, max(2, top) + 1)
-        return range(fits[0], fits[-1] + 1)
+        return range(fits[0], fits[-1] + 1) if fits else range(2, self._top() + 1)
 
     def spacing(self, count: int, width: float) -> float:
         """u = (L - N h) / (N - 1), mm."""
