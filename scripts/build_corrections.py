@@ -20,6 +20,7 @@ import argparse
 import csv
 import datetime
 import hashlib
+import io
 import json
 import math
 import subprocess
@@ -29,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from notchtube.solvers.design import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "static" / "corrections" / "specs"
@@ -224,7 +226,7 @@ def _write_spec(
     ]
     for key, values in axes.items():
         lines += ["", f"[axes.{key}]", f"values = {_toml_value(values)}"]
-    path.write_text("\n".join(lines) + "\n")
+    atomic_write_text(path, "\n".join(lines) + "\n")
 
 
 def run_campaign(specs: list[tuple[str, str, Path]], workers: int) -> float:
@@ -690,18 +692,25 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "without a table of its length takes the 5-chain's (corrections.CHAIN_EFFECTS; "
             "2 notches without a table: their cells)"
         )
-    OUT.write_text(json.dumps(data, indent=1) + "\n")
+    _write_json(data)
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",
             "rotation_ratio", "transverse_ratio", "log_torsion", "log_shear",
             "stress_torsion_proximal",
             "stress_torsion_distal", "stress_bending_proximal", "stress_bending_distal"]  # fmt: skip
     TABLE.parent.mkdir(parents=True, exist_ok=True)
-    with TABLE.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(keys)
-        for c in cells:
-            writer.writerow([c[k] if isinstance(c[k], str) else f"{c[k]:.6g}" for k in keys])
+    table = io.StringIO(newline="")
+    writer = csv.writer(table)
+    writer.writerow(keys)
+    for c in cells:
+        writer.writerow([c[k] if isinstance(c[k], str) else f"{c[k]:.6g}" for k in keys])
+    atomic_write_text(TABLE, table.getvalue())
     return data
+
+
+def _write_json(data: dict[str, Any]) -> None:
+    """static/corrections.json, whole or not at all (temporary file, then rename): an
+    interrupted build never leaves the app a half-written table file."""
+    atomic_write_text(OUT, json.dumps(data, indent=1) + "\n")
 
 
 HELD_OUT: dict[str, dict[str, Any]] = {
@@ -820,7 +829,7 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
         validation = data["validation"]["stress"]
     else:
         data["stress_model"] = "tables"  # the tables are what `validate_stress` tests
-        OUT.write_text(json.dumps(data, indent=1) + "\n")
+        _write_json(data)
         validation = validate_stress()
     for name, held in validation["held_out"].items():
         slender = _slenderness(held_out_design(name))
@@ -853,7 +862,7 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
             }
     data["validation"] = {"stress": validation}
     data["band_rule"] = BAND_RULE
-    OUT.write_text(json.dumps(data, indent=1) + "\n")
+    _write_json(data)
     return validation
 
 
@@ -895,7 +904,7 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
     base = data["version"].split("+")[0]
     data["version"] = f"{base}+v{len(rows)}-{datetime.date.today().isoformat()}"
     data["band_rule"] = BAND_RULE
-    OUT.write_text(json.dumps(data, indent=1) + "\n")
+    _write_json(data)
     return {"band": data["band"], "version": data["version"], "worst": worst}
 
 
