@@ -137,6 +137,20 @@ CHAIN_AXES = {
 angle and ring, every other width of the interior grid (h/r_o 0.05-1.53, u/r_o 0.1-1.5).
 The factors change steeply between u/r_o 0.1 (interior notches of a 5-notch chain down to
 0.06 of their periodic cell's twist, ends up to 2.6x) and 0.6 (within 15 %)."""
+CHAIN_WIDTHS = {3: FAMILIES[CHAIN_FAMILY]["axes"]["notches.width"]}
+"""Chains on every width of the cells' grid (h/r_o 0.05-1.53, seven widths) instead of
+`CHAIN_AXES`' four: the 3-notch chains, whose corner stresses and twist factors the
+held-out validation (3-notch designs) measures between the nodes."""
+
+
+def chain_axes(count: int) -> dict[str, list[float]]:
+    """The grid of the `count`-notch chain campaign (`CHAIN_AXES`, `CHAIN_WIDTHS`)."""
+    return {
+        **CHAIN_AXES,
+        **({"notches.width": CHAIN_WIDTHS[count]} if count in CHAIN_WIDTHS else {}),
+    }
+
+
 CHAIN_STOP_GAP = 0.075
 """mm: a stop gap (not meshed by the FEA) keeps 5 wide notches within the 360° closure
 limit; the FE of the cut is the same."""
@@ -196,7 +210,7 @@ def write_specs() -> list[tuple[str, str, Path]]:
             "fea-chain",
             fixed,
             {"refinement": REFINEMENT},
-            CHAIN_AXES,
+            chain_axes(count),
         )
         out.append((CHAIN_FAMILY, f"chain{count}", path))
     return out
@@ -461,7 +475,7 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
             kinds = chain_cells(d, count)
             fe = json.loads(r["out.twist_rad_per_nmm"])
             tube = d.material.shear_modulus * 2.0 * d.tube.second_moment
-            out = cell_quantities(fam, "periodic", cells["periodic"][key])
+            out: dict[str, float] = cell_groups(d)
             for j, kind in enumerate(kinds):
                 pieces = sum(ring_halves(d, j, kind)) / tube
                 own = float(cells[kind][key]["out.compliance_66"]) - pieces
@@ -473,7 +487,7 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
                     )
                 out[f"notch_{j + 1}"] = math.log(ratio)
             rows.append(out)
-        if len(rows) < math.prod(len(v) for v in CHAIN_AXES.values()):
+        if len(rows) < math.prod(len(v) for v in chain_axes(count).values()):
             provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
             continue  # an unfinished campaign: `_fill` would invent the rest
         axes = {a: sorted({round(r[a], 9) for r in rows}) for a in AXES}
@@ -494,6 +508,93 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
                 [round(float(factors[:, j].min()), 3), round(float(factors[:, j].max()), 3)]
                 for j in range(count)
             ],
+        }
+    return tables, provenance
+
+
+def cell_groups(design: Any) -> dict[str, float]:
+    """The table axes' groups of a uniform design's first notch (t/r_o, cut, h/r_o, u/r_o:
+    `corrections`' own, so a table row sits where the model reads it)."""
+    from notchtube.solvers.bending import segment_model
+    from notchtube.solvers.corrections import AXES
+
+    groups = segment_model(design).correction.groups[0]
+    return {a: float(v) for a, v in zip(AXES, groups, strict=True)}
+
+
+CORNER_COLUMN = "out.corner_stress_mpa_per_load"
+"""The chain CSVs' corner stresses (`solvers.fea.cell.ChainTurns.corner_stress`)."""
+
+
+def corner_tables() -> tuple[dict[str, Any], dict[str, Any]]:
+    """The corner-stress tables (`corrections.corner_influence`) from build/corrections/
+    <family>-chain<K>.csv: per chain point, the FE σ_z of each notch j's corners A and C (+y
+    beam; B, D and the -y beam are mirror images) per unit wrench [F_y, M_x, M_z] of each
+    notch k about its middle, over the analytic scales of the chain's notch
+    (`stress.corner_scales`: s_F, s_M, s_T). Only complete grids become tables. Returns
+    ({K: JSON table of `corrections.corner_names(K)`}, provenance)."""
+    from notchtube.solvers.corrections import (
+        AXES,
+        CORNER_EDGES,
+        CORNER_FACES,
+        CORNER_LOADS,
+        corner_names,
+    )
+    from notchtube.solvers.fea.cell import CHAIN_STRESS_LOADS
+    from notchtube.solvers.stress import segment
+
+    assert CHAIN_STRESS_LOADS == ("F_y", "M_x", "M_z") and CORNER_LOADS == ("F", "M", "T")
+    fam = CHAIN_FAMILY
+    edges = [{"A": 0, "C": 2}[e] for e in CORNER_EDGES]  # the +y beam's A..D, then -y's
+    tables: dict[str, Any] = {}
+    provenance: dict[str, Any] = {
+        "task": "fea-chain (solvers.fea.cell.whole_chain: corner_stress)",
+        "quantity": "FE corner sigma_zz of notch j per unit wrench of notch k (about its "
+        "middle) over the analytic scale of the load (s_F = s_M h, s_M, s_T)",
+    }
+    for count in CHAIN_COUNTS:
+        path = BUILD / f"{fam}-chain{count}.csv"
+        if not path.exists():
+            continue
+        with path.open(newline="") as handle:
+            raw = [r for r in csv.DictReader(handle) if CORNER_COLUMN in r]
+        rows = []
+        for r in raw:
+            if r["error"] or not r[CORNER_COLUMN]:
+                continue
+            d = _design(fam, r).with_values(
+                {
+                    "notches.count": count,
+                    "notches.stop_gap": CHAIN_STOP_GAP,
+                    "model.correction": "none",
+                }
+            )
+            scale = segment(d).corner_scales[0]
+            stress = np.array(json.loads(r[CORNER_COLUMN]))  # (K, P, K, 3)
+            per_face = stress.shape[1] // len(CORNER_FACES)
+            unit = np.stack(
+                [stress[:, f * per_face + np.array(edges)] for f in range(len(CORNER_FACES))],
+                axis=1,
+            )  # (j, face, edge, k, load)
+            unit = np.moveaxis(unit, 3, 1) / scale  # (j, k, face, edge, load)
+            out = dict(cell_groups(d))
+            out.update(zip(corner_names(count), unit.ravel().tolist(), strict=True))
+            rows.append(out)
+        if len(rows) < math.prod(len(v) for v in chain_axes(count).values()):
+            provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
+            continue
+        axes = {a: sorted({round(r[a], 9) for r in rows}) for a in AXES}
+        shape = tuple(len(axes[a]) for a in AXES)
+        table: dict[str, Any] = {"axes": axes}
+        for q in corner_names(count):
+            grid = np.full(shape, np.nan)
+            for r in rows:
+                grid[tuple(axes[a].index(round(r[a], 9)) for a in AXES)] = r[q]
+            table[q] = np.round(_fill(grid), 5).tolist()
+        tables[str(count)] = table
+        provenance[f"chain{count}"] = {
+            "points_valid": len(rows),
+            "cell_seconds": round(sum(float(r["elapsed_s"] or 0.0) for r in raw), 1),
         }
     return tables, provenance
 
@@ -676,11 +777,13 @@ def fit(wall_s: float | None) -> dict[str, Any]:
         "tables": tables,
     }
     chain, chain_provenance = chain_tables()
+    corners, corner_provenance = corner_tables()
     # the version names the tables it carries: same day, refinement and interpolation but
     # other cells or chains (a campaign completed later in the day) is another version
-    digest = hashlib.sha256(
-        json.dumps({"tables": tables, "chain": chain}, sort_keys=True).encode()
-    ).hexdigest()[:6]
+    carried: dict[str, Any] = {"tables": tables, "chain": chain}
+    if corners:
+        carried["corner_stress"] = corners
+    digest = hashlib.sha256(json.dumps(carried, sort_keys=True).encode()).hexdigest()[:6]
     data["version"] = f"{data['version']}-{digest}"
     if chain:
         data["chain"] = {CHAIN_FAMILY: chain}
@@ -691,6 +794,18 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "per K (chain.<family>.<K>.notch_<j>, ln m_j), linear in every axis; a chain "
             "without a table of its length takes the 5-chain's (corrections.CHAIN_EFFECTS; "
             "2 notches without a table: their cells)"
+        )
+    if corners:
+        data["corner_stress"] = {CHAIN_FAMILY: corners}
+        data["fea"]["corner_stress"] = corner_provenance
+        data["formulas"]["corner_stress"] = (
+            "stress_model 'chains': corner sigma_z of notch j = sum over notches k of "
+            "e[j, k] . W_k x the analytic scales (s_F = s_M h, s_M = max |bend|, s_T = max "
+            "|warp| over the corners), W_k = (F_y, M_x, M_z) of notch k (its own at the "
+            "face, the others' at their middles); e from whole FE chains (ring loads: notch "
+            "k's share = ring k - ring k-1); tables per K (corner_stress.<family>.<K>), "
+            "linear in every axis; other lengths take the 5-chain's rows within 2 notches "
+            "(corrections.corner_influence)"
         )
     _write_json(data)
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",
@@ -809,6 +924,13 @@ STRESS_TOLERANCE = 0.10
 otherwise the check falls back to the analytic σ_z times the FE-measured bound ("bound")."""
 
 
+CHAINS_TOLERANCE = 0.25
+"""The FE chains' corner stresses ("chains") are used when their worst held-out error
+(notches 1-2 of the campaign's held-out designs inside the stress domain) is at most this;
+their knock-down is then the largest FE / model - 1 (with the random held-out designs of
+`--band-from-validate`, every notch)."""
+
+
 STRESS_FAMILY = "bilateral-radial"
 """The family the stress bound and the held-out designs are measured on: other families'
 domains carry no "stress" range, so their corner stress is "verify with FEA"."""
@@ -825,12 +947,17 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
     else the bound of FE / analytic σ_z (like-with-like, no corner shear) over every
     modelled notch of the held-out designs inside `STRESS_DOMAIN`."""
     data = json.loads(OUT.read_text())
+    # the FE chains' corner stresses when the JSON has them, else the cells' ratio tables:
+    # what `validate_stress` tests
+    tested = "chains" if data.get("corner_stress") else "tables"
     if reuse and "stress" in data.get("validation", {}):
         validation = data["validation"]["stress"]
+        tested = validation.get("stress_model", "tables")
     else:
-        data["stress_model"] = "tables"  # the tables are what `validate_stress` tests
+        data["stress_model"] = tested
         _write_json(data)
         validation = validate_stress()
+    validation["stress_model"] = tested
     for name, held in validation["held_out"].items():
         slender = _slenderness(held_out_design(name))
         held["slenderness"] = round(slender, 4)
@@ -840,8 +967,15 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
     inside = [v for v in validation["held_out"].values() if v["inside_stress_domain"]]
     bound = max(r["paper_error"] for v in inside for r in v["notches"])
     validation["paper_bound"] = round(max(bound, 0.0), 4)
-    validation["tolerance"] = STRESS_TOLERANCE
-    if validation["worst"] <= STRESS_TOLERANCE:
+    band_rows = [r for v in inside for r in v["notches"] if r["notch"] <= BAND_NOTCHES]
+    validation["worst_inside"] = round(max(abs(r["error"]) for r in band_rows), 4)
+    validation["above_inside"] = round(max(max(r["error"] for r in band_rows), 0.0), 4)
+    validation["tolerance"] = CHAINS_TOLERANCE if tested == "chains" else STRESS_TOLERANCE
+    if tested == "chains" and validation["worst_inside"] <= CHAINS_TOLERANCE:
+        data["stress_model"], data["band"]["stress"] = "chains", validation["above_inside"]
+        data.pop("stress_note", None)
+        _stress_domain(data)
+    elif tested == "tables" and validation["worst"] <= STRESS_TOLERANCE:
         data["stress_model"], data["band"]["stress"] = "tables", validation["worst"]
     else:
         data["stress_model"], data["band"]["stress"] = "bound", validation["paper_bound"]
@@ -852,18 +986,24 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
             "corner edge (no corner shear) and band.stress = the FE-measured bound "
             "validation.stress.paper_bound (docs/model.md §13.4)"
         )
-        for fam, dom in data["domain"].items():
-            if fam != STRESS_FAMILY:  # the bound is measured on bilateral radial notches
-                dom.pop("stress", None)
-                continue
-            dom["stress"] = {
-                "slenderness": [STRESS_DOMAIN["slenderness"], dom["slenderness"][1]],
-                "ring": [round(STRESS_DOMAIN["ring"], 6), dom["ring"][1]],
-            }
+        _stress_domain(data)
     data["validation"] = {"stress": validation}
     data["band_rule"] = BAND_RULE
     _write_json(data)
     return validation
+
+
+def _stress_domain(data: dict[str, Any]) -> None:
+    """JSON "domain.<family>.stress": where the corner stress was validated (`STRESS_DOMAIN`,
+    bilateral radial notches only)."""
+    for fam, dom in data["domain"].items():
+        if fam != STRESS_FAMILY:  # measured on bilateral radial notches
+            dom.pop("stress", None)
+            continue
+        dom["stress"] = {
+            "slenderness": [STRESS_DOMAIN["slenderness"], dom["slenderness"][1]],
+            "ring": [round(STRESS_DOMAIN["ring"], 6), dom["ring"][1]],
+        }
 
 
 def apply_held_out_report(path: str) -> dict[str, Any]:
@@ -889,7 +1029,8 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
         "corrections_version": report["corrections_version"],
         "notches_modelled": report["notches_modelled"],
         "designs": rows,
-        "worst_paper_error": round(worst, 4),
+        "worst_error": round(worst, 4),
+        "stress_model": data["stress_model"],
         "worst_design": where["name"],
     }
     # the bound of the campaign's own held-out designs, then the largest with this report
@@ -900,6 +1041,10 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
     if data["stress_model"] == "bound":
         validation["paper_bound"] = round(max(campaign, worst), 4)
         data["band"]["stress"] = validation["paper_bound"]
+    elif data["stress_model"] == "chains":  # FE / corrected over every notch (FE to the tip)
+        own = validation.get("above_before_random", validation["above_inside"])
+        validation["above_before_random"] = own
+        data["band"]["stress"] = round(max(own, worst, 0.0), 4)
     _deflection_band(data, report)
     base = data["version"].split("+")[0]
     data["version"] = f"{base}+v{len(rows)}-{datetime.date.today().isoformat()}"
@@ -939,7 +1084,12 @@ def _slenderness(design: Any) -> float:
 
 
 BAND_RULE = (
-    "stress: with stress_model 'tables' the largest |FE / corrected - 1| of the governing "
+    "stress: with stress_model 'chains' the largest FE / corrected - 1 (>= 0) of the "
+    "governing corner stress of notches 1-2 of the campaign's held-out designs inside the "
+    "stress domain (validation.stress.above_inside; used only when their largest |error| "
+    "<= validation.stress.tolerance) and of every notch of the random held-out designs of "
+    "`notchtube validate` (added by --band-from-validate); "
+    "with stress_model 'tables' the largest |FE / corrected - 1| of the governing "
     "corner stress of notches 1-2 in the 3-notch refinement-2 FEA of the held-out designs "
     "(validation.stress.worst, used only when <= validation.stress.tolerance); otherwise "
     "('bound') the largest FE / analytic sigma_z - 1 (same corner, same pose, no corner "

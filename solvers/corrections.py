@@ -23,11 +23,16 @@ What each correction multiplies (per notch j, position base / interior / tip):
   rings' ovalisation, shear); s = S / (E₁ r_o), S from the cells, adds F Σ s to the tip
   deflection (the paper's and the Euler-Bernoulli chain's s = 0);
 - corner stress: on the traction-free corner edge the stress is uniaxial, σ = |σ_z| (no
-  corner shear). `stress_model` "tables": σ_z = r_T σ_T + r_M σ_M, r_T and r_M the FE /
-  analytic ratios of the refinement-2 cells' corner stress per unit torque and per unit
-  transverse moment at that face; "bound" (shipped, §13.4): r_T = r_M = 1 and the check's
-  knock-down is the FE-measured bound of FE / analytic σ_z over the held-out multi-notch
-  FEA (the cell ratio tables did not validate).
+  corner shear). `stress_model` "chains" (§13.4): σ_z at corner p of notch j = Σ_k
+  E[j, p, k] · W_k, the wrenches W_k = (F_y, M_x, T) of every notch k (its own at the face,
+  the others' at their middles) times the whole FE chains' corner stress per unit wrench
+  of notch k (`corner_influence`, tables over the analytic scales s_F = s_M h, s_M, s_T of
+  `stress.corner_scales`): the neighbours' wrenches reach a notch's corners through the
+  rings; the check's knock-down is the held-out error. "tables": σ_z = r_T σ_T + r_M σ_M,
+  r_T and r_M the FE / analytic ratios of the refinement-2 cells' corner stress per unit
+  torque and per unit transverse moment at that face; "bound": r_T = r_M = 1 and the
+  check's knock-down is the FE-measured bound of FE / analytic σ_z over the held-out
+  multi-notch FEA.
 
 `model.correction = "none"` gives the paper's model: k = k_x = 0, f_t = r = 1, the corner
 shear of §7.3 kept and rings rigid.
@@ -55,8 +60,41 @@ CORRECTIONS_FILE = Path(STATIC_DIR) / "corrections.json"
 """The shipped tables (rebuilt by `python scripts/build_corrections.py`)."""
 MODELS = ("fea", "none")
 """Values of `model.correction`."""
-STRESS_MODELS = ("tables", "bound")
-"""How the FEA-corrected model treats the corner stress (JSON "stress_model")."""
+STRESS_MODELS = ("chains", "tables", "bound")
+"""How the FEA-corrected model treats the corner stress (JSON "stress_model"): "chains"
+(the whole FE chains' corner stresses per unit wrench of every notch, `corner_influence`),
+"tables" (the cells' ratios r_T, r_M) or "bound" (the analytic σ_z times an FE bound)."""
+STRESS_DOMAIN_MODELS = ("bound", "chains")
+"""Stress models validated on the held-out FEA only inside a stress domain (JSON
+"domain.<family>.stress": the shortest notch h/b and ring u/r_o drawn there)."""
+CORNER_FACES = ("p", "d")
+"""Faces of a corner-stress quantity: proximal, distal."""
+CORNER_EDGES = ("A", "C")
+"""Corners of a corner-stress quantity: A (outer, x > 0) and C (inner, x > 0) of the +y
+beam. B, D and the -y beam are their mirror images (x -> -x: the force and M_x alike,
+the torque's opposite; y -> -y: every load's opposite), exact to 1e-10 in the FE."""
+CORNER_LOADS = ("F", "M", "T")
+"""Loads of a corner-stress quantity: F_y, M_x and M_z (= T) about the notch's middle
+(FE signs: `verify`'s wrench), each over the analytic scale of `stress.corner_scales`."""
+
+
+def corner_name(j: int, k: int, face: int, edge: int, load: int) -> str:
+    """The corner-stress quantity of notch j (0-based) per wrench of notch k: "e1_2_pA_T"."""
+    return f"e{j + 1}_{k + 1}_{CORNER_FACES[face]}{CORNER_EDGES[edge]}_{CORNER_LOADS[load]}"
+
+
+def corner_names(count: int) -> tuple[str, ...]:
+    """Every corner-stress quantity of a `count`-notch chain table."""
+    return tuple(
+        corner_name(j, k, f, e, q)
+        for j in range(count)
+        for k in range(count)
+        for f in range(len(CORNER_FACES))
+        for e in range(len(CORNER_EDGES))
+        for q in range(len(CORNER_LOADS))
+    )
+
+
 POSITIONS = ("base", "periodic", "tip")
 """Cell positions: notch 1 (next to the base), interior notches, the last notch."""
 QUANTITIES = (
@@ -212,9 +250,13 @@ class Table:
 
     def apply(self, weights: Weights) -> dict[str, np.ndarray]:
         """Every quantity at the groups `weights` were made for (on this table's grid)."""
-        _, flat, _ = self._grid
-        out = np.einsum("kc,kcq->kq", weights.weight, flat[weights.index])
+        out = self.stacked(weights)
         return {q: out[:, n] for n, q in enumerate(self.values)}
+
+    def stacked(self, weights: Weights) -> np.ndarray:
+        """(K, Q) every quantity (in the order of `values`) at the groups of `weights`."""
+        _, flat, _ = self._grid
+        return np.einsum("kc,kcq->kq", weights.weight, flat[weights.index])
 
     def lookup(self, groups: np.ndarray) -> dict[str, np.ndarray]:
         """Quantities at (K, 4) groups [t/r_o, cut, h/r_o, u/r_o] (`weights`, `apply`)."""
@@ -242,6 +284,9 @@ class Corrections:
     """family -> notch count K of the FE chain (2, 3, 5) -> table of ln m_j, "notch_<j>"
     (j = 1..K): the twist of notch j of a whole K-notch chain over its cell's
     (`chain_factors`)."""
+    corners: dict[str, dict[int, Table]] = dataclasses.field(default_factory=dict)
+    """family -> notch count K -> table of the corner stresses of the whole K-notch FE
+    chain, `corner_names(K)` (`corner_influence`; JSON "corner_stress")."""
 
     def table(self, fam: str, position: str) -> Table | None:
         """The table of a family at a position (None when the campaign has none)."""
@@ -278,15 +323,34 @@ def load_corrections(path: str | None = None) -> Corrections:
             )
             for count, body in counts.items()
         }
+    corners: dict[str, dict[int, Table]] = {}
+    for fam, counts in data.get("corner_stress", {}).items():
+        corners[fam] = {
+            int(count): _table(
+                file,
+                f"corner-stress table {fam}/{count}",
+                body,
+                corner_names(int(count)),
+                CHAIN_NODES,
+            )
+            for count, body in counts.items()
+        }
+    model = _stress_model(data)
+    if model == "chains" and not corners:
+        raise ValueError(
+            f"{file}: stress_model 'chains' without corner-stress tables; rebuild it with "
+            "python scripts/build_corrections.py"
+        )
     return Corrections(
         version=str(data["version"]),
         tables=tables,
         chains=chains,
+        corners=corners,
         fallback=dict(data.get("fallback", {})),
         band={k: float(v) for k, v in data["band"].items()},
         domain=data["domain"],
         raw=data,
-        stress_model=_stress_model(data),
+        stress_model=model,
     )
 
 
@@ -344,6 +408,9 @@ class NotchCorrection:
     """(N, 2) r_M at the proximal and distal face."""
     corner_shear: bool
     """False with the FEA correction: corners are on the traction-free edge (σ_z only)."""
+    corner_stress: np.ndarray | None
+    """(N, N, 2, 2, 3) ê of `corner_influence` with the "chains" stress model (the corner
+    σ_z of notch j per unit wrench of notch k, over the analytic scales); None otherwise."""
     rings_elastic: bool
     """True with the FEA correction: the uncut tube pieces' compliance is in the tip
     deflection (the FEA has elastic rings)."""
@@ -394,12 +461,18 @@ class NotchCorrection:
         if self.correction == "none":
             return "model: paper (uncorrected analytic model, model.correction = none)"
         state = "inside" if self.valid else "OUTSIDE"
-        stress = (
-            "; corner stress: analytic σ_z on the traction-free corner edge (no corner shear) "
-            f"x the FE-measured bound {1.0 + self.band.get('stress', 0.0):.3g}"
-            if self.stress_model == "bound"
-            else "; corner stress from the FE cells' ratios"
-        )
+        if self.stress_model == "bound":
+            stress = (
+                "; corner stress: analytic σ_z on the traction-free corner edge (no corner "
+                f"shear) x the FE-measured bound {1.0 + self.band.get('stress', 0.0):.3g}"
+            )
+        elif self.corner_stress is not None:
+            stress = (
+                "; corner σ_z from FE whole chains (every notch's wrench), knock-down "
+                f"{1.0 + self.band.get('stress', 0.0):.3g}"
+            )
+        else:
+            stress = "; corner stress from the FE cells' ratios"
         chain = (
             ", each notch's share from FE whole chains" if np.any(self.chain_factor != 1.0) else ""
         )
@@ -452,10 +525,22 @@ def _domain(
     margins = np.full(count, -1.0 if count < 2 else np.inf)
     if count < 2:
         out.append("a single notch has no ring for the cell model; verify with FEA")
-    if corr.stress_model == "bound" and "stress" not in dom:
+    measured = corr.stress_model in STRESS_DOMAIN_MODELS
+    what_stress = (
+        "the FE-measured stress bound"
+        if corr.stress_model == "bound"
+        else "the FE chains' corner stresses"
+    )
+    if measured and "stress" not in dom:
         out.append(
-            f"corner stress: the FE-measured stress bound covers bilateral radial notches, "
+            f"corner stress: {what_stress} cover bilateral radial notches, "
             f"not {fam} ones; verify the stress with FEA"
+        )
+        margins[:] = -1.0
+    elif corr.stress_model == "chains" and count == 2 and 2 not in corr.corners.get(fam, {}):
+        out.append(
+            "corner stress: two notches take the 3-notch FE chain's end rows (no 2-notch "
+            "chain was measured); verify the stress with FEA"
         )
         margins[:] = -1.0
     for j, row in enumerate(groups):
@@ -469,7 +554,7 @@ def _domain(
         margins[j] = min(margins[j], _span_margin(float(slender[j]), hb[0], hb[1]))
         if not hb[0] * (1 - 1e-6) <= slender[j] <= hb[1] * (1 + 1e-6):
             bad.append(f"h/b = {slender[j]:.3g}, validated {hb[0]:.3g}–{hb[1]:.3g}")
-        stress = dom.get("stress") if corr.stress_model == "bound" else None
+        stress = dom.get("stress") if measured else None
         r_lo = _stress_ring(corr, dom)
         if stress is not None and r_lo is not None:  # where the stress bound was measured
             s_lo = stress["slenderness"][0]
@@ -493,7 +578,7 @@ def _domain(
                 short.append(f"u/r_o = {row[3]:.3g} < {stress['ring'][0]:.3g}")
             if short:
                 out.append(
-                    f"notch {j + 1}: outside the range of the FE-measured stress bound "
+                    f"notch {j + 1}: outside the range of {what_stress} "
                     f"({'; '.join(short)}: short notches or rings load the corners several "
                     "times the analytic stress); verify with FEA"
                 )
@@ -504,7 +589,7 @@ def _domain(
 def _stress_ring(corr: Corrections, dom: dict[str, Any]) -> float | None:
     """u/r_o: the shortest ring of the FE-measured stress bound (None unless the stress
     model is "bound" and the family has one): part of the validated range."""
-    stress = dom.get("stress") if corr.stress_model == "bound" else None
+    stress = dom.get("stress") if corr.stress_model in STRESS_DOMAIN_MODELS else None
     return None if stress is None else float(stress["ring"][0])
 
 
@@ -634,6 +719,55 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
     return np.exp(log_m)
 
 
+CORNER_REACH = 2
+"""Notches either side whose wrenches a notch's corner stress takes from a chain table of
+another length (the 5-notch chain's rows; further ones are below 1 % there)."""
+
+
+def _corner_rows(count: int, source: int) -> list[tuple[int, int]]:
+    """(row of the `source`-notch chain, its column offset) for each notch of a `count`-notch
+    chain without a table of its own: the first and last `CORNER_REACH` notches take the
+    source's end rows, the others its middle row; row j's column j + d is the source row's
+    column r + d (|d| <= `CORNER_REACH`)."""
+    middle = source // 2
+    rows = []
+    for j in range(count):
+        if j < middle:
+            rows.append((j, j))
+        elif count - 1 - j < source - 1 - middle:
+            rows.append((source - count + j, j))
+        else:
+            rows.append((middle, j))
+    return [(r, r - j) for r, j in rows]
+
+
+def corner_influence(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray | None:
+    """(N, N, 2, 2, 3) ê[j, k, face, edge, load]: the whole FE chain's corner stress of notch
+    j per unit wrench carried by notch k (faces proximal/distal, edges `CORNER_EDGES`, loads
+    `CORNER_LOADS`, each over its analytic scale), every notch read at its own groups. A
+    chain whose length has a table takes it; the others the rows of the shortest longer
+    chain, else the longest (5 notches: two take the 3-notch chain's end rows, four and
+    more the 5-notch chain's, `_corner_rows`), within `CORNER_REACH` notches. None without
+    tables (or a single notch)."""
+    tables = corr.corners.get(fam, {})
+    count = len(groups)
+    if count < 2 or not tables or not np.isfinite(groups).all():
+        return None
+    longer = [k for k in tables if k >= count]  # the shortest chain as long, else the longest
+    source = min(longer) if longer else max(tables)
+    table = tables[source]
+    # (N groups, source rows, source columns, face, edge, load), row j read at notch j's groups
+    got = table.stacked(table.weights(groups)).reshape(count, source, source, 2, 2, 3)
+    if source == count:
+        return got[np.arange(count), np.arange(count)]
+    out = np.zeros((count, count, 2, 2, 3))
+    for j, (row, shift) in enumerate(_corner_rows(count, source)):
+        k = np.arange(max(0, j - CORNER_REACH), min(count, j + CORNER_REACH + 1))
+        k = k[(k + shift >= 0) & (k + shift < source)]
+        out[j, k] = got[j, row, k + shift]
+    return out
+
+
 _CACHE: BuildCache[NotchCorrection] = BuildCache(256)
 
 
@@ -681,6 +815,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
             stress_torsion=np.ones((count, 2)),
             stress_bending=np.ones((count, 2)),
             corner_shear=True,
+            corner_stress=None,
             rings_elastic=False,
             valid=not messages,
             messages=tuple(messages),
@@ -728,8 +863,11 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     chain = np.ones(count)
     chain[at] = chain_factors(corr, fam, groups[at]) if len(at) == count else 1.0
     f_t = f_t * chain
-    if corr.stress_model == "bound":  # the ratio tables did not validate (§13.4)
+    corners = None
+    if corr.stress_model != "tables":  # the ratio tables did not validate (§13.4)
         r_t, r_m = np.ones((count, 2)), np.ones((count, 2))
+    if corr.stress_model == "chains" and len(at) == count:
+        corners = corner_influence(corr, fam, groups)
     return NotchCorrection(
         correction="fea",
         version=corr.version,
@@ -743,6 +881,7 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         stress_torsion=r_t,
         stress_bending=r_m,
         corner_shear=False,
+        corner_stress=corners,
         rings_elastic=True,
         valid=not messages,
         messages=tuple(messages),

@@ -10,7 +10,7 @@ import re
 import numpy as np
 import pytest
 from notchtube.solvers.bending import segment_model, solve
-from notchtube.solvers.corrections import load_corrections
+from notchtube.solvers.corrections import Table, load_corrections
 from notchtube.solvers.design import Design
 from notchtube.solvers.fea.cell import characterise_cell, lateral_shear, ring_halves
 from notchtube.solvers.stress import branch_angles, check, load_response
@@ -398,3 +398,99 @@ def test_chain_factors_take_each_ends_effect_two_notches_in_and_multiply_where_t
     both = dataclasses.replace(only5, chains={fam: {**only5.chains[fam], 3: Table(axes, own)}})
     np.testing.assert_allclose(chain_factors(both, fam, groups(3)), [0.5, 1.5, 2.5])
     np.testing.assert_allclose(chain_factors(only5, "unilateral-parallel", groups(4)), 1.0)
+
+
+def _corner_table(count: int, value) -> Table:
+    """A constant corner-stress table of a `count`-notch chain: quantity ê[j, k, f, e, q] =
+    value(j, k, f, e, q) at every node."""
+    from notchtube.solvers.corrections import CHAIN_NODES, corner_name
+
+    axes = {a: np.array([0.05, 2.0]) for a in ("wall", "cut", "width", "ring")}
+    values = {
+        corner_name(j, k, f, e, q): np.full((2, 2, 2, 2), float(value(j, k, f, e, q)))
+        for j in range(count)
+        for k in range(count)
+        for f in range(2)
+        for e in range(2)
+        for q in range(3)
+    }
+    return Table(axes, values, dict(CHAIN_NODES))
+
+
+def test_corner_influence_takes_its_own_chain_or_the_five_chains_rows_within_two_notches() -> None:
+    """A chain with a table of its own length takes it; a longer one the 5-notch chain's
+    rows (its first two notches rows 1, 2, its last two rows 4, 5, the others the middle
+    row 3), each row's columns shifted with it and cut at two notches away; two notches
+    without a table the 3-notch chain's end rows; a family without tables, none."""
+    import dataclasses
+
+    from notchtube.solvers.corrections import corner_influence
+
+    corr = load_corrections()
+    fam = "bilateral-radial"
+    code = lambda j, k, f, e, q: 100 * (j + 1) + 10 * (k + 1) + 1 + f + 0.1 * e + 0.01 * q  # noqa: E731
+    tables = {3: _corner_table(3, code), 5: _corner_table(5, code)}
+    both = dataclasses.replace(corr, corners={fam: tables})
+    groups = lambda n: np.tile([0.16, 6.0, 0.3, 0.5], (n, 1))  # noqa: E731
+
+    def rows(count: int) -> np.ndarray:  # (j, k) -> the source's 10 (row + 1) + (column + 1)
+        got = corner_influence(both, fam, groups(count))
+        assert got is not None and got.shape == (count, count, 2, 2, 3)
+        read = got[..., 0, 0, 0] != 0.0
+        order = got[..., 1, 1, 2] - got[..., 0, 0, 0]  # face 1, edge C, torque
+        np.testing.assert_allclose(order[read], 1.12, atol=1e-9)
+        return np.round(got[..., 0, 0, 0]).astype(int)
+
+    np.testing.assert_array_equal(rows(3), [[111, 121, 131], [211, 221, 231], [311, 321, 331]])
+    np.testing.assert_array_equal(rows(2), [[111, 121], [321, 331]])
+    eight = rows(8)
+    np.testing.assert_array_equal(eight[0, :3], [111, 121, 131])
+    np.testing.assert_array_equal(eight[4, 2:7], [311, 321, 331, 341, 351])
+    np.testing.assert_array_equal(eight[6, 4:8], [421, 431, 441, 451])
+    np.testing.assert_array_equal(eight[7, 5:8], [531, 541, 551])
+    assert np.all(eight[0, 3:] == 0) and np.all(eight[4, :2] == 0) and eight[4, 7] == 0
+    np.testing.assert_array_equal(rows(4)[2], [421, 431, 441, 451])
+    assert corner_influence(both, "unilateral-parallel", groups(4)) is None
+    assert corner_influence(both, fam, groups(1)) is None
+
+
+@pytest.mark.parametrize("index", [1, 7])
+def test_model_corners_from_an_exact_chain_table_match_verify(monkeypatch, index: int) -> None:
+    """The live model's corner σ_z under the "chains" stress model, given a table holding
+    this design's own whole-chain corner stresses (refinement 1), against `verify` at the
+    same refinement: the governing corner of every notch within 8 % (the model takes its
+    neighbours' wrenches at their middles, `verify` at their governing faces: the rest;
+    the thin wall's analytic σ_z is 0.3-1.9x the FE). Checks the mirror signs, the FE's
+    -M_x and the own-face wrench of `stress.corner_normal` end to end."""
+    import dataclasses
+
+    import notchtube.solvers.bending as bending
+    import notchtube.solvers.corrections as corrections
+    import notchtube.solvers.stress._segment as segments
+    from notchtube.solvers.fea.cell import whole_chain
+    from notchtube.solvers.fea.validate import held_out_designs
+    from notchtube.solvers.fea.verify import verify
+
+    design = held_out_designs(20, 0)[index]
+    chain = whole_chain(design, 1)
+    scale = segment(design.with_values({"model.correction": "none"})).corner_scales[0]
+    e = chain.corner_stress  # (j, p, k, load)
+    unit = np.stack([e[:, f * 8 + np.array([0, 2])] for f in range(2)], axis=1)
+    unit = np.moveaxis(unit, 3, 1) / scale  # (j, k, face, edge, load)
+    corr = dataclasses.replace(
+        load_corrections(),
+        corners={"bilateral-radial": {3: _corner_table(3, lambda *i: unit[i])}},
+        stress_model="chains",
+    )
+    caches = (corrections._CACHE, bending._MODELS, segments._SEGMENTS)
+    for cache in caches:
+        cache.clear()
+    monkeypatch.setattr(corrections, "load_corrections", lambda path=None: corr)
+    try:
+        assert segment_model(design).correction.corner_stress is not None
+        result = verify(design, 3, 1)
+        ratio = np.array([c.governing.fea / c.governing.analytic for c in result.comparisons])
+    finally:
+        for cache in caches:
+            cache.clear()
+    assert np.all(np.abs(ratio - 1.0) < 0.08), ratio

@@ -282,3 +282,54 @@ def test_result_json_and_cli(cells, capsys) -> None:
     assert c.shape == (6, 6)
     assert c[4, 4] == pytest.approx(cells[0][1].compliance[4, 4], rel=1e-9)
     assert math.isfinite(out["solve_s"])
+
+
+@pytest.fixture(scope="module")
+def thin_chain():
+    """A held-out thin-walled design (t/r_o 0.08, α 13.4°) as a whole 3-notch FE chain with
+    its corner stresses per notch wrench, and `verify` of the same notches (refinement 1)."""
+    from notchtube.solvers.fea.cell import whole_chain
+    from notchtube.solvers.fea.validate import held_out_designs
+    from notchtube.solvers.fea.verify import verify
+
+    design = held_out_designs(20, 0)[1]
+    return design, whole_chain(design, 1), verify(design, 3, 1)
+
+
+def test_chain_corner_stresses_superpose_to_verify_and_mirror(thin_chain) -> None:
+    """Linear elasticity: the whole chain's corner stresses per unit wrench of each notch
+    (rings loaded one at a time, notch k's share the difference of rings k and k - 1),
+    superposed with the wrenches `verify` gives its notches, are the FE hot-spot stresses
+    of `verify`'s own solve at every corner of every notch (a different load path through
+    the same mesh). A notch's own wrench alone is up to 40 % off on this thin wall: its
+    neighbours' reach its corners through the rings. B, D and the -y beam are mirror images
+    of A and C (the force and M_x alike under x -> -x, the torque opposite; every load
+    opposite under y -> -y)."""
+    from notchtube.solvers.fea._analytic import _analytic
+
+    design, chain, fe = thin_chain
+    analytic = _analytic(design, 3, None)
+    n = design.notches
+    wrench = []
+    for k, w in enumerate(analytic.transverse):
+        middle = np.array([0.0, 0.0, n.notch_starts[k] + 0.5 * n.widths[k]])
+        moment = w.about(middle)
+        wrench.append([w.force[1], moment[0], moment[2]])
+    wrench = np.array(wrench)
+    own_error = 0.0
+    for j, row in enumerate(fe.comparisons):
+        got = np.abs(np.einsum("pkc,kc->p", chain.corner_stress[j], wrench))
+        want = np.array([c.fea for c in row.corners])
+        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6 * want.max())
+        own = np.abs(chain.corner_stress[j][:, j] @ wrench[j])
+        own_error = max(own_error, abs(want.max() / own.max() - 1.0))
+    assert own_error > 0.2
+    e = chain.corner_stress  # (j, p, k, load): p = A..D +y, A..D -y per face
+    for face in (0, 8):
+        a, b, c, d = (e[:, face + i] for i in range(4))
+        np.testing.assert_allclose(b[..., :2], a[..., :2], atol=1e-8 * np.abs(a).max())
+        np.testing.assert_allclose(b[..., 2], -a[..., 2], atol=1e-8 * np.abs(a).max())
+        np.testing.assert_allclose(d[..., 2], -c[..., 2], atol=1e-8 * np.abs(c).max())
+        np.testing.assert_allclose(
+            e[:, face + 4 : face + 8], -e[:, face : face + 4], atol=1e-8 * np.abs(e).max()
+        )

@@ -320,7 +320,8 @@ register(
         _run_chain,
         (_REFINEMENT,),
         seconds_per_point=10.0,
-        doc="whole-chain FEA under unit moments: each cell's rotation (the twist's chain "
-        "factors of the corrections)",
+        doc="whole-chain FEA under unit moments and unit notch wrenches: each cell's "
+        "rotation and every notch's corner stresses (the twist's chain factors and the "
+        "corner-stress tables of the corrections)",
     )
 )

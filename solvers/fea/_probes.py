@@ -98,6 +98,33 @@ def _edge_stress_sides(model: ElasticModel, u: np.ndarray, notch: int, inset: fl
     return 0.5 * (above + below)
 
 
+def hot_spot(
+    model: ElasticModel, u: np.ndarray, notch: int, width: float, sides: bool = True
+) -> np.ndarray:
+    """(P, L) MPa: the signed structural σ_zz on every corner edge of notch `notch` (both
+    faces, `_probes` order) for the L displacement columns of `u` (3N, L): read at the
+    `HOT_SPOT` fractions of the width `width` (mm) from each face and linearly extrapolated
+    to it. `sides`: on a cell face, the mean of the cells either side (`_edge_stress_sides`,
+    what `verify` reads); otherwise the cell above (a cell's own single-notch mesh)."""
+    tube = model.tube
+    assert isinstance(tube, HexMesh)
+    cols = np.asarray(u).reshape(len(u), -1)
+    near_far = []
+    for fraction in HOT_SPOT:
+        inset = fraction * width
+        if sides:
+            read = [
+                _edge_stress_sides(model, cols[:, k], notch, inset) for k in range(cols.shape[1])
+            ]
+        else:
+            probes = _probes(tube, notch, inset)
+            read = [_edge_stress(model, cols[:, k], probes) for k in range(cols.shape[1])]
+        near_far.append(np.column_stack(read))
+    near, far = near_far
+    lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
+    return near + lever * (near - far)
+
+
 def _corner_beams(pattern: str) -> tuple[str, ...]:
     """Beam of each distinct section corner (solvers.stress check-point order): A-D of the
     +y and the -y beam (bilateral), A-D of the spine (unilateral)."""

@@ -49,6 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.design import Design, DesignError
+from notchtube.solvers.fea._probes import hot_spot
 from notchtube.solvers.fea._tie import EVERY, tied_solve
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
@@ -121,7 +122,11 @@ class CoupledSolution:
 
 
 def solve_coupled(
-    model: ElasticModel, loads: np.ndarray, clamp_z: float = 0.0, free_z: float | None = None
+    model: ElasticModel,
+    loads: np.ndarray,
+    clamp_z: float = 0.0,
+    free_z: float | None = None,
+    nodal: np.ndarray | None = None,
 ) -> CoupledSolution:
     """Clamp every node of the plane z = `clamp_z`, tie every node of the plane z = `free_z`
     (default the model's distal end) rigidly to the reference point (0, 0, free_z) and apply
@@ -129,7 +134,8 @@ def solve_coupled(
 
     The tie is the exact multipoint constraint u_face = T q (`rigid_transformation`): the
     reduced stiffness is Pᵀ K P with P the sparse map from the kept dofs and q to all dofs,
-    factorised once by SuperLU (symmetric mode, as `elastic.solve_clamped`).
+    factorised once by SuperLU (symmetric mode, as `elastic.solve_clamped`). `nodal`
+    (3N, L): loads on the other nodes as well (N).
     """
     z = model.basis.doflocs[2]
     top = model.tube.length if free_z is None else float(free_z)
@@ -139,7 +145,7 @@ def solve_coupled(
         raise ValueError(f"no nodes in the planes z = {clamp_z:g} / {top:g} mm")
     reference = np.array([0.0, 0.0, top])
     fixed = (3 * clamped[:, None] + np.arange(3)).ravel()
-    u, rigid, nnz = tied_solve(model, fixed, tied, (0, 1, 2), EVERY, reference, loads)
+    u, rigid, nnz = tied_solve(model, fixed, tied, (0, 1, 2), EVERY, reference, loads, nodal)
     return CoupledSolution(generalised=rigid, displacement=u, reference=reference, factor_nnz=nnz)
 
 
@@ -712,12 +718,9 @@ def characterise_cell(
     compliance = 0.5 * (c + c.T)
     width = design.notches.widths[notch]
     u = solution.displacement
-    probes = [_probes(tube, 0, f * width) for f in (CORNER_INSET, *HOT_SPOT)]
-    inset, near, far = (
-        np.column_stack([_edge_stress(model, u[:, k], p) for k in range(6)]) for p in probes
-    )
-    lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
-    hot_spot = near + lever * (near - far)
+    probe = _probes(tube, 0, CORNER_INSET * width)
+    inset = np.column_stack([_edge_stress(model, u[:, k], probe) for k in range(6)])
+    corner = hot_spot(model, u, 0, width, sides=False)
     beams = _corner_beams(tube.sections[0].pattern)
     count = len(beams)
     labels = tuple(
@@ -726,7 +729,7 @@ def characterise_cell(
     )
     part = tube.parts[tube.notch_part(0)]
     z_face = np.where(np.arange(2 * count) < count, part.z0, part.z1)
-    points = np.column_stack([probes[0].xy, z_face])
+    points = np.column_stack([probe.xy, z_face])
     mid_labels, mid_cells, mid_ref = _midplane_probes(tube, 0)
     mid_stress = np.stack(
         [stress(model, gradients(model, u[:, k], mid_cells, mid_ref)) for k in range(6)], axis=1
@@ -747,7 +750,7 @@ def characterise_cell(
         analytic=analytic_notch(design, notch),
         corner_labels=labels,
         corner_points=points,
-        corner_normal=hot_spot,
+        corner_normal=corner,
         corner_inset=inset,
         midplane_labels=tuple(mid_labels),
         midplane_points=mid_points,
@@ -824,16 +827,34 @@ def chain_cells(design: Design, notches: int, ends: str = "chain") -> list[str]:
     return kinds
 
 
+CHAIN_STRESS_LOADS = ("F_y", "M_x", "M_z")
+"""Load components of the whole chains' corner stresses: the transverse load's force, its
+transverse moment and torque (the stress check's load case, `verify` case (b))."""
+
+
 def chain_turns(
-    design: Design, notches: int, refinement: int | Divisions, kinds: list[str]
-) -> tuple[tuple[float, ...], np.ndarray]:
-    """(planes mm, turns (K + 1, 2) rad): the K most proximal notches as `notchtube fea`
-    models them (`build_mesh`, clamped at the segment base) under a unit moment M_y and a
-    unit torque M_z (1 N·mm each), and the rigid-fit rotations [θ_y, θ_z] of the grid
-    planes nearest to the boundaries of the cells `kinds` (ring mid-planes; the clamp and
-    the tip face for a base / tip cell). With a tip cell last the tip face is tied rigidly
-    to its axis point, where the moments act (the gripper); otherwise a rigid-body-like
-    body load on the distal half of the last ring. See `chain_check`."""
+    design: Design,
+    notches: int,
+    refinement: int | Divisions,
+    kinds: list[str],
+    stress: bool = False,
+) -> tuple[tuple[float, ...], np.ndarray, np.ndarray | None]:
+    """(planes mm, turns (K + 1, 2) rad, corner stress or None): the K most proximal notches
+    as `notchtube fea` models them (`build_mesh`, clamped at the segment base) under a unit
+    moment M_y and a unit torque M_z (1 N·mm each), and the rigid-fit rotations [θ_y, θ_z]
+    of the grid planes nearest to the boundaries of the cells `kinds` (ring mid-planes; the
+    clamp and the tip face for a base / tip cell). With a tip cell last the tip face is tied
+    rigidly to its axis point, where the moments act (the gripper); otherwise a
+    rigid-body-like body load on the distal half of the last ring. See `chain_check`.
+
+    `stress` (tip cell last only): also the corner stresses E (K, P, K, 3), MPa per N or
+    N·mm: the signed structural σ_zz (`hot_spot`, as `verify` reads it) on corner edge p of
+    notch j per unit wrench `CHAIN_STRESS_LOADS` carried by notch k, that wrench taken about
+    notch k's middle on the axis. Measured as `verify` loads a segment: the ring after notch
+    k < K - 1 carries a unit wrench as a rigid-body-like body load and the tip tie the last
+    (each a load case on the one factorisation); a wrench at ring k passes through notches
+    0..k, so notch k's own share is the difference of the rings k and k - 1. For any wrenches
+    W_k carried by the notches, σ_j = Σ_k E[j, :, k] W_k (linear elasticity)."""
     from notchtube.solvers.fea.elastic import Wrench, body_load, clamped_dofs, solve_clamped
 
     n, material = design.notches, design.material
@@ -843,15 +864,33 @@ def chain_turns(
     for j in range(notches):
         bounds.append(n.notch_starts[j] + n.widths[j] + ring_halves(design, j, kinds[j])[1])
     planes = [int(np.argmin(np.abs(tube.z - b))) for b in bounds]
-    moments = np.zeros((6, 2))
-    moments[4, 0] = moments[5, 1] = 1.0
-    if kinds[-1] == "tip":
-        u = solve_coupled(model, moments).displacement
+    tied = kinds[-1] == "tip"
+    if stress and not tied:
+        raise ValueError("chain_turns: corner stresses need the tip cell last (the tie)")
+    zero = np.zeros(3)
+    if tied:
+        top = np.array([0.0, 0.0, tube.length])
+        # columns: M_y, M_z at the tie, then (stress) unit F_y, M_x, M_z about the tip point
+        # on each ring k (the tie for the last)
+        cases = 2 + (3 * notches if stress else 0)
+        moments = np.zeros((6, cases))
+        nodal = np.zeros((model.dofs, cases))
+        moments[4, 0] = moments[5, 1] = 1.0
+        unit = np.zeros((3, 6))
+        unit[0, 1] = unit[1, 3] = unit[2, 5] = 1.0  # F_y, M_x, M_z
+        for k in range(notches if stress else 0):
+            for c, w in enumerate(unit):
+                col = 2 + 3 * k + c
+                if k == notches - 1:
+                    moments[:, col] = w
+                else:
+                    ring = tube.part_cells(tube.notch_part(k, "ring"))
+                    nodal[:, col] = body_load(model, ring, Wrench(w[:3], w[3:], top))
+        u = solve_coupled(model, moments, nodal=nodal).displacement
     else:
         ring = tube.part_cells(tube.notch_part(notches - 1, "ring"))
         loaded = ring[tube.z[tube.cells[2][ring]] >= tube.z[planes[-1]] - 1e-9]
         point = np.array([0.0, 0.0, tube.z[planes[-1]]])
-        zero = np.zeros(3)
         loads = np.column_stack(
             [body_load(model, loaded, Wrench(zero, axis, point)) for axis in np.eye(3)[1:]]
         )
@@ -862,14 +901,26 @@ def chain_turns(
             for i, k in enumerate(planes)
         ]
     )
-    return tuple(float(tube.z[k]) for k in planes), turns
+    corner = None
+    if stress:
+        # S[j, p, k, c]: notch j's corner p under unit load c at ring k (about the tip)
+        ring_cases = np.stack(
+            [hot_spot(model, u[:, 2:], j, n.widths[j]) for j in range(notches)]
+        ).reshape(notches, -1, notches, 3)
+        corner = np.diff(ring_cases, axis=2, prepend=0.0)  # notch k's own share
+        middle = np.array(n.notch_starts[:notches]) + 0.5 * np.array(n.widths[:notches])
+        # about notch k's middle: M_x,tip = M_x,k + (z_tip - z_k) F_y
+        corner[..., 0] += corner[..., 1] * (tube.length - middle)[None, None, :]
+    return tuple(float(tube.z[k]) for k in planes), turns, corner
 
 
 @dataclass(frozen=True)
 class ChainTurns:
     """The whole chain of a design (base, interior and tip cells) under unit moments:
-    per-cell FE rotations between the cells' boundary planes (`chain_turns`), the campaign
-    of the twist's chain factors (scripts/build_corrections.py, task `fea-chain`)."""
+    per-cell FE rotations between the cells' boundary planes, and every notch's corner
+    stresses per unit wrench of each notch (`chain_turns`): the campaign of the twist's
+    chain factors and of the corner-stress tables (scripts/build_corrections.py, task
+    `fea-chain`)."""
 
     notches: int
     refinement: int | Divisions
@@ -879,6 +930,10 @@ class ChainTurns:
     """(K,) rad per N·mm, θ_y of each cell under M_y."""
     twist: np.ndarray
     """(K,) rad per N·mm, θ_z of each cell under M_z."""
+    corner_stress: np.ndarray
+    """(K, P, K, 3) MPa per N or N·mm: E[j, p, k] the signed structural σ_zz on corner edge
+    p of notch j (`verify`'s corner order, the proximal face's then the distal face's) per
+    unit wrench `CHAIN_STRESS_LOADS` carried by notch k about its middle (`chain_turns`)."""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON keys with units."""
@@ -888,17 +943,23 @@ class ChainTurns:
             "planes_mm": list(self.planes),
             "bend_rad_per_nmm": self.bend.tolist(),
             "twist_rad_per_nmm": self.twist.tolist(),
+            "stress_loads": list(CHAIN_STRESS_LOADS),
+            "corner_stress_mpa_per_load": self.corner_stress.tolist(),
         }
 
 
 def whole_chain(design: Design, refinement: int | Divisions = CELL_REFINEMENT) -> ChainTurns:
-    """`chain_turns` of every notch of `design` with base, interior and tip cells."""
+    """`chain_turns` of every notch of `design` with base, interior and tip cells, with the
+    corner stresses under the transverse tip loads."""
     count = design.notches.count
     if count < 2:
         raise DesignError("notches.count", f"{count} is out of range: a chain needs >= 2")
-    planes, turns = chain_turns(design, count, refinement, chain_cells(design, count))
+    planes, turns, corner = chain_turns(
+        design, count, refinement, chain_cells(design, count), stress=True
+    )
+    assert corner is not None
     cells = np.diff(turns, axis=0)
-    return ChainTurns(count, refinement, planes, cells[:, 0], cells[:, 1])
+    return ChainTurns(count, refinement, planes, cells[:, 0], cells[:, 1], corner)
 
 
 def chain_check(
@@ -922,7 +983,7 @@ def chain_check(
     cells' C[4, 4], C[5, 5] (plus the base tube's, beam theory, without a base cell).
     """
     kinds = chain_cells(design, notches, ends)
-    planes, turns = chain_turns(design, notches, refinement, kinds)
+    planes, turns, _ = chain_turns(design, notches, refinement, kinds)
     if cells is None:
         cells = [characterise_cell(design, j, refinement, kinds[j]) for j in range(notches)]
     if [c.ends for c in cells] != kinds or [c.notch for c in cells] != list(range(notches)):

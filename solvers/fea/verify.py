@@ -45,6 +45,7 @@ from notchtube.solvers.fea._probes import (
     _notch_rotations,
     _Probes,
     _probes,
+    hot_spot,
 )
 from notchtube.solvers.fea._results import (
     CornerStress,
@@ -165,11 +166,8 @@ def _corner_stresses(
     tube = hex_tube(model)
     width = design.notches.widths[j]
     inset = _probes(tube, j, CORNER_INSET * width)
-    edge_inset, edge_near, edge_far = (
-        _edge_stress_sides(model, u, j, f * width) for f in (CORNER_INSET, *HOT_SPOT)
-    )
-    lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
-    hot_spot = np.abs(edge_near + lever * (edge_near - edge_far))
+    edge_inset = _edge_stress_sides(model, u, j, CORNER_INSET * width)
+    hot = np.abs(hot_spot(model, u, j, width)[:, 0])
     inset_vm = section_stress(design, analytic.pose, j, inset.xy, inset.along).von_mises
     response = analytic.response
     beams = _corner_beams(tube.sections[j].pattern)
@@ -185,7 +183,7 @@ def _corner_stresses(
             analytic=float(face_vm[i]),
             analytic_normal=float(face_normal[i]),
             analytic_inset=float(inset_vm[i]),
-            fea=float(hot_spot[i]),
+            fea=float(hot[i]),
             fea_inset=float(abs(edge_inset[i])),
             paper=float(face_paper[i]),
             bound=float(face_vm[i]) * analytic.stress_knock_down,

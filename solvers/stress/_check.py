@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from notchtube.solvers.bending import segment_model, solve
 from notchtube.solvers.design import Design
+from notchtube.solvers.stress._field import corner_normal
 from notchtube.solvers.stress._messages import LIMIT_TOLERANCE, check_messages
 from notchtube.solvers.stress._poses import POSES_PER_BRANCH
 from notchtube.solvers.stress._segment import FACES, Segment, segment
@@ -287,6 +288,20 @@ def _governing(seg: Segment, run: Sweep, p: int, j: int, f: int, q: int) -> Gove
     moment = float(run.field.moment[p, j, f])
     label = seg.labels[q]
     tension = float(run.tensions[p])
+    torsion_part = torque * seg.coefficients[0][j, f, q]
+    bending_part = moment * seg.coefficients[1][j, f, q]
+    if seg.corner_influence is not None and seg.corner_points[q]:  # FE chains' corners
+        fld = run.field
+        normal, twist = corner_normal(
+            seg,
+            fld.torque[p : p + 1],
+            fld.moment[p : p + 1],
+            fld.mid_torque[p : p + 1],
+            fld.mid_moment[p : p + 1],
+            seg.design.load.transverse_tip_force,
+        )
+        torsion_part = twist[0, j, f, q]
+        bending_part = normal[0, j, f, q] - torsion_part
     return Governing(
         notch=j + 1,
         corner=seg.labels[corner],
@@ -299,8 +314,8 @@ def _governing(seg: Segment, run: Sweep, p: int, j: int, f: int, q: int) -> Gove
         von_mises=float(stress.von_mises[p, j, f, q]),
         utilisation=float(run.utilisation[p, j, f, q]),
         normal_stress=float(stress.normal[p, j, f, q]),
-        torsion_normal_stress=float(torque * seg.coefficients[0][j, f, q]),
-        bending_normal_stress=float(moment * seg.coefficients[1][j, f, q]),
+        torsion_normal_stress=float(torsion_part),
+        bending_normal_stress=float(bending_part),
         shear_stress=float(stress.shear[p, j, f, q]),
         torsion=torque,
         transverse_moment=moment,

@@ -89,6 +89,48 @@ def stress_at(
     return Stress(normal, shear, np.sqrt(normal**2 + 3.0 * shear**2))
 
 
+def corner_normal(
+    seg: Segment,
+    torque: np.ndarray,
+    moment: np.ndarray,
+    mid_torque: np.ndarray,
+    mid_moment: np.ndarray,
+    force: float,
+    points: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(σ_z, its torsion part), each (P, N, 2, Q) MPa, at the check points (0 off the corner
+    edges) from the whole FE chains' corner stresses (`Segment.corner_influence`, "chains"
+    stress model): each notch's torque and M_x at its faces (P, N, 2) and at its middle
+    (P, N) N·mm, and the force F N. Linear elasticity superposes the wrenches of all
+    notches: a notch's corners carry its neighbours' through the rings between them."""
+    assert seg.corner_influence is not None
+    c_f, c_m, c_t, o_m, o_t = seg.corner_influence
+    if points is not None:
+        c_f, c_m, c_t = c_f[..., points], c_m[..., points], c_t[..., points]
+        o_m, o_t = o_m[..., points], o_t[..., points]
+    twist = torque[..., None] * c_t + np.einsum("pk,jkfq->pjfq", mid_torque, o_t)
+    bend = force * c_f + moment[..., None] * c_m + np.einsum("pk,jkfq->pjfq", mid_moment, o_m)
+    return bend + twist, twist
+
+
+def _chain_corners(
+    seg: Segment,
+    stress: Stress,
+    loads: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    force: float,
+    points: np.ndarray | None,
+) -> Stress:
+    """`stress` with σ_z at the corner edges from `corner_normal` (uniaxial there: the edge is
+    traction-free, σ_vm = |σ_z|); `loads` its torque, moment, mid torque, mid moment."""
+    normal, _ = corner_normal(seg, *loads, force, points)
+    on = seg.corner_points if points is None else seg.corner_points[points]
+    return Stress(
+        np.where(on, normal, stress.normal),
+        np.where(on, 0.0, stress.shear),
+        np.where(on, np.abs(normal), stress.von_mises),
+    )
+
+
 class Field(NamedTuple):
     """Load effects of the transverse tip force for poses (P, N)."""
 
@@ -125,6 +167,9 @@ def load_field(
     stress = stress_at(torque[..., None], moment[..., None], force, coef)
     youngs = seg.design.material.youngs_modulus
     arm = lev.mid_lateral + seg.lever_offset
+    if seg.corner_influence is not None:
+        loads = (torque, moment, force * arm, force * lev.mid_axial)
+        stress = _chain_corners(seg, stress, loads, force, points)
     compliance = lev.mid_axial**2 * seg.transverse_length / (youngs * seg.i_transverse)
     compliance = compliance + arm * notch_twist(seg, arm)  # T = arm F; Castigliano
     deflection = force * (compliance.sum(axis=1) + seg.shear_compliance.sum())
@@ -188,12 +233,30 @@ def section_stress(
         )
     if corr.correction != "none":  # FEA ratios, linear between the faces (§13)
         r_t, r_m = corr.stress_torsion[j], corr.stress_bending[j]
+        if seg.corner_influence is not None:  # scaled to the FE chains' corners per face
+            r_t = r_m = _chain_face_ratio(seg, lev, j, force)
         coef = coef._replace(
             warp=coef.warp * (r_t[0] + weight * (r_t[1] - r_t[0])),
             bend=coef.bend * (r_m[0] + weight * (r_m[1] - r_m[0])),
         )
     stress = stress_at(torque, moment, force, coef)
     return PointStress(stress.von_mises, stress.von_mises / design.allowable_stress)
+
+
+def _chain_face_ratio(seg: Segment, lev: Levers, j: int, force: float) -> np.ndarray:
+    """(2,) the largest |σ_z| over notch j's corners from the FE chains over the analytic
+    one's, per face, in the pose of `lev` (one pose): what scales `section_stress`'s field
+    so that its corners are the check's."""
+    torque = force * (lev.lateral[0, j] + seg.lever_offset[j])
+    moment = force * lev.axial[0, j]
+    warp, bend = seg.coefficients[0][j], seg.coefficients[1][j]
+    analytic = np.abs(torque[:, None] * warp + moment[:, None] * bend)[:, seg.corner_points]
+    arm = lev.mid_lateral + seg.lever_offset
+    faces = (force * (lev.lateral + seg.lever_offset[:, None]), force * lev.axial)
+    chain, _ = corner_normal(seg, *faces, force * arm, force * lev.mid_axial, force)
+    fe = np.abs(chain[0, j][:, seg.corner_points])
+    top = analytic.max(axis=1)
+    return np.where(top > 0.0, fe.max(axis=1) / np.where(top > 0.0, top, 1.0), 1.0)
 
 
 @dataclass(frozen=True)

@@ -61,6 +61,19 @@ class Segment:
     """The uncut tube pieces' compliance is part of the tip deflection (FEA correction)."""
     coefficients: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     """warp (N, 2, Q) with the face signs, bend, shear_t, shear_v (N, 1, Q), collinear (N, 1, 1)."""
+    corner_scales: np.ndarray
+    """(N, 3) the analytic scales of the corner stress per unit load [F_y, M_x, T]: s_M and
+    s_T the largest |bend| and |warp| over the notch's corners (MPa per N·mm), s_F = s_M h
+    (MPa per N). The FE chains' corner stresses are tabulated over them (§13.4)."""
+    corner_influence: tuple[np.ndarray, ...] | None
+    """With the "chains" stress model, σ_z at the corner check points (0 elsewhere) per unit
+    load, this module's signs (M_x = r_z F, T = r_x F about the shear centre): (force
+    (N, 2, Q) MPa/N, own moment, own torque (N, 2, Q), others' moment, others' torque
+    (N, N, 2, Q) MPa/(N·mm)): σ_jfq = F c_F + M_jf c_M + T_jf c_T + Σ_k≠j (c_Mk M_k + c_Tk T_k)
+    with notch j's own wrench at face f (as `verify` loads the FE: the face's wrench through
+    the notch) and the other notches' at their middles (`corner_normal`). None otherwise."""
+    corner_points: np.ndarray
+    """(Q,) bool: the check points on a corner edge."""
     primary: np.ndarray
     """Indices of the check points that are not exact mirror images of others (the -y beam
     of a bilateral notch mirrors the +y beam: A' = -A at each face)."""
@@ -146,6 +159,55 @@ def _tension_nodes(
     return angle, load, unload
 
 
+def corner_scales(
+    warp: np.ndarray, bend: np.ndarray, widths: np.ndarray, corner: np.ndarray
+) -> np.ndarray:
+    """(N, 3) [s_F MPa/N, s_M, s_T MPa/(N·mm)]: the analytic corner-stress scales of each notch
+    from its coefficients warp and bend (N, F, Q) at the check points (`corner` (Q,) the
+    corner edges): s_M, s_T the largest |bend|, |warp| over the corners, s_F = s_M h."""
+    s_m = np.abs(bend[..., corner]).max(axis=(1, 2))
+    s_t = np.abs(warp[..., corner]).max(axis=(1, 2))
+    return np.column_stack([s_m * widths, s_m, s_t])
+
+
+EDGE_OF_CORNER = {"A": (0, 1.0), "B": (0, -1.0), "C": (1, 1.0), "D": (1, -1.0)}
+"""Corner -> (edge of `corrections.CORNER_EDGES`: 0 outer A, 1 inner C; the sign of the
+torque's share, the x -> -x mirror image)."""
+
+
+def _corner_influence(
+    unit: np.ndarray | None,
+    scales: np.ndarray,
+    widths: np.ndarray,
+    labels: tuple[str, ...],
+    beams: tuple[str, ...],
+    corner: np.ndarray,
+) -> tuple[np.ndarray, ...] | None:
+    """`Segment.corner_influence` from the corrections' ê (N, N, 2, 2, 3) [j, k, face, edge,
+    load F_y, M_x, M_z in FE signs about notch k's middle, over notch j's `scales`]: each
+    corner check point takes its edge's values, the torque's with the x-mirror sign, all
+    with the y-mirror sign of its beam; the FE's M_x is minus this module's (`verify`
+    loads -M_x). Notch j's own wrench is taken at each face: its M_x about the middle is
+    the face's plus F (z_face - z_middle), which joins the force's coefficient."""
+    if unit is None:
+        return None
+    count, q = len(unit), len(labels)
+    phys = np.zeros((count, count, 2, q, 3))
+    physical = unit * scales[:, None, None, None, :]
+    for i in np.flatnonzero(corner):
+        edge, x_sign = EDGE_OF_CORNER[labels[i]]
+        y_sign = 1.0 if beams[i] == "+y" else -1.0
+        phys[:, :, :, i] = y_sign * physical[:, :, :, edge] * np.array([1.0, -1.0, x_sign])
+    own = np.arange(count)
+    moment_own = phys[own, own, :, :, 1]  # (N, 2, Q)
+    torque_own = phys[own, own, :, :, 2]
+    others = phys.copy()
+    others[own, own] = 0.0
+    shift = FACE_SIGN[None, :, None] * 0.5 * widths[:, None, None]  # z_face - z_middle
+    force = phys[..., 0].sum(axis=1) + moment_own * shift
+    return force, moment_own, torque_own, others[..., 1], others[..., 2]
+
+
 def _build_segment(design: Design) -> Segment:
     model = segment_model(design)
     material = design.material
@@ -192,6 +254,7 @@ def _build_segment(design: Design) -> Segment:
     bend = np.repeat(coef[1][:, None, :], 2, axis=1)
     shear_t = coef[2][:, None, :]
     shear_v = coef[3][:, None, :]
+    scales = corner_scales(warp, bend, model.widths, corner)
     if corr.correction != "none":
         warp = warp * np.where(corner, corr.stress_torsion[:, :, None], 1.0)
         bend = bend * np.where(corner, corr.stress_bending[:, :, None], 1.0)
@@ -218,6 +281,11 @@ def _build_segment(design: Design) -> Segment:
         twist_coupling=0.25 * np.minimum(warping[:-1], warping[1:]),
         rings_elastic=corr.rings_elastic,
         coefficients=(warp, bend, shear_t, shear_v, collinear[:, None, None].astype(float)),
+        corner_scales=scales,
+        corner_influence=_corner_influence(
+            corr.corner_stress, scales, model.widths, labels, beams, corner
+        ),
+        corner_points=corner,
         primary=np.array([0, 1, 2, 3, 8, 9]) if bilateral else np.arange(len(labels)),
         labels=labels,
         beams=beams,
