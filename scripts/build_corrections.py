@@ -515,11 +515,17 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
 def cell_groups(design: Any) -> dict[str, float]:
     """The table axes' groups of a uniform design's first notch (t/r_o, cut, h/r_o, u/r_o:
     `corrections`' own, so a table row sits where the model reads it)."""
-    from notchtube.solvers.bending import segment_model
-    from notchtube.solvers.corrections import AXES
+    from notchtube.solvers.corrections import cut_parameter
+    from notchtube.solvers.sections import section_for
 
-    groups = segment_model(design).correction.groups[0]
-    return {a: float(v) for a, v in zip(AXES, groups, strict=True)}
+    s = section_for(design, design.notches.depths[0])
+    r_o = s.outer_radius
+    return {
+        "wall": (r_o - s.inner_radius) / r_o,
+        "cut": cut_parameter(s),
+        "width": design.notches.widths[0] / r_o,
+        "ring": design.notches.spacings[0] / r_o,
+    }
 
 
 CORNER_COLUMN = "out.corner_stress_mpa_per_load"
@@ -541,7 +547,8 @@ def corner_tables() -> tuple[dict[str, Any], dict[str, Any]]:
         corner_names,
     )
     from notchtube.solvers.fea.cell import CHAIN_STRESS_LOADS
-    from notchtube.solvers.stress import segment
+    from notchtube.solvers.sections import section_for
+    from notchtube.solvers.stress._segment import notch_corner_scales
 
     assert CHAIN_STRESS_LOADS == ("F_y", "M_x", "M_z") and CORNER_LOADS == ("F", "M", "T")
     fam = CHAIN_FAMILY
@@ -563,13 +570,13 @@ def corner_tables() -> tuple[dict[str, Any], dict[str, Any]]:
             if r["error"] or not r[CORNER_COLUMN]:
                 continue
             d = _design(fam, r).with_values(
-                {
-                    "notches.count": count,
-                    "notches.stop_gap": CHAIN_STOP_GAP,
-                    "model.correction": "none",
-                }
+                {"notches.count": count, "notches.stop_gap": CHAIN_STOP_GAP}
             )
-            scale = segment(d).corner_scales[0]
+            m = d.material
+            section = section_for(d, d.notches.depths[0])
+            scale = notch_corner_scales(
+                section, d.notches.widths[0], m.youngs_modulus, m.shear_modulus
+            )
             stress = np.array(json.loads(r[CORNER_COLUMN]))  # (K, P, K, 3)
             per_face = stress.shape[1] // len(CORNER_FACES)
             unit = np.stack(

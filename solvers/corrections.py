@@ -160,7 +160,11 @@ four rings over the whole range, where a cubic would be one polynomial through l
 changes by a factor 10 between u/r_o 0.1 and 0.6 (and overshoots beyond)."""
 
 
-INTERPOLATION = {"tables": AXIS_NODES, "chain": CHAIN_NODES}
+CORNER_NODES = dict(AXIS_NODES)
+"""The corner-stress tables' interpolation (`corner_influence`)."""
+
+
+INTERPOLATION = {"tables": AXIS_NODES, "chain": CHAIN_NODES, "corners": CORNER_NODES}
 """The interpolation a corrections file must have been built for (JSON "interpolation")."""
 
 
@@ -331,7 +335,7 @@ def load_corrections(path: str | None = None) -> Corrections:
                 f"corner-stress table {fam}/{count}",
                 body,
                 corner_names(int(count)),
-                CHAIN_NODES,
+                CORNER_NODES,
             )
             for count, body in counts.items()
         }

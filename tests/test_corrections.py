@@ -13,7 +13,7 @@ from notchtube.solvers.bending import segment_model, solve
 from notchtube.solvers.corrections import Table, load_corrections
 from notchtube.solvers.design import Design
 from notchtube.solvers.fea.cell import characterise_cell, lateral_shear, ring_halves
-from notchtube.solvers.stress import branch_angles, check, load_response
+from notchtube.solvers.stress import branch_angles, check, load_response, section_stress
 from notchtube.solvers.stress._segment import segment
 
 HELD_OUT = {
@@ -160,48 +160,63 @@ def test_corrected_branch_poses_equal_the_bending_solver(branch: str) -> None:
         np.testing.assert_allclose(pose[0], state.angles[0], atol=2e-6)
 
 
-def test_corner_stress_is_the_like_with_like_sigma_z_and_the_knock_down_its_fe_bound() -> None:
-    """Stress model "bound" (§13.4): at the corners σ_vm = |σ_z| of the paper's model (no
-    corner shear: the corner edge is traction-free), and the check's knock-down is the
-    largest FE / σ_z of the held-out multi-notch FEA inside the stress domain: the two
-    designs of the campaign and the 20 random ones of `notchtube validate` (§13.8), which
-    raised it from 1.61 to 1.93."""
+def test_corner_stress_is_the_fe_chains_sigma_z_and_the_knock_down_its_held_out_error() -> None:
+    """Stress model "chains" (§13.4): at the corners σ_vm = |σ_z| (no corner shear: the
+    corner edge is traction-free), σ_z from the whole FE chains' corner stresses of every
+    notch's wrench; the check's knock-down is the largest FE / model - 1 of the held-out
+    multi-notch FEA inside the stress domain: notches 1-2 of the campaign's designs and
+    every notch of the 20 random ones of `notchtube validate` (§13.8)."""
     data = load_corrections().raw
-    assert data["stress_model"] == "bound"
+    assert data["stress_model"] == "chains"
     validation = data["validation"]["stress"]
+    assert validation["stress_model"] == "chains"
     held = validation["held_out"]
-    inside = [v for v in held.values() if v["inside_stress_domain"]]
     assert {"d1", "stock-2.0"} <= {k for k, v in held.items() if v["inside_stress_domain"]}
-    first = max(r["fea_mpa"] / r["paper_sigma_z_mpa"] for v in inside for r in v["notches"])
+    inside = [
+        r["error"]
+        for v in held.values()
+        if v["inside_stress_domain"]
+        for r in v["notches"]
+        if r["notch"] <= 2
+    ]
+    assert validation["worst_inside"] <= validation["tolerance"]
     random = validation["held_out_random"]["designs"]
     assert len(random) >= 20
     ratios = [r for row in random for r in row["stress_ratio"]]
-    bound = max(first, *ratios)
-    assert data["band"]["stress"] == pytest.approx(bound - 1.0, abs=1e-3)
-    assert validation["paper_bound_before_random"] == pytest.approx(first - 1.0, abs=1e-3)
+    band = max(0.0, *inside, *(r - 1.0 for r in ratios))
+    assert data["band"]["stress"] == pytest.approx(band, abs=1e-3)
+    assert 0.0 < data["band"]["stress"] < 0.3  # against 0.93 with the analytic σ_z
     assert re.search(rf"\+v{len(random)}-\d{{4}}-\d\d-\d\d$", data["version"]), data["version"]
-    # the FEA is above the analytic σ_z at D1's governing corner: the bound is needed
+    # the analytic σ_z was 25 % low at D1's governing corner; the chains' is within 10 %
     d1_first = held["d1"]["notches"][0]
-    assert 1.1 < d1_first["fea_mpa"] / d1_first["paper_sigma_z_mpa"] <= bound
+    assert d1_first["fea_mpa"] / d1_first["paper_sigma_z_mpa"] > 1.2
+    assert abs(d1_first["error"]) < 0.1
     d1 = Design.preset("default")
     state = solve(d1, 2.0)
     fea = load_response(d1, state.angles)
     paper = load_response(d1.with_values({"model.correction": "none"}), state.angles)
-    np.testing.assert_allclose(fea.normal_stress, paper.normal_stress, rtol=1e-12)
     corners = slice(0, 8)
     np.testing.assert_allclose(
-        fea.von_mises[:, :, corners], np.abs(paper.normal_stress[:, :, corners]), rtol=1e-12
+        fea.von_mises[:, :, corners], np.abs(fea.normal_stress[:, :, corners]), rtol=1e-12
     )
     assert np.all(paper.von_mises[:, :, corners] > np.abs(paper.normal_stress[:, :, corners]))
+    # the chains' corners differ from the analytic σ_z, and from notch to notch differently
+    ratio = fea.normal_stress[:, :, corners].max(axis=(1, 2)) / paper.normal_stress[
+        :, :, corners
+    ].max(axis=(1, 2))
+    assert np.ptp(ratio) > 0.1, ratio
     result = check(d1)
     stress = next(c for c in result.criteria if c.name == "stress utilisation")
     assert stress.value == pytest.approx(result.utilisation * (1.0 + data["band"]["stress"]))
-    assert any("FE-measured bound" in m for m in result.messages)
+    assert any("corner σ_z from FE whole chains" in m for m in result.messages)
+    g = result.governing
+    assert g.normal_stress == pytest.approx(g.torsion_normal_stress + g.bending_normal_stress)
 
 
-def test_short_notches_on_short_rings_are_outside_the_stress_bound() -> None:
-    """The optimised preset (h/b 0.56, u/r_o 0.13): its FEA corner stress is several times
-    the analytic σ_z, so the model does not grant it a pass."""
+def test_short_notches_on_short_rings_are_outside_the_stress_domain() -> None:
+    """The paper's optimum (h/b 0.56, u/r_o 0.13): its FEA corner stress is several times
+    the analytic σ_z, outside the domain where the corner stresses were validated, so the
+    model does not grant it a pass."""
     held = load_corrections().raw["validation"]["stress"]["held_out"]["optimised"]
     assert not held["inside_stress_domain"]
     first = held["notches"][0]
@@ -209,7 +224,7 @@ def test_short_notches_on_short_rings_are_outside_the_stress_bound() -> None:
     opt = Design.preset("paper-optimised")
     corr = segment_model(opt).correction
     assert not corr.valid
-    assert any("outside the range of the FE-measured stress bound" in m for m in corr.messages)
+    assert any("outside the range of the FE chains' corner stresses" in m for m in corr.messages)
     assert not check(opt).passes
     assert check(opt.with_values({"model.correction": "none"})).passes  # the paper's verdict
 
@@ -276,7 +291,13 @@ def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> N
     # short notches between long ones: the smaller side bounds the ring's coupling, so no
     # notch twists backwards under its own torque (a mean of both sides would)
     mixed = segment(
-        Design.preset("optimised").with_values({"notches.width": [0.125, 2.5, 0.125, 2.5, 0.125]})
+        Design.preset("optimised").with_values(
+            {
+                "notches.count": 5,
+                "notches.spacing": 2.505,
+                "notches.width": [0.125, 2.5, 0.125, 2.5, 0.125],
+            }
+        )
     )
     flex = notch_twist(mixed, np.eye(5))
     assert np.all(np.diag(flex) > 0.0) and np.linalg.eigvalsh(flex).min() > 0.0
@@ -494,3 +515,21 @@ def test_model_corners_from_an_exact_chain_table_match_verify(monkeypatch, index
         for cache in caches:
             cache.clear()
     assert np.all(np.abs(ratio - 1.0) < 0.08), ratio
+
+
+def test_section_stress_corners_are_the_checks_under_the_fe_chains() -> None:
+    """The review colouring (`section_stress`) scales the analytic field at each face to the
+    FE chains' corners: at the check points of both faces of every notch its largest
+    corner stress is the load response's (the check's), in another pose too."""
+    from notchtube.solvers.stress._torsion import check_points
+
+    design = Design.default()
+    sections = segment_model(design).sections
+    for tension in (0.5, 2.0):
+        state = solve(design, tension)
+        response = load_response(design, state.angles)
+        for j in range(design.notches.count):
+            points = check_points(sections[j])[0][:8]
+            for face, along in ((0, -1.0), (1, 1.0)):
+                vm = section_stress(design, state, j, points, along).von_mises
+                assert vm.max() == pytest.approx(response.von_mises[j, face, :8].max(), rel=1e-9)

@@ -50,7 +50,8 @@ def test_check_preset_reports_the_verdict(preset, correction, passes: bool, caps
     if preset == "default" and correction == "none":  # paper: 142 % of first yield (§7.8)
         assert result["utilisation"] == pytest.approx(1.42, rel=0.03)
     if correction is None:  # the corrected model says which model and its knock-down
-        assert "model: FEA-corrected" in out and "FE-measured bound" in out
+        assert "model: FEA-corrected" in out and "corner σ_z from FE whole chains" in out
+        assert "knock-down" in out
     assert ("PASS" if passes else "FAIL") in out
 
 

@@ -17,6 +17,8 @@ from notchtube.solvers.fea import (
     verify,
 )
 from notchtube.solvers.fea.elastic import assemble, face_fit
+from notchtube.solvers.fea.verify import _governing_state
+from notchtube.solvers.stress import check, load_response
 from skfem import Basis, ElementHex2, ElementVector, asm
 from skfem.models.elasticity import lame_parameters, linear_elasticity
 
@@ -128,25 +130,29 @@ def test_d1_notch_rotation(d1_default) -> None:
 def test_d1_governing_corner_stress(d1_default) -> None:
     """The stress check governs at notch 1, corner B of the +y beam, proximal face. The FE
     structural stress there (the corner-edge stress at h/4 and h/2, extrapolated to the face)
-    is 10-20 % above the analytic von Mises (1.19 at the default refinement, 1.13-1.14 at
-    Divisions(2, 6, 6) and at level 3): the guided-beam model splits the torque's end moments equally
-    between the two faces, but the stiff base tube attracts more of them than the elastic
-    ring on the other side. So the analytic check is mildly unconservative at its governing
-    corner; the issue's 15 % holds at the converged mesh, not reliably at the default one,
-    hence the band. The faces next to elastic rings carry less than the analytic value."""
+    is 25 % above the paper's analytic σ_z: the guided-beam model splits the torque's end
+    moments equally between the two faces, but the stiff base tube attracts more of them
+    than the elastic ring on the other side. The corrected model's σ_z (from whole FE chains,
+    which see the base) is 6 % above the FE there, and the faces next to elastic rings,
+    which carry less than the analytic value, within 16 %."""
     result, _ = d1_default
     g = result.governing
     first = result.comparisons[g.notch - 1]
     corner = first.governing
+    assert (g.notch, corner.corner, corner.beam, corner.face) == (1, "B", "+y", "proximal")
     assert (corner.corner, corner.beam, corner.face) == (g.corner, g.beam, g.face)
     assert corner.analytic == pytest.approx(g.von_mises, rel=0.01)
-    assert 1.05 < corner.fea / corner.analytic < 1.25
-    # just inside the face the FE stays high while the beam model's moment drops linearly
-    assert corner.fea_inset > corner.analytic_inset
+    assert 0.9 < corner.fea / corner.analytic < 1.0
+    # the paper's σ_z at the same corner and pose (test_corrections: FE / σ_z 1.25)
+    pose = _governing_state(result.design, check(result.design).governing)
+    paper = load_response(result.design.with_values({"model.correction": "none"}), pose.angles)
+    i = first.corners.index(corner)
+    count = len(first.corners) // 2
+    assert corner.fea / abs(paper.normal_stress[0, i // count, i % count]) > 1.15
     # the sharp re-entrant corner itself is singular: the peak is far above both
     assert first.stress_fea_peak > 1.5 * corner.analytic
     for row in result.comparisons[1:]:
-        assert row.governing.fea < row.governing.analytic
+        assert abs(row.governing.fea / row.governing.analytic - 1.0) < 0.16
 
 
 def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d1_default) -> None:
@@ -154,14 +160,14 @@ def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d
     `*_analytic_*` values and the `*_ratio` keys are the live model against the FE, and on
     D1 its notch rotation and twist agree with the FE within 8 % and 15 %; the stress the
     check compares with the limit (the corner σ_z times the stress knock-down) is above the
-    FE corner stress at every notch. The paper's uncorrected values are beside them under
-    *_paper_* keys: rotation 1.5x and twist 13-18x off, and its von Mises carries a corner
-    shear the traction-free edge cannot have (above the corrected σ_z).
+    FE corner stress at every notch, and the model's own σ_z (from the FE chains) within
+    16 % of it. The paper's uncorrected values are beside them under *_paper_* keys:
+    rotation 1.5x and twist 13-18x off, and its von Mises carries a corner shear the
+    traction-free edge cannot have.
 
-    Measured at the default refinement: rotation FE / model 1.05-1.07 (the cell tables'
-    band, 4.6 %, does not quite cover the 3-notch model: the chain's notches see
-    different neighbours than the periodic cell), twist 0.95-1.06, FE corner stress 48-77 %
-    of the check's bound."""
+    Measured at the default refinement: rotation FE / model 1.007-1.024, twist 1.08-1.11,
+    stress 0.95 / 1.02 / 0.86 (notch 3 is the last of a truncated FE model, the model's
+    the third of twelve)."""
     result, _ = d1_default
     data = result.to_dict()
     assert data["model"]["correction"] == "fea" and data["model"]["valid"] is True
@@ -175,7 +181,9 @@ def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d
             row["stress_analytic_mpa"] * knock_down, rel=1e-12
         )
         assert row["stress_fea_mpa"] < row["stress_check_bound_mpa"], row["notch"]
-        assert row["stress_paper_mpa"] > row["stress_analytic_mpa"]  # + corner shear
+        # the corrected corner is uniaxial (traction-free edge); the paper's adds a shear
+        assert row["stress_analytic_mpa"] == pytest.approx(abs(row["stress_analytic_normal_mpa"]))
+        assert row["stress_ratio"] == pytest.approx(1.0, abs=0.16), row["notch"]
     paper = verify(result.design.with_values({"model.correction": "none"}), 1, 1).to_dict()
     row = paper["notches"][0]
     assert paper["model"]["correction"] == "none"

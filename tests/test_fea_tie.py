@@ -130,7 +130,7 @@ def test_auto_solver_keeps_hexahedra_direct_while_the_factors_fit(monkeypatch) -
     monkeypatch.setattr(elastic, "physical_memory", lambda: 24 * 2.0**30)
     assert elastic.auto_method(tets, limit) == elastic.auto_method(hexes, limit) == "direct"
     assert elastic.auto_method(tets, limit + 1) == "iterative"
-    assert elastic.auto_method(hexes, 240_000) == "direct"  # the optimised preset, 5 notches
+    assert elastic.auto_method(hexes, 240_000) == "direct"  # the earlier 5-notch optimum
     assert elastic.direct_factor_bytes(100_000) == pytest.approx(1.9e9)
     monkeypatch.setattr(elastic, "physical_memory", lambda: 8 * 2.0**30)
     assert elastic.auto_method(hexes, 240_000) == "iterative"  # 6.5 GB of 8

@@ -132,11 +132,11 @@ def test_corrected_optimiser_judges_like_the_check_and_stays_in_the_validated_ra
     """Under the FEA-corrected model (the default) the optimiser constrains what the check
     judges: the stress utilisation and tip deflection with the knock-down, and every notch
     inside the corrections' validated range. On D1's own tube no design meets all of that
-    (with the knock-down 1.94 the narrowest notches miss the stress by a few per cent; the
-    strong short notches that would carry it have h/b < 1, outside the stress bound's
-    range): the optimiser says so and names the key, where before it returned a design
-    the check refused. On a 4.0 x 3.5 mm tube it finds one, the shipped `optimised`
-    preset, and the check passes it on the corrected model."""
+    (the notches that carry the stress have h/b < 1, outside the range where the corner
+    stresses were validated: the best misses it by 5 %): the optimiser says so and names
+    the key, where before it returned a design the check refused. On a 4.0 x 3.5 mm tube it
+    finds one, the shipped `optimised` preset (7 notches, 52.1°: its FEA with every notch
+    confirms it), and the check passes it on the corrected model."""
     corrected = Design.default()
     with pytest.raises(
         DesignError, match=r"the design.s tube gives no feasible design: (stress|valid)"
@@ -152,7 +152,7 @@ def test_corrected_optimiser_judges_like_the_check_and_stays_in_the_validated_ra
     result = check(found.design)
     assert result.passes and segment_model(found.design).correction.valid
     kd_stress, kd_deflection = segment_model(found.design).correction.knock_downs
-    assert kd_stress > 1.5 and result.utilisation * kd_stress <= 1.0 + 1e-6
+    assert kd_stress > 1.05 and result.utilisation * kd_stress <= 1.0 + 1e-6
     assert result.tip_deflection * kd_deflection <= corrected.optimisation.max_tip_deflection
     winner = max(found.runs, key=lambda r: (r.feasible, r.bending_angle_max))
     margins = dict(zip(CONSTRAINTS, winner.constraints, strict=True))
@@ -216,7 +216,7 @@ def test_stock_csv_with_cr_line_endings(tmp_path) -> None:
 
 def test_corrected_problem_bounds_the_spacing_by_the_validated_rings() -> None:
     """The corrections' validated ring range (u/r_o from the tables' shortest to their
-    longest ring, and the stress bound's shortest) bounds the width of each notch count,
+    longest ring, and the corner stresses' shortest validated ring) bounds the width of each notch count,
     so the search never spends evaluations on rings the check refuses; the paper model
     keeps only the minimum spacing."""
     from notchtube.solvers.corrections import load_corrections

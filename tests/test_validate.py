@@ -98,3 +98,15 @@ def test_validate_command_exit_codes_and_json(tmp_path, capsys) -> None:
     err = capsys.readouterr().err.strip().splitlines()
     assert err[0].startswith("error: --designs: 0 is out of range")
     assert err[1].startswith("error: --refinement: 4 is out of range")
+
+
+def test_held_out_corner_stress_at_the_tables_refinement() -> None:
+    """The corner stress of two held-out designs (one of them the thinnest wall, t/r_o 0.08,
+    whose analytic σ_z is 0.29-1.93x the FE) at refinement 2, the corrections' own: at every
+    notch FE / model within 10 % (the FE chains' corner stresses, §13.4), and the check's
+    value (times the knock-down) above the FE. At refinement 1 the FE corner differs by up
+    to 25 %, so the coarse test above does not hold the stress."""
+    report = validate(2, seed=0, refinement=2, references=False)
+    for row in report.held_out:
+        assert all(abs(r - 1.0) < TARGETS["stress"] for r in row.stress), row.stress
+        assert all(r <= 1.0 + 1e-9 for r in row.stress_bound), row.stress_bound

@@ -119,9 +119,9 @@ class _Analytic:
     twist_stiffness: list[float]
     """N·mm/rad, k_t of every notch."""
     twist_model: np.ndarray
-    """(K,) rad, the live model's twist of each modelled notch under the transverse
-    wrenches' torques (`stress.notch_twist`: f_t T / k_t and the coupling through the rings
-    between modelled notches; T / k_t with the paper model)."""
+    """(K,) rad, the live model's twist of each modelled notch under the torques at the
+    notches' middles (case (c); `stress.notch_twist`: f_t T / k_t and the coupling through
+    the rings between modelled notches; T / k_t with the paper model)."""
     paper: LoadResponse
     """Case (b) with the paper's uncorrected model (model.correction = "none"), same pose."""
     stress_knock_down: float
@@ -168,7 +168,7 @@ def _analytic(design: Design, notches: int, bending_tension: float | None) -> _A
         transverse=transverse,
         deflection=deflection,
         twist_stiffness=stiffness,
-        twist_model=notch_twist(segment(design), np.array([w.moment[2] for w in transverse])),
+        twist_model=notch_twist(segment(design), np.array([w.moment[2] for w in deflection])),
         paper=load_response(design.with_values({"model.correction": "none"}), pose.angles),
         stress_knock_down=1.0 + corr.band.get("stress", 0.0),
     )

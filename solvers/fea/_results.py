@@ -133,7 +133,7 @@ class NotchComparison:
     """rad, relative rotation of the ring faces either side of the notch (area-weighted
     rigid fit over each face)."""
     torsion: float
-    """N·mm about the shear centre, case (b), at the notch's governing face."""
+    """N·mm about the shear centre at the notch's middle, case (c): the twist's torque."""
     transverse_moment: float
     """N·mm, M_x of case (b) at that face."""
     twist_paper: float
@@ -143,7 +143,7 @@ class NotchComparison:
     f_t and the coupling through the rings to the modelled neighbours (`stress.notch_twist`;
     T / k_t with the paper model)."""
     twist_fea: float
-    """rad, relative rotation of the ring faces about the tube axis."""
+    """rad, relative rotation of the ring faces about the tube axis, case (c)."""
     governing: CornerStress
     """The corner with the largest analytic stress of this notch (either face)."""
     corners: tuple[CornerStress, ...]

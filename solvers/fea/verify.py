@@ -7,10 +7,13 @@ rotation of Euler-Bernoulli beams between rigid rings, M h / (E₁ I); (b) the t
 tip load's force, torsion and transverse moment at the stress check's governing pose,
 compared with the corner stresses of docs/model.md §7. Each ring (the piece after a notch)
 carries the difference of the wrenches of the notches either side of it as a rigid-body-
-like body force, so every modelled notch carries the analytic model's wrench. When the
-model reaches the last notch, the tip face is tied to the gripper (`_tie`), which carries
-the last wrench, and (c) the transverse load's wrenches at each notch's middle, which the
-model's tip deflection integrates (§7.5), give the FE tip deflection uᵀ K u / F.
+like body force, so every modelled notch carries the analytic model's wrench. (c) the
+transverse load's wrenches at each notch's middle (the ones the model's tip deflection
+integrates, §7.5) give the notch twists compared with the model's under the same torques
+(a bent notch's torque changes from face to face; the middle's is the notch's, whichever
+face governs the stress) and, when the model reaches the last notch and the tip face is
+tied to the gripper (`_tie`), which carries the last wrench, the FE tip deflection
+uᵀ K u / F.
 
 The pieces live in private modules: `_results.py` (the result dataclasses), `_analytic.py`
 (tensions, poses, wrenches, ring loads) and `_probes.py` (rotations, corner-edge stress
@@ -31,7 +34,6 @@ from notchtube.solvers.fea._analytic import (
     _analytic,
     _governing_state,
     _ring_loads,
-    reaches_tip,
     reference_tension,
     segment_loads,
 )
@@ -240,22 +242,22 @@ def verify(
     kinds = np.array([part.kind for part in tube.parts])[tube.cell_part]
     scale = np.where(kinds == "notch", 1.0, ring_scale) if ring_scale != 1.0 else None
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
-    cases = [analytic.bending, analytic.transverse]
-    if reaches_tip(design, notches):  # (c): the tip deflection's wrenches (§12.1)
-        cases.append(analytic.deflection)
+    # (c): the wrenches at each notch's middle: the twist's and the tip deflection's (§12.1)
+    cases = [analytic.bending, analytic.transverse, analytic.deflection]
     loads, tie = segment_loads(design, model, notches, cases)
     stage("assemble", 0.3, f"solving ({model.dofs} unknowns)")
     solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
     done = 0.9 if study_levels is None else 0.5
     stage("solve", done, "post-processing: rotations and corner stresses")
-    u_a, u_b = solution.displacement.T[:2]
-    rotations, twists = _notch_rotations(model, u_a)[:, 1], _notch_rotations(model, u_b)[:, 2]
+    u_a, u_b, u_c = solution.displacement.T[:3]
+    rotations, twists = _notch_rotations(model, u_a)[:, 1], _notch_rotations(model, u_c)[:, 2]
     rest = segment_model(design).rest
     rows = []
     for j, section in enumerate(tube.sections):
         corners = _corner_stresses(design, model, u_b, analytic, j)
         moment = float(analytic.bent.moments[j])
         wrench = analytic.transverse[j]
+        torque = float(analytic.deflection[j].moment[2])
         cells = tube.part_cells(tube.notch_part(j))
         rows.append(
             NotchComparison(
@@ -266,9 +268,9 @@ def verify(
                 / (material.youngs_modulus * section.i_bend),
                 rotation_model=float(analytic.bent.angles[j] - rest[j]),
                 rotation_fea=float(rotations[j]),
-                torsion=float(wrench.moment[2]),
+                torsion=torque,
                 transverse_moment=float(-wrench.moment[0]),
-                twist_paper=float(wrench.moment[2]) / analytic.twist_stiffness[j],
+                twist_paper=torque / analytic.twist_stiffness[j],
                 twist_model=float(analytic.twist_model[j]),
                 twist_fea=float(twists[j]),
                 governing=max(corners, key=lambda c: c.analytic),

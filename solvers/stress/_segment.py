@@ -170,6 +170,18 @@ def corner_scales(
     return np.column_stack([s_m * widths, s_m, s_t])
 
 
+def notch_corner_scales(
+    section: NotchSection, width: float, youngs: float, shear: float
+) -> np.ndarray:
+    """(3,) `corner_scales` of one notch (section, width h mm, E₁ and G MPa) without a
+    segment: what the corner-stress tables are built over (scripts/build_corrections.py)."""
+    tors = torsion_model(section, width, youngs, shear)
+    points, labels, _ = check_points(section)
+    coef = stress_coefficients(section, width, tors, points, 1.0)
+    corner = np.array([label in CORNERS for label in labels])
+    return corner_scales(coef.warp[None, None], coef.bend[None, None], np.array([width]), corner)[0]
+
+
 EDGE_OF_CORNER = {"A": (0, 1.0), "B": (0, -1.0), "C": (1, 1.0), "D": (1, -1.0)}
 """Corner -> (edge of `corrections.CORNER_EDGES`: 0 outer A, 1 inner C; the sign of the
 torque's share, the x -> -x mirror image)."""
