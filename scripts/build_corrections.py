@@ -447,7 +447,6 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
     of the cell between its boundary planes in the whole K-notch chain - its uncut ring
     pieces) / (the cell's own C[5, 5] - the same pieces), as `cell_quantities` takes the
     notch alone. Returns ({K: JSON table of ln m_j "notch_<j>"}, provenance)."""
-    from notchtube.solvers.corrections import AXES
     from notchtube.solvers.fea.cell import chain_cells, ring_halves
 
     fam = CHAIN_FAMILY
@@ -490,14 +489,7 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
         if len(rows) < math.prod(len(v) for v in chain_axes(count).values()):
             provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
             continue  # an unfinished campaign: `_fill` would invent the rest
-        axes = {a: sorted({round(r[a], 9) for r in rows}) for a in AXES}
-        shape = tuple(len(axes[a]) for a in AXES)
-        table: dict[str, Any] = {"axes": axes}
-        for j in range(count):
-            grid = np.full(shape, np.nan)
-            for r in rows:
-                grid[tuple(axes[a].index(round(r[a], 9)) for a in AXES)] = r[f"notch_{j + 1}"]
-            table[f"notch_{j + 1}"] = np.round(_fill(grid), 6).tolist()
+        table = _chain_table(rows, [f"notch_{j + 1}" for j in range(count)], 6)
         factors = np.exp([[r[f"notch_{j + 1}"] for j in range(count)] for r in rows])
         tables[str(count)] = table
         provenance[f"chain{count}"] = {
@@ -510,6 +502,23 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
             ],
         }
     return tables, provenance
+
+
+def _chain_table(rows: list[dict[str, float]], names: list[str], digits: int) -> dict[str, Any]:
+    """One JSON table of the chain campaigns: the axes (the rows' groups) and each quantity
+    `names` gridded over them (rounded to `digits` decimals)."""
+    from notchtube.solvers.corrections import AXES
+
+    axes = {a: sorted({round(r[a], 9) for r in rows}) for a in AXES}
+    shape = tuple(len(axes[a]) for a in AXES)
+    at = [tuple(axes[a].index(round(r[a], 9)) for a in AXES) for r in rows]
+    table: dict[str, Any] = {"axes": axes}
+    for q in names:
+        grid = np.full(shape, np.nan)
+        for r, index in zip(rows, at, strict=True):
+            grid[index] = r[q]
+        table[q] = np.round(_fill(grid), digits).tolist()
+    return table
 
 
 def cell_groups(design: Any) -> dict[str, float]:
@@ -540,7 +549,6 @@ def corner_tables() -> tuple[dict[str, Any], dict[str, Any]]:
     (`stress.corner_scales`: s_F, s_M, s_T). Only complete grids become tables. Returns
     ({K: JSON table of `corrections.corner_names(K)`}, provenance)."""
     from notchtube.solvers.corrections import (
-        AXES,
         CORNER_EDGES,
         CORNER_FACES,
         CORNER_LOADS,
@@ -590,15 +598,7 @@ def corner_tables() -> tuple[dict[str, Any], dict[str, Any]]:
         if len(rows) < math.prod(len(v) for v in chain_axes(count).values()):
             provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
             continue
-        axes = {a: sorted({round(r[a], 9) for r in rows}) for a in AXES}
-        shape = tuple(len(axes[a]) for a in AXES)
-        table: dict[str, Any] = {"axes": axes}
-        for q in corner_names(count):
-            grid = np.full(shape, np.nan)
-            for r in rows:
-                grid[tuple(axes[a].index(round(r[a], 9)) for a in AXES)] = r[q]
-            table[q] = np.round(_fill(grid), 5).tolist()
-        tables[str(count)] = table
+        tables[str(count)] = _chain_table(rows, list(corner_names(count)), 5)
         provenance[f"chain{count}"] = {
             "points_valid": len(rows),
             "cell_seconds": round(sum(float(r["elapsed_s"] or 0.0) for r in raw), 1),

@@ -44,6 +44,7 @@ import dataclasses
 import functools
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -315,30 +316,10 @@ def load_corrections(path: str | None = None) -> Corrections:
             position: _table(file, f"table {fam}/{position}", body, QUANTITIES, AXIS_NODES)
             for position, body in positions.items()
         }
-    chains: dict[str, dict[int, Table]] = {}
-    for fam, counts in data.get("chain", {}).items():
-        chains[fam] = {
-            int(count): _table(
-                file,
-                f"chain table {fam}/{count}",
-                body,
-                tuple(f"notch_{j + 1}" for j in range(int(count))),
-                CHAIN_NODES,
-            )
-            for count, body in counts.items()
-        }
-    corners: dict[str, dict[int, Table]] = {}
-    for fam, counts in data.get("corner_stress", {}).items():
-        corners[fam] = {
-            int(count): _table(
-                file,
-                f"corner-stress table {fam}/{count}",
-                body,
-                corner_names(int(count)),
-                CORNER_NODES,
-            )
-            for count, body in counts.items()
-        }
+    chains = _count_tables(
+        file, data, "chain", lambda k: tuple(f"notch_{j + 1}" for j in range(k)), CHAIN_NODES
+    )
+    corners = _count_tables(file, data, "corner_stress", corner_names, CORNER_NODES)
     model = _stress_model(data)
     if model == "chains" and not corners:
         raise ValueError(
@@ -356,6 +337,24 @@ def load_corrections(path: str | None = None) -> Corrections:
         raw=data,
         stress_model=model,
     )
+
+
+def _count_tables(
+    file: Path,
+    data: dict[str, Any],
+    key: str,
+    names: Callable[[int], tuple[str, ...]],
+    nodes: dict[str, int],
+) -> dict[str, dict[int, Table]]:
+    """The per-notch-count tables of JSON `key` ("chain", "corner_stress"): family -> K ->
+    table of the quantities `names(K)`."""
+    return {
+        fam: {
+            int(count): _table(file, f"{key} table {fam}/{count}", body, names(int(count)), nodes)
+            for count, body in counts.items()
+        }
+        for fam, counts in data.get(key, {}).items()
+    }
 
 
 def _table(

@@ -361,6 +361,17 @@ def test_a_corrections_file_of_another_interpolation_or_missing_a_table_is_refus
     path.write_text(json.dumps(data))
     with pytest.raises(ValueError, match=r"bilateral-radial/tip has no log_shear; rebuild"):
         load_corrections(str(path))
+    data = json.loads(CORRECTIONS_FILE.read_text())
+    del data["corner_stress"]["bilateral-radial"]["3"]["e2_3_dC_T"]
+    path.write_text(json.dumps(data))
+    with pytest.raises(
+        ValueError, match=r"corner_stress table bilateral-radial/3 has no e2_3_dC_T"
+    ):
+        load_corrections(str(path))
+    del data["corner_stress"]
+    path.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match=r"stress_model 'chains' without corner-stress tables"):
+        load_corrections(str(path))
 
 
 @pytest.mark.parametrize("count", [2, 3, 5])
