@@ -811,8 +811,9 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "|warp| over the corners), W_k = (F_y, M_x, M_z) of notch k (its own at the "
             "face, the others' at their middles); e from whole FE chains (ring loads: notch "
             "k's share = ring k - ring k-1); tables per K (corner_stress.<family>.<K>), "
-            "linear in every axis; other lengths take the 5-chain's rows within 2 notches "
-            "(corrections.corner_influence)"
+            "interpolated as the cells' tables (interpolation.corners); other lengths take "
+            "the rows of the shortest longer chain, else the longest, within 2 notches "
+            "(corrections.corner_influence, _corner_rows)"
         )
     _write_json(data)
     keys = ["family", "position", "wall", "cut", "width", "ring", "slenderness",
@@ -950,9 +951,13 @@ held-out designs at h/b 1.08-1.2 and u/r_o 0.5; the optimised preset (h/b 0.56, 
 def apply_validation(reuse: bool = False) -> dict[str, Any]:
     """`--validate`: run `validate_stress` (or, `reuse`, take the JSON's last one), write it
     into the JSON, choose the stress model and set the stress band (the check's
-    knock-down): the tables' worst held-out error when it is within `STRESS_TOLERANCE`,
-    else the bound of FE / analytic σ_z (like-with-like, no corner shear) over every
-    modelled notch of the held-out designs inside `STRESS_DOMAIN`."""
+    knock-down). With corner-stress tables ("chains") the largest FE / model - 1 (>= 0) of
+    notches 1-2 of the held-out designs inside `STRESS_DOMAIN` (and, `reuse`, of the random
+    held-out designs already added) when their largest |error| is within
+    `CHAINS_TOLERANCE`; else, with the cell ratio tables ("tables"), their worst held-out
+    error when within `STRESS_TOLERANCE`; else ("bound") the bound of FE / analytic σ_z
+    (like-with-like, no corner shear) over every modelled notch of the held-out designs
+    inside `STRESS_DOMAIN`."""
     data = json.loads(OUT.read_text())
     # the FE chains' corner stresses when the JSON has them, else the cells' ratio tables:
     # what `validate_stress` tests
@@ -960,6 +965,8 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
     if reuse and "stress" in data.get("validation", {}):
         validation = data["validation"]["stress"]
         tested = validation.get("stress_model", "tables")
+        if tested == "chains" and not data.get("corner_stress"):
+            tested = "tables"  # what the stored run validated is gone: its ratio tables
     else:
         data["stress_model"] = tested
         _write_json(data)
@@ -979,19 +986,28 @@ def apply_validation(reuse: bool = False) -> dict[str, Any]:
     validation["above_inside"] = round(max(max(r["error"] for r in band_rows), 0.0), 4)
     validation["tolerance"] = CHAINS_TOLERANCE if tested == "chains" else STRESS_TOLERANCE
     if tested == "chains" and validation["worst_inside"] <= CHAINS_TOLERANCE:
-        data["stress_model"], data["band"]["stress"] = "chains", validation["above_inside"]
+        # with the random held-out designs of an earlier --band-from-validate (--reuse)
+        random = validation.get("held_out_random", {}).get("worst_error", 0.0)
+        band = max(validation["above_inside"], random if reuse else 0.0)
+        data["stress_model"], data["band"]["stress"] = "chains", round(band, 4)
         data.pop("stress_note", None)
         _stress_domain(data)
     elif tested == "tables" and validation["worst"] <= STRESS_TOLERANCE:
         data["stress_model"], data["band"]["stress"] = "tables", validation["worst"]
     else:
         data["stress_model"], data["band"]["stress"] = "bound", validation["paper_bound"]
+        failed = (
+            f"the FE chains' corner stresses (corner_stress.*) failed the held-out validation "
+            f"(worst {100 * validation['worst_inside']:.0f} % > {100 * CHAINS_TOLERANCE:.0f} %)"
+            if tested == "chains"
+            else "the refinement-2 cell ratios r_T, r_M (tables.*.*.stress) failed the "
+            f"held-out validation (worst {100 * validation['worst']:.0f} % > "
+            f"{100 * STRESS_TOLERANCE:.0f} %)"
+        )
         data["stress_note"] = (
-            "the refinement-2 cell ratios r_T, r_M (tables.*.*.stress) failed the held-out "
-            f"validation (worst {100 * validation['worst']:.0f} % > "
-            f"{100 * STRESS_TOLERANCE:.0f} %): the check uses the analytic sigma_z at the "
-            "corner edge (no corner shear) and band.stress = the FE-measured bound "
-            "validation.stress.paper_bound (docs/model.md §13.4)"
+            f"{failed}: the check uses the analytic sigma_z at the corner edge (no corner "
+            "shear) and band.stress = the FE-measured bound validation.stress.paper_bound "
+            "(docs/model.md §13.4)"
         )
         _stress_domain(data)
     data["validation"] = {"stress": validation}
@@ -1016,9 +1032,10 @@ def _stress_domain(data: dict[str, Any]) -> None:
 def apply_held_out_report(path: str) -> dict[str, Any]:
     """`--band-from-validate FILE`: add the held-out designs of a `notchtube validate --out
     FILE` report (drawn at random inside the validated domain, so inside the stress
-    domain by construction) to the stress validation and, with the "bound" stress model,
-    raise the stress band to the largest FE / model σ_z - 1 over every notch of every
-    held-out design (the band rule, now over more designs); and raise the deflection band
+    domain by construction) to the stress validation and raise the stress band to the
+    largest FE / model σ_z - 1 over every notch of every held-out design (the band rule,
+    now over more designs; "bound": FE / analytic σ_z, "chains": FE / the chains' σ_z, with
+    the campaign's own held-out designs' as the floor); and raise the deflection band
     to the largest FE / model tip deflection - 1 (the FE reaches the tip: every notch is
     modelled) when that is larger. A later report replaces an earlier one (the bands are
     what the current FEA measures). The version gains a "+v<N>-<date>" suffix (N held-out
@@ -1026,6 +1043,12 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
     with."""
     report = json.loads(Path(path).read_text())
     data = json.loads(OUT.read_text())
+    ours, theirs = data["version"].split("+")[0], str(report.get("corrections_version"))
+    if theirs.split("+")[0] != ours:
+        raise SystemExit(
+            f"error: --band-from-validate: {path} measured corrections {theirs}, not "
+            f"{ours}; run notchtube validate again with these tables"
+        )
     validation = data["validation"]["stress"]
     rows = report["held_out"]
     worst = max(r - 1.0 for row in rows for r in row["stress_ratio"])

@@ -289,6 +289,10 @@ class Corrections:
     """family -> notch count K of the FE chain (2, 3, 5) -> table of ln m_j, "notch_<j>"
     (j = 1..K): the twist of notch j of a whole K-notch chain over its cell's
     (`chain_factors`)."""
+    analytic_bound: float = 0.0
+    """The largest FE / analytic σ_z - 1 of the held-out FEA (JSON
+    "validation.stress.paper_bound"): the stress band of a design the "chains" model has no
+    FE chains for (another family, one notch), whose corners are the analytic σ_z."""
     corners: dict[str, dict[int, Table]] = dataclasses.field(default_factory=dict)
     """family -> notch count K -> table of the corner stresses of the whole K-notch FE
     chain, `corner_names(K)` (`corner_influence`; JSON "corner_stress")."""
@@ -336,6 +340,9 @@ def load_corrections(path: str | None = None) -> Corrections:
         domain=data["domain"],
         raw=data,
         stress_model=model,
+        analytic_bound=float(
+            data.get("validation", {}).get("stress", {}).get("paper_bound", data["band"]["stress"])
+        ),
     )
 
 
@@ -542,7 +549,7 @@ def _domain(
         margins[:] = -1.0
     elif corr.stress_model == "chains" and count == 2 and 2 not in corr.corners.get(fam, {}):
         out.append(
-            "corner stress: two notches take the 3-notch FE chain's end rows (no 2-notch "
+            "corner stress: two notches take a longer FE chain's end rows (no 2-notch "
             "chain was measured); verify the stress with FEA"
         )
         margins[:] = -1.0
@@ -729,16 +736,20 @@ another length (the 5-notch chain's rows; further ones are below 1 % there)."""
 
 def _corner_rows(count: int, source: int) -> list[tuple[int, int]]:
     """(row of the `source`-notch chain, its column offset) for each notch of a `count`-notch
-    chain without a table of its own: the first and last `CORNER_REACH` notches take the
-    source's end rows, the others its middle row; row j's column j + d is the source row's
-    column r + d (|d| <= `CORNER_REACH`)."""
+    chain without a table of its own: notch j takes the source's row j when it is among the
+    source's first source // 2 notches, the source's row as far from the tip when it is
+    nearer the tip than that (the nearer end first), else the middle row; row j's column
+    j + d is the source row's column r + d."""
     middle = source // 2
     rows = []
     for j in range(count):
-        if j < middle:
+        from_tip = count - 1 - j
+        if from_tip < j and from_tip < source - 1 - middle:
+            rows.append((source - 1 - from_tip, j))
+        elif j < middle:
             rows.append((j, j))
-        elif count - 1 - j < source - 1 - middle:
-            rows.append((source - count + j, j))
+        elif from_tip < source - 1 - middle:
+            rows.append((source - 1 - from_tip, j))
         else:
             rows.append((middle, j))
     return [(r, r - j) for r, j in rows]
@@ -869,8 +880,12 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     corners = None
     if corr.stress_model != "tables":  # the ratio tables did not validate (§13.4)
         r_t, r_m = np.ones((count, 2)), np.ones((count, 2))
-    if corr.stress_model == "chains" and len(at) == count:
-        corners = corner_influence(corr, fam, groups)
+    band, stress_model = dict(corr.band), corr.stress_model
+    if corr.stress_model == "chains":
+        if len(at) == count and sections[0].pattern == "bilateral":
+            corners = corner_influence(corr, fam, groups)
+        if corners is None:  # no FE chains for it: the analytic σ_z and its FE bound
+            band["stress"], stress_model = corr.analytic_bound, "bound"
     return NotchCorrection(
         correction="fea",
         version=corr.version,
@@ -891,6 +906,6 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         groups=groups,
         slenderness=slender,
         domain_margin=margins,
-        band=dict(corr.band),
-        stress_model=corr.stress_model,
+        band=band,
+        stress_model=stress_model,
     )

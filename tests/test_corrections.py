@@ -209,8 +209,12 @@ def test_corner_stress_is_the_fe_chains_sigma_z_and_the_knock_down_its_held_out_
     stress = next(c for c in result.criteria if c.name == "stress utilisation")
     assert stress.value == pytest.approx(result.utilisation * (1.0 + data["band"]["stress"]))
     assert any("corner σ_z from FE whole chains" in m for m in result.messages)
-    g = result.governing
-    assert g.normal_stress == pytest.approx(g.torsion_normal_stress + g.bending_normal_stress)
+    # a design without FE chains of its kind (one notch) falls back to the analytic σ_z
+    # and its FE-measured bound, and says so
+    single = segment_model(d1.with_values({"notches.count": 1})).correction
+    assert single.corner_stress is None and single.stress_model == "bound"
+    assert single.knock_downs[0] == pytest.approx(1.0 + validation["paper_bound"])
+    assert "FE-measured bound" in single.label() and not single.valid
 
 
 def test_short_notches_on_short_rings_are_outside_the_stress_domain() -> None:
@@ -482,6 +486,19 @@ def test_corner_influence_takes_its_own_chain_or_the_five_chains_rows_within_two
     np.testing.assert_array_equal(eight[7, 5:8], [531, 541, 551])
     assert np.all(eight[0, 3:] == 0) and np.all(eight[4, :2] == 0) and eight[4, 7] == 0
     np.testing.assert_array_equal(rows(4)[2], [421, 431, 441, 451])
+    # only one table: the nearer end's rows (2 notches of a 5-chain: rows 1 and 5; 4
+    # notches of a 3-chain: rows 1, 2, 2, 3)
+    only5 = dataclasses.replace(corr, corners={fam: {5: tables[5]}})
+    two = corner_influence(only5, fam, groups(2))
+    assert two is not None
+    np.testing.assert_array_equal(np.round(two[..., 0, 0, 0]), [[111, 121], [541, 551]])
+    only3 = dataclasses.replace(corr, corners={fam: {3: tables[3]}})
+    four = corner_influence(only3, fam, groups(4))
+    assert four is not None
+    np.testing.assert_array_equal(
+        np.round(four[..., 0, 0, 0]),
+        [[111, 121, 131, 0], [211, 221, 231, 0], [0, 211, 221, 231], [0, 311, 321, 331]],
+    )
     assert corner_influence(both, "unilateral-parallel", groups(4)) is None
     assert corner_influence(both, fam, groups(1)) is None
 
@@ -536,6 +553,7 @@ def test_section_stress_corners_are_the_checks_under_the_fe_chains() -> None:
 
     design = Design.default()
     sections = segment_model(design).sections
+    assert segment(design).corner_influence is not None
     for tension in (0.5, 2.0):
         state = solve(design, tension)
         response = load_response(design, state.angles)

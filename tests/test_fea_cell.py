@@ -329,6 +329,7 @@ def test_chain_corner_stresses_superpose_to_verify_and_mirror(thin_chain) -> Non
         a, b, c, d = (e[:, face + i] for i in range(4))
         np.testing.assert_allclose(b[..., :2], a[..., :2], atol=1e-8 * np.abs(a).max())
         np.testing.assert_allclose(b[..., 2], -a[..., 2], atol=1e-8 * np.abs(a).max())
+        np.testing.assert_allclose(d[..., :2], c[..., :2], atol=1e-8 * np.abs(c).max())
         np.testing.assert_allclose(d[..., 2], -c[..., 2], atol=1e-8 * np.abs(c).max())
         np.testing.assert_allclose(
             e[:, face + 4 : face + 8], -e[:, face : face + 4], atol=1e-8 * np.abs(e).max()

@@ -135,7 +135,7 @@ class NotchComparison:
     torsion: float
     """N·mm about the shear centre at the notch's middle, case (c): the twist's torque."""
     transverse_moment: float
-    """N·mm, M_x of case (b) at that face."""
+    """N·mm, M_x of case (b) at the notch's governing face (the stress's wrench)."""
     twist_paper: float
     """rad, T / k_t: the paper's guided beams or open arc (solvers.stress), uncorrected."""
     twist_model: float

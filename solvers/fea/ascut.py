@@ -71,7 +71,8 @@ class CutLevel:
     rotations: tuple[float, ...]
     """rad per notch, case (a): relative rotation of the faces about y."""
     twists: tuple[float, ...]
-    """rad per notch, case (b): relative rotation of the faces about z."""
+    """rad per notch, case (c) (the mid-notch wrenches, as `verify`'s twist): relative
+    rotation of the faces about z."""
     corner_stresses: tuple[float, ...]
     """MPa per notch: peak von Mises at the notch's own governing corner (case (b))."""
     method: str
@@ -338,7 +339,7 @@ def solve_level(
     fillet_radius: float | None = None,
     method: str = "auto",
 ) -> CutLevel:
-    """Mesh, assemble, solve both load cases of `verify` and read out one level."""
+    """Mesh, assemble, solve the load cases of `verify` and read out one level."""
     start = time.perf_counter()
     points, governing = _corner_points(design, notches, analytic)
     tube = build_cut_mesh(
@@ -346,12 +347,13 @@ def solve_level(
     )
     material = design.material
     model = assemble_cut(tube, material.youngs_modulus, material.poisson_ratio)
-    loads, tie = segment_loads(design, model, notches, [analytic.bending, analytic.transverse])
+    cases = [analytic.bending, analytic.transverse, analytic.deflection]
+    loads, tie = segment_loads(design, model, notches, cases)
     solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
-    u_a, u_b = solution.displacement.T
+    u_a, u_b, u_c = solution.displacement.T
     probes = notch_probes(model)
     rotations = notch_rotations(model, u_a, probes)[:, 1]
-    twists = notch_rotations(model, u_b, probes)[:, 2]
+    twists = notch_rotations(model, u_c, probes)[:, 2]
     radius = corner_radius(tube, min(design.notches.widths[:notches]))
     peaks = corner_peaks(model, u_b, points, radius)
     return CutLevel(

@@ -75,9 +75,11 @@ class Governing:
     normal_stress: float
     """MPa, σ_z at the governing point."""
     torsion_normal_stress: float
-    """MPa, the torsion (guided-beam / warping) part of σ_z."""
+    """MPa, the torsion (guided-beam / warping) part of σ_z: with the FE chains' corners
+    ("chains"), the share of every notch's torque."""
     bending_normal_stress: float
-    """MPa, the transverse-bending part of σ_z."""
+    """MPa, the rest of σ_z: transverse bending (with "chains", every notch's M_x and the
+    transverse force)."""
     shear_stress: float
     """MPa."""
     torsion: float

@@ -89,6 +89,17 @@ def stress_at(
     return Stress(normal, shear, np.sqrt(normal**2 + 3.0 * shear**2))
 
 
+def notch_loads(
+    seg: Segment, lev: Levers, force: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(torque, M_x) at the notch faces (P, N, 2) and at the notch middles (P, N), N·mm: the
+    transverse force F (N) on the levers `lev` (T = r_x F about the shear centre, M_x =
+    r_z F), what the corner stresses take."""
+    torque = force * (lev.lateral + seg.lever_offset[:, None])
+    mid = force * (lev.mid_lateral + seg.lever_offset)
+    return torque, force * lev.axial, mid, force * lev.mid_axial
+
+
 def corner_normal(
     seg: Segment,
     torque: np.ndarray,
@@ -159,8 +170,8 @@ def load_field(
     """Load effects for poses (P, N) rad at all check points (or the `points` subset)."""
     lev = levers(seg, angles, tube)
     force = seg.design.load.transverse_tip_force
-    torque = force * (lev.lateral + seg.lever_offset[:, None])
-    moment = force * lev.axial
+    loads = notch_loads(seg, lev, force)
+    torque, moment = loads[0], loads[1]
     coef: tuple[np.ndarray, ...] = seg.coefficients
     if points is not None:
         coef = (*(c[..., points] for c in coef[:4]), coef[4])
@@ -168,7 +179,6 @@ def load_field(
     youngs = seg.design.material.youngs_modulus
     arm = lev.mid_lateral + seg.lever_offset
     if seg.corner_influence is not None:
-        loads = (torque, moment, force * arm, force * lev.mid_axial)
         stress = _chain_corners(seg, stress, loads, force, points)
     compliance = lev.mid_axial**2 * seg.transverse_length / (youngs * seg.i_transverse)
     compliance = compliance + arm * notch_twist(seg, arm)  # T = arm F; Castigliano
@@ -251,9 +261,7 @@ def _chain_face_ratio(seg: Segment, lev: Levers, j: int, force: float) -> np.nda
     moment = force * lev.axial[0, j]
     warp, bend = seg.coefficients[0][j], seg.coefficients[1][j]
     analytic = np.abs(torque[:, None] * warp + moment[:, None] * bend)[:, seg.corner_points]
-    arm = lev.mid_lateral + seg.lever_offset
-    faces = (force * (lev.lateral + seg.lever_offset[:, None]), force * lev.axial)
-    chain, _ = corner_normal(seg, *faces, force * arm, force * lev.mid_axial, force)
+    chain, _ = corner_normal(seg, *notch_loads(seg, lev, force), force)
     fe = np.abs(chain[0, j][:, seg.corner_points])
     top = analytic.max(axis=1)
     return np.where(top > 0.0, fe.max(axis=1) / np.where(top > 0.0, top, 1.0), 1.0)
