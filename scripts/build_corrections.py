@@ -1039,8 +1039,8 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
     to the largest FE / model tip deflection - 1 (the FE reaches the tip: every notch is
     modelled) when that is larger. A later report replaces an earlier one (the bands are
     what the current FEA measures). The version gains a "+v<N>-<date>" suffix (N held-out
-    designs, the day of this update), so every result names the bands it was judged
-    with."""
+    designs, the day of this update, a digest of the bands), so every result names the
+    bands it was judged with."""
     report = json.loads(Path(path).read_text())
     data = json.loads(OUT.read_text())
     ours, theirs = data["version"].split("+")[0], str(report.get("corrections_version"))
@@ -1077,7 +1077,9 @@ def apply_held_out_report(path: str) -> dict[str, Any]:
         data["band"]["stress"] = round(max(own, worst, 0.0), 4)
     _deflection_band(data, report)
     base = data["version"].split("+")[0]
-    data["version"] = f"{base}+v{len(rows)}-{datetime.date.today().isoformat()}"
+    # the bands it sets are in the name: a later report on the same day is another version
+    bands = hashlib.sha256(json.dumps(data["band"], sort_keys=True).encode()).hexdigest()[:4]
+    data["version"] = f"{base}+v{len(rows)}-{datetime.date.today().isoformat()}-{bands}"
     data["band_rule"] = BAND_RULE
     _write_json(data)
     return {"band": data["band"], "version": data["version"], "worst": worst}

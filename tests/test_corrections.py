@@ -186,7 +186,7 @@ def test_corner_stress_is_the_fe_chains_sigma_z_and_the_knock_down_its_held_out_
     band = max(0.0, *inside, *(r - 1.0 for r in ratios))
     assert data["band"]["stress"] == pytest.approx(band, abs=1e-3)
     assert 0.0 < data["band"]["stress"] < 0.3  # against 0.93 with the analytic σ_z
-    assert re.search(rf"\+v{len(random)}-\d{{4}}-\d\d-\d\d$", data["version"]), data["version"]
+    assert re.search(rf"\+v{len(random)}-\d{{4}}-\d\d-\d\d-[0-9a-f]{{4}}$", data["version"])
     # the analytic σ_z was 25 % low at D1's governing corner; the chains' is within 10 %
     d1_first = held["d1"]["notches"][0]
     assert d1_first["fea_mpa"] / d1_first["paper_sigma_z_mpa"] > 1.2
@@ -507,10 +507,11 @@ def test_corner_influence_takes_its_own_chain_or_the_five_chains_rows_within_two
 def test_model_corners_from_an_exact_chain_table_match_verify(monkeypatch, index: int) -> None:
     """The live model's corner σ_z under the "chains" stress model, given a table holding
     this design's own whole-chain corner stresses (refinement 1), against `verify` at the
-    same refinement: the governing corner of every notch within 8 % (the model takes its
-    neighbours' wrenches at their middles, `verify` at their governing faces: the rest;
-    the thin wall's analytic σ_z is 0.3-1.9x the FE). Checks the mirror signs, the FE's
-    -M_x and the own-face wrench of `stress.corner_normal` end to end."""
+    same refinement: the governing corner of every notch to 1e-6 (each notch's case (b_j)
+    loads it with its governing face's wrench and the others with their middles', as the
+    model takes them; the thin wall's analytic σ_z is 0.3-1.9x the FE). Checks the
+    mirror signs, the FE's -M_x and the own-face wrench of `stress.corner_normal` end to
+    end: what is left against the held-out FEA is the tables' interpolation."""
     import dataclasses
 
     import notchtube.solvers.bending as bending
@@ -542,7 +543,7 @@ def test_model_corners_from_an_exact_chain_table_match_verify(monkeypatch, index
     finally:
         for cache in caches:
             cache.clear()
-    assert np.all(np.abs(ratio - 1.0) < 0.08), ratio
+    np.testing.assert_allclose(ratio, 1.0, rtol=1e-6)
 
 
 def test_section_stress_corners_are_the_checks_under_the_fe_chains() -> None:

@@ -166,7 +166,7 @@ def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d
     traction-free edge cannot have.
 
     Measured at the default refinement: rotation FE / model 1.007-1.024, twist 1.08-1.11,
-    stress 0.95 / 1.02 / 0.86 (notch 3 is the last of a truncated FE model, the model's
+    stress 0.94 / 1.02 / 0.87 (notch 3 is the last of a truncated FE model, the model's
     the third of twelve)."""
     result, _ = d1_default
     data = result.to_dict()

@@ -299,9 +299,9 @@ def thin_chain():
 def test_chain_corner_stresses_superpose_to_verify_and_mirror(thin_chain) -> None:
     """Linear elasticity: the whole chain's corner stresses per unit wrench of each notch
     (rings loaded one at a time, notch k's share the difference of rings k and k - 1),
-    superposed with the wrenches `verify` gives its notches, are the FE hot-spot stresses
-    of `verify`'s own solve at every corner of every notch (a different load path through
-    the same mesh). A notch's own wrench alone is up to 40 % off on this thin wall: its
+    superposed with the wrenches `verify` gives its notches (notch j's case: its governing
+    face's wrench, the others' middles'), are the FE hot-spot stresses of `verify`'s own
+    solve at every corner of every notch (a different load path through the same mesh). A notch's own wrench alone is up to 40 % off on this thin wall: its
     neighbours' reach its corners through the rings. B, D and the -y beam are mirror images
     of A and C (the force and M_x alike under x -> -x, the torque opposite; every load
     opposite under y -> -y)."""
@@ -310,14 +310,20 @@ def test_chain_corner_stresses_superpose_to_verify_and_mirror(thin_chain) -> Non
     design, chain, fe = thin_chain
     analytic = _analytic(design, 3, None)
     n = design.notches
-    wrench = []
-    for k, w in enumerate(analytic.transverse):
-        middle = np.array([0.0, 0.0, n.notch_starts[k] + 0.5 * n.widths[k]])
-        moment = w.about(middle)
-        wrench.append([w.force[1], moment[0], moment[2]])
-    wrench = np.array(wrench)
+
+    def about_middle(k: int, w) -> list[float]:  # (F_y, M_x, M_z) about notch k's middle
+        moment = w.about(np.array([0.0, 0.0, n.notch_starts[k] + 0.5 * n.widths[k]]))
+        return [w.force[1], moment[0], moment[2]]
+
     own_error = 0.0
     for j, row in enumerate(fe.comparisons):
+        # verify's case (b_j): notch j at its governing face's wrench, the others' middles'
+        wrench = np.array(
+            [
+                about_middle(k, analytic.transverse[k] if k == j else analytic.deflection[k])
+                for k in range(3)
+            ]
+        )
         got = np.abs(np.einsum("pkc,kc->p", chain.corner_stress[j], wrench))
         want = np.array([c.fea for c in row.corners])
         np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6 * want.max())

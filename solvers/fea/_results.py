@@ -243,8 +243,9 @@ class FeaResult:
     """Non-zeros of the LU factors."""
     model: ElasticModel = field(repr=False)
     displacement: np.ndarray = field(repr=False)
-    """(3N, L) mm: case (a), case (b) and, when every notch is modelled, case (c) (the tip
-    deflection's wrenches)."""
+    """(3N, L) mm: case (a), case (b) (every notch at its governing face's wrench: the
+    display's), case (c) (the mid-notch wrenches: the twist's and the tip deflection's),
+    then the cases (b_j) of each notch (its corner stresses)."""
     study: RefinementStudy | None = None
     """The as-cut (filleted tetrahedra) refinement study of the governing corner stress,
     when `verify` was asked for one (`study_levels`)."""

@@ -65,7 +65,7 @@ class CutLevel:
     elements: int
     """10-node tetrahedra."""
     governing_stress: float
-    """MPa, peak von Mises at the governing corner (case (b))."""
+    """MPa, peak von Mises at the governing corner (`verify`'s case (b_j) of its notch)."""
     governing_notch: int
     """1-based notch of the governing corner."""
     rotations: tuple[float, ...]
@@ -74,7 +74,8 @@ class CutLevel:
     """rad per notch, case (c) (the mid-notch wrenches, as `verify`'s twist): relative
     rotation of the faces about z."""
     corner_stresses: tuple[float, ...]
-    """MPa per notch: peak von Mises at the notch's own governing corner (case (b))."""
+    """MPa per notch: peak von Mises at the notch's own governing corner, under the
+    governing notch's case (b_j) (the governing notch's is `verify`'s)."""
     method: str
     """Linear solver: "direct" or "iterative"."""
     iterations: int
@@ -347,7 +348,12 @@ def solve_level(
     )
     material = design.material
     model = assemble_cut(tube, material.youngs_modulus, material.poisson_ratio)
-    cases = [analytic.bending, analytic.transverse, analytic.deflection]
+    # the governing notch carries its governing face's wrench, the others their middles'
+    # (`verify`'s case (b_j) of that notch)
+    stressed = [
+        w if k == governing else analytic.deflection[k] for k, w in enumerate(analytic.transverse)
+    ]
+    cases = [analytic.bending, stressed, analytic.deflection]
     loads, tie = segment_loads(design, model, notches, cases)
     solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
     u_a, u_b, u_c = solution.displacement.T

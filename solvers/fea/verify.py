@@ -5,7 +5,11 @@ Load cases on one factorisation, the model clamped at the segment base:
 (a) the bending-cable moment of every notch (current tension), compared with the notch
 rotation of Euler-Bernoulli beams between rigid rings, M h / (E₁ I); (b) the transverse
 tip load's force, torsion and transverse moment at the stress check's governing pose,
-compared with the corner stresses of docs/model.md §7. Each ring (the piece after a notch)
+compared with the corner stresses of docs/model.md §7: one case (b_j) per notch, notch j
+carrying its governing face's wrench (the face whose corners are compared) and the others
+their middles' (a bent notch's wrench changes from face to face; for its neighbours the
+middle is the representative one, where a single case gave every notch its own governing
+face's). Each ring (the piece after a notch)
 carries the difference of the wrenches of the notches either side of it as a rigid-body-
 like body force, so every modelled notch carries the analytic model's wrench. (c) the
 transverse load's wrenches at each notch's middle (the ones the model's tip deflection
@@ -164,7 +168,7 @@ def end_couples(model: ElasticModel, cells: np.ndarray) -> np.ndarray:
 def _corner_stresses(
     design: Design, model: ElasticModel, u: np.ndarray, analytic: _Analytic, j: int
 ) -> tuple[CornerStress, ...]:
-    """Analytic and FE stress at every corner of both faces of notch j (case (b))."""
+    """Analytic and FE stress at every corner of both faces of notch j (its case (b_j))."""
     tube = hex_tube(model)
     width = design.notches.widths[j]
     inset = _probes(tube, j, CORNER_INSET * width)
@@ -244,17 +248,23 @@ def verify(
     model = assemble(tube, material.youngs_modulus, material.poisson_ratio, scale)
     # (c): the wrenches at each notch's middle: the twist's and the tip deflection's (§12.1)
     cases = [analytic.bending, analytic.transverse, analytic.deflection]
-    loads, tie = segment_loads(design, model, notches, cases)
+    # (b_j): notch j carries its governing face's wrench, the others their middles'
+    own = [
+        [w if k == j else analytic.deflection[k] for k, w in enumerate(analytic.transverse)]
+        for j in range(notches)
+    ]
+    loads, tie = segment_loads(design, model, notches, cases + own)
     stage("assemble", 0.3, f"solving ({model.dofs} unknowns)")
     solution = solve_segment(model, clamped_dofs(model), loads, method, tie)
     done = 0.9 if study_levels is None else 0.5
     stage("solve", done, "post-processing: rotations and corner stresses")
-    u_a, u_b, u_c = solution.displacement.T[:3]
+    u_a, u_c = solution.displacement[:, 0], solution.displacement[:, 2]
     rotations, twists = _notch_rotations(model, u_a)[:, 1], _notch_rotations(model, u_c)[:, 2]
     rest = segment_model(design).rest
     rows = []
     for j, section in enumerate(tube.sections):
-        corners = _corner_stresses(design, model, u_b, analytic, j)
+        u_j = solution.displacement[:, 3 + j]
+        corners = _corner_stresses(design, model, u_j, analytic, j)
         moment = float(analytic.bent.moments[j])
         wrench = analytic.transverse[j]
         torque = float(analytic.deflection[j].moment[2])
@@ -275,7 +285,7 @@ def verify(
                 twist_fea=float(twists[j]),
                 governing=max(corners, key=lambda c: c.analytic),
                 corners=corners,
-                stress_fea_peak=float(cell_corner_von_mises(model, u_b, cells).max()),
+                stress_fea_peak=float(cell_corner_von_mises(model, u_j, cells).max()),
             )
         )
     study = None
