@@ -597,8 +597,9 @@ def _domain(
 
 
 def _stress_ring(corr: Corrections, dom: dict[str, Any]) -> float | None:
-    """u/r_o: the shortest ring of the FE-measured stress bound (None unless the stress
-    model is "bound" and the family has one): part of the validated range."""
+    """u/r_o: the shortest ring where the corner stress was validated (None unless the
+    stress model is one of `STRESS_DOMAIN_MODELS` and the family has a stress domain):
+    part of the validated range."""
     stress = dom.get("stress") if corr.stress_model in STRESS_DOMAIN_MODELS else None
     return None if stress is None else float(stress["ring"][0])
 
@@ -731,7 +732,10 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
 
 CORNER_REACH = 2
 """Notches either side whose wrenches a notch's corner stress takes from a chain table of
-another length (the 5-notch chain's rows; further ones are below 1 % there)."""
+another length. Two notches away, in the 3-notch chains inside the stress domain (u/r_o
+0.6 and 1.5 nodes), a unit wrench loads a notch's corners 0.1 % median, 2.3 % p90 and
+13.6 % at most of its own unit wrench (on the shortest rings, u/r_o 0.1, up to 2.8x);
+further away it was not measured (no longer chain with corner stresses yet)."""
 
 
 def _corner_rows(count: int, source: int) -> list[tuple[int, int]]:

@@ -83,8 +83,10 @@ def _probes(tube: HexMesh, notch: int, inset: float, side: str = "right") -> _Pr
 
 
 def _edge_stress(model: ElasticModel, u: np.ndarray, probes: _Probes) -> np.ndarray:
-    """(P,) MPa, FE σ_zz at the probes (the stress along a corner edge)."""
-    return stress(model, gradients(model, u, probes.cells, probes.ref))[:, 2, 2]
+    """(P,) MPa, FE σ_zz at the probes (the stress along a corner edge); (P, L) for L
+    displacement columns u (3N, L)."""
+    sigma = stress(model, gradients(model, u, probes.cells, probes.ref))[..., 2, 2]
+    return sigma if u.ndim == 1 else sigma.T
 
 
 def _edge_stress_sides(model: ElasticModel, u: np.ndarray, notch: int, inset: float) -> np.ndarray:
@@ -111,15 +113,12 @@ def hot_spot(
     cols = np.asarray(u).reshape(len(u), -1)
     near_far = []
     for fraction in HOT_SPOT:
-        inset = fraction * width
-        if sides:
-            read = [
-                _edge_stress_sides(model, cols[:, k], notch, inset) for k in range(cols.shape[1])
-            ]
-        else:
-            probes = _probes(tube, notch, inset)
-            read = [_edge_stress(model, cols[:, k], probes) for k in range(cols.shape[1])]
-        near_far.append(np.column_stack(read))
+        # the probes once per read-out point, for every column
+        probes = [
+            _probes(tube, notch, fraction * width, side)
+            for side in (("right", "left") if sides else ("right",))
+        ]
+        near_far.append(np.mean([_edge_stress(model, cols, p) for p in probes], axis=0))
     near, far = near_far
     lever = HOT_SPOT[0] / (HOT_SPOT[1] - HOT_SPOT[0])
     return near + lever * (near - far)

@@ -719,7 +719,7 @@ def characterise_cell(
     width = design.notches.widths[notch]
     u = solution.displacement
     probe = _probes(tube, 0, CORNER_INSET * width)
-    inset = np.column_stack([_edge_stress(model, u[:, k], probe) for k in range(6)])
+    inset = _edge_stress(model, u, probe)
     corner = hot_spot(model, u, 0, width, sides=False)
     beams = _corner_beams(tube.sections[0].pattern)
     count = len(beams)
@@ -731,9 +731,8 @@ def characterise_cell(
     z_face = np.where(np.arange(2 * count) < count, part.z0, part.z1)
     points = np.column_stack([probe.xy, z_face])
     mid_labels, mid_cells, mid_ref = _midplane_probes(tube, 0)
-    mid_stress = np.stack(
-        [stress(model, gradients(model, u[:, k], mid_cells, mid_ref)) for k in range(6)], axis=1
-    )  # (M, 6, 3, 3)
+    mid_stress = np.moveaxis(stress(model, gradients(model, u, mid_cells, mid_ref)), 0, 1)
+    # (M, 6, 3, 3)
     voigt = [(0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
     mid_voigt = np.stack([mid_stress[:, :, a, b] for a, b in voigt], axis=-1)
     mid_points = model.basis.mapping.F(mid_ref[:, :, None], tind=mid_cells)[:, :, 0].T

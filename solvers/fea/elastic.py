@@ -436,12 +436,16 @@ def solve_elastic(
 
 
 def gradients(model: ElasticModel, u: np.ndarray, cells: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Displacement gradients (P, 3, 3) at reference points `ref` (3, P) of `cells` (P,)."""
+    """Displacement gradients (P, 3, 3) at reference points `ref` (3, P) of `cells` (P,);
+    (L, P, 3, 3) for L displacement columns u (3N, L), the basis evaluated once."""
     mapping, element = model.basis.mapping, model.basis.elem
     x = ref[:, :, None]
     grads = np.stack(
         [element.gbasis(mapping, x, a, tind=cells)[0].grad[:, :, 0] for a in range(model.nodal)]
     )  # (n, 3, P)
+    if u.ndim == 2:
+        nodal = np.stack([model.cell_displacements(u[:, k], cells) for k in range(u.shape[1])])
+        return np.einsum("lapc,adp->lpcd", nodal, grads)
     nodal = model.cell_displacements(u, cells)  # (n, P, 3)
     return np.einsum("apc,adp->pcd", nodal, grads)
 

@@ -185,9 +185,7 @@ def load_field(
     deflection = force * (compliance.sum(axis=1) + seg.shear_compliance.sum())
     if seg.rings_elastic:  # FEA correction: rings, base and tip are elastic (§13)
         deflection = deflection + force * lev.tube
-    return Field(
-        torque, moment, stress, deflection, force * lev.tube, force * arm, force * lev.mid_axial
-    )
+    return Field(torque, moment, stress, deflection, force * lev.tube, loads[2], loads[3])
 
 
 # ----------------------------------------------------------------------------------------
