@@ -259,3 +259,42 @@ def test_a_solver_that_gives_up_is_one_line_not_an_internal_error(monkeypatch, c
     assert (
         err[0].startswith("error: fea: CG + AMG did not converge") and "--solver direct" in err[0]
     )
+
+
+def test_corner_read_out_on_a_grid_plane_reads_both_cells_however_z_rounds() -> None:
+    """The hot spot's far read-out (h/2 from either face) lies on the notch's middle grid
+    plane; it must be the mean of the cells either side from both faces, whichever way
+    z0 + h/2 and z1 - h/2 round. Under a unit torque the two faces of a notch then mirror
+    each other and a 0.1 mm longer base (the same cells at the notch, shifted) leaves the
+    last notch's corners as they were. Reading the plane from one side, as rounding
+    happened to fall, put one face of held-out 11's last notch 47 % above the other at this
+    refinement (20 % at refinement 2) and swapped the faces with the base length."""
+    from notchtube.solvers.fea._probes import hot_spot, plane_cell
+    from notchtube.solvers.fea.cell import solve_coupled
+    from notchtube.solvers.fea.validate import held_out_designs
+
+    design = held_out_designs(20, 0)[10]
+    torque = np.zeros((6, 1))
+    torque[5, 0] = 1.0
+    last = []
+    for base in (2.0, 2.1):
+        d = design.with_values({"notches.base_length": base})
+        tube = build_mesh(d, 3, 1)
+        model = assemble(tube, d.material.youngs_modulus, d.material.poisson_ratio)
+        u = solve_coupled(model, torque).displacement
+        for j in range(3):
+            corner = hot_spot(model, u, j, d.notches.widths[j])[:, 0]
+            np.testing.assert_allclose(-corner[8:], corner[:8], rtol=1e-2)  # faces mirror
+        last.append(corner)
+        part = tube.parts[tube.notch_part(2)]
+        middle = tube.z[(part.k0 + part.k1) // 2]
+        spacing = tube.z[part.k0 + 1] - tube.z[part.k0]
+        for z in (middle * (1 + 1e-15), middle * (1 - 1e-15)):
+            assert plane_cell(tube, z, part.k0, part.k1, "right") == ((part.k0 + part.k1) // 2, 0.0)
+            assert plane_cell(tube, z, part.k0, part.k1, "left") == (
+                (part.k0 + part.k1) // 2 - 1,
+                1.0,
+            )
+        k, zeta = plane_cell(tube, middle + 0.25 * spacing, part.k0, part.k1, "left")
+        assert (k, zeta) == ((part.k0 + part.k1) // 2, pytest.approx(0.25))
+    np.testing.assert_allclose(last[1], last[0], rtol=1e-3)

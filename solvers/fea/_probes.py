@@ -47,6 +47,26 @@ class _Probes:
     """(16,) position along the notch in [-1, 1] (solvers.stress convention)."""
 
 
+PLANE_TOLERANCE = 1e-9
+"""A point within this fraction of the local cell length of a grid plane lies on it."""
+
+
+def plane_cell(tube: HexMesh, z: float, k0: int, k1: int, side: str = "right") -> tuple[int, float]:
+    """(k, ζ): the layer of cells k in [k0, k1) holding z mm and the reference coordinate ζ
+    in [0, 1] in it. A point on a grid plane (within `PLANE_TOLERANCE`: z ± an inset is
+    rounded) is read in the layer above it (`side` "right", ζ = 0) or below ("left",
+    ζ = 1), whichever way the rounding went, so reading both sides averages both cells."""
+    planes = tube.z[k0 : k1 + 1]
+    near = int(np.argmin(np.abs(planes - z)))
+    spacing = float(np.diff(planes).min())
+    if abs(planes[near] - z) <= PLANE_TOLERANCE * spacing:
+        k = k0 + near - (1 if side == "left" else 0)
+        k = min(max(k, k0), k1 - 1)
+        return k, float(near + k0 - k)
+    k = int(np.clip(np.searchsorted(tube.z, z, side="right") - 1, k0, k1 - 1))
+    return k, float((z - tube.z[k]) / (tube.z[k + 1] - tube.z[k]))
+
+
 def _probes(tube: HexMesh, notch: int, inset: float, side: str = "right") -> _Probes:
     """Points on each corner edge of the beams, `inset` (mm) inside from either face. A
     point on a cell face is read in the cell above it (side "right") or below ("left")."""
@@ -60,8 +80,7 @@ def _probes(tube: HexMesh, notch: int, inset: float, side: str = "right") -> _Pr
     cells, refs, xys, alongs = [], [], [], []
     for z, along in ((part.z0 + inset, -1.0 + 2.0 * inset / width),
                      (part.z1 - inset, 1.0 - 2.0 * inset / width)):  # fmt: skip
-        k = int(np.clip(np.searchsorted(tube.z, z, side=side) - 1, part.k0, part.k1 - 1))  # type: ignore[call-overload]
-        zeta = (z - tube.z[k]) / (tube.z[k + 1] - tube.z[k])
+        k, zeta = plane_cell(tube, z, part.k0, part.k1, side)
         for x, y in section.corners[: len(_corner_beams(section.pattern))]:
             radius, angle = math.hypot(x, y), math.atan2(y, x) % turn
             outer = abs(radius - tube.radii[-1]) < abs(radius - tube.radii[0])
