@@ -17,6 +17,7 @@ from notchtube.solvers.fea.cell import (
     chain,
     chain_cells,
     lateral_shear,
+    ring_halves,
     solve_base,
     solve_coupled,
     solve_periodic,
@@ -340,3 +341,30 @@ def test_chain_corner_stresses_superpose_to_verify_and_mirror(thin_chain) -> Non
         np.testing.assert_allclose(
             e[:, face + 4 : face + 8], -e[:, face : face + 4], atol=1e-8 * np.abs(e).max()
         )
+
+
+def test_chain_twist_coupling_superposes_to_verify_and_is_reciprocal(thin_chain) -> None:
+    """The whole chain's twist per unit torque carried by one notch at a time (rings loaded
+    one at a time, notch k's share the difference of rings k and k - 1): its rows sum to
+    the cells' twist under one torque through the chain (the same solve, exactly), it is
+    symmetric (Maxwell-Betti, to the body loads' spread over the rings), and superposed
+    with the mid-notch torques of `verify`'s case (c), less the uncut ring pieces, it is
+    `verify`'s own FE twist of every notch (between the notch faces, another load path
+    through the same mesh) within 1 %. The torques fall from notch to notch (the tip
+    load's lever shortens), so a notch's twist is not its own torque's alone: the
+    neighbours' reach it through the rings."""
+    from notchtube.solvers.fea._analytic import _analytic
+
+    design, chain, fe = thin_chain
+    coupling = chain.twist_coupling
+    np.testing.assert_allclose(coupling.sum(axis=1), chain.twist, rtol=1e-9)
+    np.testing.assert_allclose(coupling, coupling.T, atol=2e-3 * np.abs(coupling).max())
+    torque = np.array([w.moment[2] for w in _analytic(design, 3, None).deflection])
+    kinds = chain_cells(design, 3)
+    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
+    pieces = np.array([sum(ring_halves(design, j, kinds[j])) for j in range(3)]) / tube
+    got = coupling @ torque - pieces * torque
+    want = np.array([row.twist_fea for row in fe.comparisons])
+    np.testing.assert_allclose(got, want, rtol=0.01)
+    own = np.diag(coupling) * torque - pieces * torque
+    assert np.abs(own / want - 1.0).max() > 0.05

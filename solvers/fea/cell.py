@@ -49,7 +49,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spl
 from notchtube.solvers.design import Design, DesignError
-from notchtube.solvers.fea._probes import hot_spot
+from notchtube.solvers.fea._probes import hot_spot, plane_cell
 from notchtube.solvers.fea._tie import EVERY, tied_solve
 from notchtube.solvers.fea.elastic import (
     ElasticModel,
@@ -661,8 +661,7 @@ def _midplane_probes(tube: HexMesh, notch: int) -> tuple[list[str], np.ndarray, 
     xi = (r_mid - tube.radii[i]) / (tube.radii[i + 1] - tube.radii[i])
     s = 2 * i + round(2.0 * xi)
     z = 0.5 * (part.z0 + part.z1)
-    k = int(np.clip(np.searchsorted(tube.z, z, side="right") - 1, part.k0, part.k1 - 1))
-    zeta = (z - tube.z[k]) / (tube.z[k + 1] - tube.z[k])
+    k, zeta = plane_cell(tube, z, part.k0, part.k1)
     lookup = -np.ones((n_r, tube.phi.shape[0] - 1, len(tube.z) - 1), dtype=int)
     lookup[tuple(tube.cells)] = np.arange(tube.elements)
     labels, cells, refs = [], [], []
@@ -837,8 +836,9 @@ def chain_turns(
     refinement: int | Divisions,
     kinds: list[str],
     stress: bool = False,
-) -> tuple[tuple[float, ...], np.ndarray, np.ndarray | None]:
-    """(planes mm, turns (K + 1, 2) rad, corner stress or None): the K most proximal notches
+) -> tuple[tuple[float, ...], np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """(planes mm, turns (K + 1, 2) rad, corner stress or None, twist coupling or None): the
+    K most proximal notches
     as `notchtube fea` models them (`build_mesh`, clamped at the segment base) under a unit
     moment M_y and a unit torque M_z (1 N·mm each), and the rigid-fit rotations [θ_y, θ_z]
     of the grid planes nearest to the boundaries of the cells `kinds` (ring mid-planes; the
@@ -853,7 +853,11 @@ def chain_turns(
     k < K - 1 carries a unit wrench as a rigid-body-like body load and the tip tie the last
     (each a load case on the one factorisation); a wrench at ring k passes through notches
     0..k, so notch k's own share is the difference of the rings k and k - 1. For any wrenches
-    W_k carried by the notches, σ_j = Σ_k E[j, :, k] W_k (linear elasticity)."""
+    W_k carried by the notches, σ_j = Σ_k E[j, :, k] W_k (linear elasticity). With them
+    the twist coupling C (K, K) rad per N·mm: the twist of cell j (between its boundary
+    planes) per unit torque M_z carried by notch k, the same differences of the ring cases;
+    for torques T_k carried by the notches, cell j twists Σ_k C[j, k] T_k, and Σ_k C[j, k]
+    is its twist under one torque through the chain (`turns`)."""
     from notchtube.solvers.fea.elastic import Wrench, body_load, clamped_dofs, solve_clamped
 
     n, material = design.notches, design.material
@@ -900,8 +904,19 @@ def chain_turns(
             for i, k in enumerate(planes)
         ]
     )
-    corner = None
+    corner = coupling = None
     if stress:
+        # cell twist of each notch j per unit M_z at ring k, then notch k's own share
+        ring_twist = np.array(
+            [
+                [
+                    face_fit(model, u[:, 2 + 3 * k + 2], p, +1 if i == 0 else -1).rotation[2]
+                    for k in range(notches)
+                ]
+                for i, p in enumerate(planes)
+            ]
+        )
+        coupling = np.diff(np.diff(ring_twist, axis=0), axis=1, prepend=0.0)
         # S[j, p, k, c]: notch j's corner p under unit load c at ring k (about the tip)
         ring_cases = np.stack(
             [hot_spot(model, u[:, 2:], j, n.widths[j]) for j in range(notches)]
@@ -910,7 +925,7 @@ def chain_turns(
         middle = np.array(n.notch_starts[:notches]) + 0.5 * np.array(n.widths[:notches])
         # about notch k's middle: M_x,tip = M_x,k + (z_tip - z_k) F_y
         corner[..., 0] += corner[..., 1] * (tube.length - middle)[None, None, :]
-    return tuple(float(tube.z[k]) for k in planes), turns, corner
+    return tuple(float(tube.z[k]) for k in planes), turns, corner, coupling
 
 
 @dataclass(frozen=True)
@@ -933,6 +948,9 @@ class ChainTurns:
     """(K, P, K, 3) MPa per N or N·mm: E[j, p, k] the signed structural σ_zz on corner edge
     p of notch j (`verify`'s corner order, the proximal face's then the distal face's) per
     unit wrench `CHAIN_STRESS_LOADS` carried by notch k about its middle (`chain_turns`)."""
+    twist_coupling: np.ndarray
+    """(K, K) rad per N·mm: C[j, k] the twist of cell j per unit torque carried by notch k
+    alone (`chain_turns`); its rows sum to `twist`."""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON keys with units."""
@@ -944,6 +962,7 @@ class ChainTurns:
             "twist_rad_per_nmm": self.twist.tolist(),
             "stress_loads": list(CHAIN_STRESS_LOADS),
             "corner_stress_mpa_per_load": self.corner_stress.tolist(),
+            "twist_coupling_rad_per_nmm": self.twist_coupling.tolist(),
         }
 
 
@@ -953,12 +972,12 @@ def whole_chain(design: Design, refinement: int | Divisions = CELL_REFINEMENT) -
     count = design.notches.count
     if count < 2:
         raise DesignError("notches.count", f"{count} is out of range: a chain needs >= 2")
-    planes, turns, corner = chain_turns(
+    planes, turns, corner, coupling = chain_turns(
         design, count, refinement, chain_cells(design, count), stress=True
     )
-    assert corner is not None
+    assert corner is not None and coupling is not None
     cells = np.diff(turns, axis=0)
-    return ChainTurns(count, refinement, planes, cells[:, 0], cells[:, 1], corner)
+    return ChainTurns(count, refinement, planes, cells[:, 0], cells[:, 1], corner, coupling)
 
 
 def chain_check(
@@ -982,7 +1001,7 @@ def chain_check(
     cells' C[4, 4], C[5, 5] (plus the base tube's, beam theory, without a base cell).
     """
     kinds = chain_cells(design, notches, ends)
-    planes, turns, _ = chain_turns(design, notches, refinement, kinds)
+    planes, turns, _, _ = chain_turns(design, notches, refinement, kinds)
     if cells is None:
         cells = [characterise_cell(design, j, refinement, kinds[j]) for j in range(notches)]
     if [c.ends for c in cells] != kinds or [c.notch for c in cells] != list(range(notches)):
