@@ -132,11 +132,11 @@ def test_corrected_optimiser_judges_like_the_check_and_stays_in_the_validated_ra
     """Under the FEA-corrected model (the default) the optimiser constrains what the check
     judges: the stress utilisation and tip deflection with the knock-down, and every notch
     inside the corrections' validated range. On D1's own tube no design meets all of that
-    (the notches that carry the stress have h/b < 1, outside the range where the corner
-    stresses were validated: the best misses it by 5 %): the optimiser says so and names
-    the key, where before it returned a design the check refused. On a 4.0 x 3.5 mm tube it
-    finds one, the shipped `optimised` preset (7 notches, 52.1°: its FEA with every notch
-    confirms it), and the check passes it on the corrected model."""
+    (the best misses the stress by 1.9 %; narrower notches that would carry it have
+    h/b < 1, outside the range where the corner stresses were validated): the optimiser
+    says so and names the key, where before it returned a design the check refused. On a
+    4.0 x 3.5 mm tube it finds one, the shipped `optimised` preset (8 notches, 58.4°: its
+    FEA with every notch confirms it), and the check passes it on the corrected model."""
     corrected = Design.default()
     with pytest.raises(
         DesignError, match=r"the design.s tube gives no feasible design: (stress|valid)"
