@@ -441,12 +441,20 @@ def _raw_key(row: dict[str, str]) -> tuple[float, ...]:
     return tuple(round(float(row[k]), 6) for k in _RAW_KEYS)
 
 
-def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
+COUPLING_COLUMN = "out.twist_coupling_rad_per_nmm"
+"""The chain CSVs' twist coupling (`solvers.fea.cell.ChainTurns.twist_coupling`)."""
+
+
+def chain_tables() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     """The chain factors (`corrections.chain_factors`) from build/corrections/<family>-
     chain<K>.csv and the family's cell CSVs: per chain point and notch j, m_j = (FE twist
     of the cell between its boundary planes in the whole K-notch chain - its uncut ring
     pieces) / (the cell's own C[5, 5] - the same pieces), as `cell_quantities` takes the
-    notch alone. Returns ({K: JSON table of ln m_j "notch_<j>"}, provenance)."""
+    notch alone. Where the CSV has the twist coupling C (K, K), also γ_jk = (C_jk + C_kj) /
+    2 / c_p of the pairs `corrections.coupling_names`, c_p the periodic cell's C[5, 5] less
+    its ring pieces (`corrections.twist_couplings`). Returns ({K: JSON table of ln m_j
+    "notch_<j>"}, {K: JSON table of γ}, provenance)."""
+    from notchtube.solvers.corrections import coupling_names
     from notchtube.solvers.fea.cell import chain_cells, ring_halves
 
     fam = CHAIN_FAMILY
@@ -456,6 +464,7 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
         with path.open(newline="") as handle:
             cells[ends] = {_raw_key(r): r for r in csv.DictReader(handle) if not r["error"]}
     tables: dict[str, Any] = {}
+    couplings: dict[str, Any] = {}
     provenance: dict[str, Any] = {"task": "fea-chain (solvers.fea.cell.whole_chain)"}
     for count in CHAIN_COUNTS:
         path = BUILD / f"{fam}-chain{count}.csv"
@@ -463,7 +472,7 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
             continue
         with path.open(newline="") as handle:
             raw = list(csv.DictReader(handle))
-        rows = []
+        rows, coupled = [], []
         for r in raw:
             key = _raw_key(r)
             if r["error"] or any(key not in cells[e] for e in cells):
@@ -486,10 +495,26 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
                     )
                 out[f"notch_{j + 1}"] = math.log(ratio)
             rows.append(out)
+            if r.get(COUPLING_COLUMN):
+                c = np.array(json.loads(r[COUPLING_COLUMN]))
+                interior = sum(ring_halves(d, 1, "periodic")) / tube
+                cell = float(cells["periodic"][key]["out.compliance_66"]) - interior
+                pair = dict(cell_groups(d))
+                for name in coupling_names(count):
+                    j, k = (int(i) - 1 for i in name.split("_")[1:])
+                    pair[name] = 0.5 * (c[j, k] + c[k, j]) / cell
+                coupled.append(pair)
         if len(rows) < math.prod(len(v) for v in chain_axes(count).values()):
             provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"
             continue  # an unfinished campaign: `_fill` would invent the rest
         table = _chain_table(rows, [f"notch_{j + 1}" for j in range(count)], 6)
+        if len(coupled) == len(rows):
+            couplings[str(count)] = _chain_table(coupled, list(coupling_names(count)), 6)
+            gamma = np.array([[p[q] for q in coupling_names(count)] for p in coupled])
+            provenance[f"coupling{count}"] = {
+                name: [round(float(gamma[:, i].min()), 4), round(float(gamma[:, i].max()), 4)]
+                for i, name in enumerate(coupling_names(count))
+            }
         factors = np.exp([[r[f"notch_{j + 1}"] for j in range(count)] for r in rows])
         tables[str(count)] = table
         provenance[f"chain{count}"] = {
@@ -501,7 +526,7 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any]]:
                 for j in range(count)
             ],
         }
-    return tables, provenance
+    return tables, couplings, provenance
 
 
 def _chain_table(rows: list[dict[str, float]], names: list[str], digits: int) -> dict[str, Any]:
@@ -783,13 +808,15 @@ def fit(wall_s: float | None) -> dict[str, Any]:
         },
         "tables": tables,
     }
-    chain, chain_provenance = chain_tables()
+    chain, coupling, chain_provenance = chain_tables()
     corners, corner_provenance = corner_tables()
     # the version names the tables it carries: same day, refinement and interpolation but
     # other cells or chains (a campaign completed later in the day) is another version
     carried: dict[str, Any] = {"tables": tables, "chain": chain}
     if corners:
         carried["corner_stress"] = corners
+    if coupling:
+        carried["twist_coupling"] = coupling
     digest = hashlib.sha256(json.dumps(carried, sort_keys=True).encode()).hexdigest()[:6]
     data["version"] = f"{data['version']}-{digest}"
     if chain:
@@ -801,6 +828,17 @@ def fit(wall_s: float | None) -> dict[str, Any]:
             "per K (chain.<family>.<K>.notch_<j>, ln m_j), linear in every axis; a chain "
             "without a table of its length takes the 5-chain's (corrections.CHAIN_EFFECTS; "
             "2 notches without a table: their cells)"
+        )
+    if coupling:
+        data["twist_coupling"] = {CHAIN_FAMILY: coupling}
+        data["formulas"]["twist_coupling"] = (
+            "twist of notch j = T_j / k_j + sum over notches k up to 2 apart of g_jk (T_k - "
+            "T_j), g_jk = gamma_jk min(c_p,j, c_p,k), c_p = f_t,periodic / k_t; gamma_jk = "
+            "(C_jk + C_kj) / 2 / c_p from whole FE chains (C_jk: the twist of cell j per "
+            "unit torque carried by notch k alone, ring loads; c_p: the periodic cell's "
+            "twist, its ring pieces removed); tables per K (twist_coupling.<family>.<K>), "
+            "interpolated as the cells' tables (interpolation.coupling); other lengths take "
+            "the end pairs at the ends and their mean inside (corrections.twist_couplings)"
         )
     if corners:
         data["corner_stress"] = {CHAIN_FAMILY: corners}

@@ -8,12 +8,14 @@ What each correction multiplies (per notch j, position base / interior / tip):
   length h plus the elastic rotation of its beam roots into the rings (effective length
   h + k b, b the section depth in the bending plane); k from the cells;
 - torsion: 1 / k_t,FE = f_t / k_t (k_t the guided-beam or open-arc stiffness of §7);
-- torsion coupling: a share w of each notch's twist compliance c = f_t / k_t is the
-  warping of its ring mid-planes, which both notches beside a ring drive; w = 1 - c_r / c
-  with c_r the interior cell's twist with its mid-planes held rigid ("rigid" table). A ring
-  between notches j and k couples their twists by g = min(w_j c_j, w_k c_k) / 4: θ_j =
-  c_j T_j + Σ g (T_k - T_j) (`stress.notch_twist`; a uniform torque gives c T, the cells';
-  the smaller side bounds it, so the flexibility stays positive definite);
+- torsion coupling: the rings between notches warp and distort with the beams on both
+  sides, so a notch twists with its neighbours' torques too: θ_j = c_j T_j + Σ_k g_jk (T_k
+  - T_j) over the notches up to two apart, g_jk = γ_jk min(c_p,j, c_p,k) with c_p = f_t,p /
+  k_t the interior cell's twist compliance and γ measured on whole FE chains under a unit
+  torque carried by one notch at a time (`twist_couplings`, table "twist_coupling";
+  `stress.notch_twist`). A uniform torque gives c T, the chain's; torques that change
+  along the chain (the tip load's lever shrinks towards the tip) move twist between
+  neighbours;
 - whole chain: f_t of each notch times m, its twist in the whole FE chain over its cell's
   under a uniform torque (`chain_factors`: the ring next to an end twists with the end
   notch; 2-, 3- and 5-notch FE chains, table "chain");
@@ -96,6 +98,26 @@ def corner_names(count: int) -> tuple[str, ...]:
     )
 
 
+COUPLING_REACH = 2
+"""Notch pairs up to this many notches apart whose twists the FE chains couple (the
+3-notch chains measure pairs one and two apart; further apart was not measured)."""
+
+
+def coupling_name(j: int, k: int) -> str:
+    """The twist-coupling quantity of notches j < k (0-based) of a chain table."""
+    return f"coupling_{j + 1}_{k + 1}"
+
+
+def coupling_names(count: int) -> tuple[str, ...]:
+    """Every twist-coupling quantity of a `count`-notch chain table: the pairs up to
+    `COUPLING_REACH` apart, nearest first."""
+    return tuple(
+        coupling_name(j, j + d)
+        for d in range(1, min(COUPLING_REACH, count - 1) + 1)
+        for j in range(count - d)
+    )
+
+
 POSITIONS = ("base", "periodic", "tip")
 """Cell positions: notch 1 (next to the base), interior notches, the last notch."""
 QUANTITIES = (
@@ -165,7 +187,20 @@ CORNER_NODES = dict(AXIS_NODES)
 """The corner-stress tables' interpolation (`corner_influence`)."""
 
 
-INTERPOLATION = {"tables": AXIS_NODES, "chain": CHAIN_NODES, "corners": CORNER_NODES}
+COUPLING_NODES = dict(AXIS_NODES)
+"""The twist-coupling tables' interpolation (`twist_couplings`): γ changes sign along the
+ring axis (the rings distort backwards on short rings of a thin wall); against the whole FE
+chains of 50 held-out designs the local cubic took the per-notch twist under the mid-notch
+torques to 11.5 % worst, the linear one to 13.4 % (the FE's own coupling at each design:
+11.5 %, the rest is the chain factors)."""
+
+
+INTERPOLATION = {
+    "tables": AXIS_NODES,
+    "chain": CHAIN_NODES,
+    "corners": CORNER_NODES,
+    "coupling": COUPLING_NODES,
+}
 """The interpolation a corrections file must have been built for (JSON "interpolation")."""
 
 
@@ -296,6 +331,9 @@ class Corrections:
     corners: dict[str, dict[int, Table]] = dataclasses.field(default_factory=dict)
     """family -> notch count K -> table of the corner stresses of the whole K-notch FE
     chain, `corner_names(K)` (`corner_influence`; JSON "corner_stress")."""
+    couplings: dict[str, dict[int, Table]] = dataclasses.field(default_factory=dict)
+    """family -> notch count K -> table of the twist coupling γ of the whole K-notch FE
+    chain's notch pairs, `coupling_names(K)` (`twist_couplings`; JSON "twist_coupling")."""
 
     def table(self, fam: str, position: str) -> Table | None:
         """The table of a family at a position (None when the campaign has none)."""
@@ -324,6 +362,7 @@ def load_corrections(path: str | None = None) -> Corrections:
         file, data, "chain", lambda k: tuple(f"notch_{j + 1}" for j in range(k)), CHAIN_NODES
     )
     corners = _count_tables(file, data, "corner_stress", corner_names, CORNER_NODES)
+    couplings = _count_tables(file, data, "twist_coupling", coupling_names, COUPLING_NODES)
     model = _stress_model(data)
     if model == "chains" and not corners:
         raise ValueError(
@@ -335,6 +374,7 @@ def load_corrections(path: str | None = None) -> Corrections:
         tables=tables,
         chains=chains,
         corners=corners,
+        couplings=couplings,
         fallback=dict(data.get("fallback", {})),
         band={k: float(v) for k, v in data["band"].items()},
         domain=data["domain"],
@@ -408,10 +448,13 @@ class NotchCorrection:
     shear_compliance: np.ndarray
     """s, mm/N: lateral motion of the notch's far ring per unit transverse force at fixed
     rotation (0 for the paper model)."""
-    ring_share: np.ndarray
-    """w (-): the share of the notch's twist compliance that its ring mid-planes' warping
-    adds (interior cells periodic vs rigid); 0 for the paper model or without a "rigid"
-    table."""
+    twist_coupling: np.ndarray
+    """(N, N) γ (-), symmetric, 0 on the diagonal: how much a torque carried by notch k
+    twists notch j through the rings between them, over the interior cell's twist
+    compliance (`twist_couplings`; 0 for the paper model or without FE chains)."""
+    periodic_torsion: np.ndarray
+    """f_t (-) of the interior (periodic) cell at each notch's groups, without the chain
+    factor: the scale of the twist coupling (1 for the paper model)."""
     stress_torsion: np.ndarray
     """(N, 2) r_T at the proximal and distal face."""
     stress_bending: np.ndarray
@@ -664,20 +707,6 @@ def _lookup(corr: Corrections, fam: str, position: str, at: _At) -> dict[str, An
     return out
 
 
-RING_SHARE_MAX = 0.95
-"""Upper clip of w: the rigid cell is never free of the beams' own compliance."""
-
-
-def _ring_share(corr: Corrections, fam: str, at: _At, free: np.ndarray) -> np.ndarray:
-    """(K,) w = 1 - c_rigid / c_periodic of the interior cells at the groups `at`, whose
-    interior ln f_t is `free` (0 where the family has no "rigid" table)."""
-    rigid = corr.table(fam, "rigid")
-    if rigid is None or not len(at.groups):
-        return np.zeros(len(at.groups))
-    held = at.read(rigid)["log_torsion"]
-    return np.clip(1.0 - np.exp(held - free), 0.0, RING_SHARE_MAX)
-
-
 CHAIN_EFFECTS = ((0, 1, 1.0), (1, 2, 1.0), (2, 3, 0.5), (-1, 5, 1.0), (-2, 4, 1.0), (-3, 3, 0.5))
 """(notch index from an end: 0, 1, 2 from the base, -1, -2, -3 from the tip; notch of the
 5-notch chain; share of its ln m): how a chain without an FE chain of its own length takes
@@ -728,6 +757,45 @@ def chain_factors(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray
     for j, notch, share in effects:
         log_m[j] += share * got[f"notch_{notch}"][rows.index(j)]
     return np.exp(log_m)
+
+
+def twist_couplings(corr: Corrections, fam: str, groups: np.ndarray) -> np.ndarray:
+    """(N, N) γ, symmetric, 0 on the diagonal: the whole FE chains' twist coupling of every
+    notch pair j, k up to `COUPLING_REACH` apart. In the chain notch j twists C_jk per unit
+    torque carried by notch k alone (`solvers.fea.cell.chain_turns`); γ_jk = (C_jk + C_kj)
+    / 2 over the interior cell's twist compliance c_p at the chain's groups, and the model
+    takes g_jk = γ_jk min(c_p,j, c_p,k) (`stress.notch_twist`). A pair is read at both
+    notches' groups (their mean). A chain whose length has a table takes its pairs; another
+    the pairs as far apart of the shortest longer table (else the longest): a pair next to
+    the base its first, next to the tip its last, one touching both ends (two notches) the
+    mean of the two, an interior pair the mean of the table's interior pairs (of all when
+    it has none). Zero where the family has no coupling tables."""
+    count = len(groups)
+    out = np.zeros((count, count))
+    tables = corr.couplings.get(fam, {})
+    if count < 2 or not tables or not np.isfinite(groups).all():
+        return out
+    longer = [k for k in tables if k >= count]
+    source = min(longer) if longer else max(tables)
+    got = tables[source].lookup(groups)  # quantity -> (N,) read at each notch's groups
+    for d in range(1, min(COUPLING_REACH, count - 1, source - 1) + 1):
+        pairs = [(i, i + d) for i in range(source - d)]
+        inner = [(i, k) for i, k in pairs if i > 0 and k < source - 1] or pairs
+        for j in range(count - d):
+            k = j + d
+            if source == count:
+                use = [(j, k)]
+            elif j == 0 and k == count - 1:
+                use = [pairs[0], pairs[-1]]
+            elif j == 0:
+                use = [pairs[0]]
+            elif k == count - 1:
+                use = [pairs[-1]]
+            else:
+                use = inner
+            value = np.mean([got[coupling_name(a, b)][[j, k]] for a, b in use])
+            out[j, k] = out[k, j] = value
+    return out
 
 
 CORNER_REACH = 2
@@ -829,7 +897,8 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
             torsion_factor=ones,
             chain_factor=ones,
             shear_compliance=np.zeros(count),
-            ring_share=np.zeros(count),
+            twist_coupling=np.zeros((count, count)),
+            periodic_torsion=ones,
             stress_torsion=np.ones((count, 2)),
             stress_bending=np.ones((count, 2)),
             corner_shear=True,
@@ -850,13 +919,13 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     r_t = np.ones((count, 2))
     r_m = np.ones((count, 2))
     at = np.flatnonzero(np.isfinite(groups).all(axis=1))
-    # the interior table at every notch: the interior notches' values and the ring share;
-    # its stencil serves every table on the same grid
+    # the interior table at every notch: the interior notches' values and the scale of the
+    # twist coupling; its stencil serves every table on the same grid
     reads = _At.of(periodic, groups[at]) if len(at) else None
     inner = _lookup(corr, fam, "periodic", reads) if reads is not None else {}
-    ring_share = np.zeros(count)
+    f_periodic = np.ones(count)
     if reads is not None:
-        ring_share[at] = _ring_share(corr, fam, reads, inner["log_torsion"])
+        f_periodic[at] = np.maximum(np.exp(inner["log_torsion"]), 1.0)
     where = np.array([_position(int(j), count) for j in at])
     for position in POSITIONS:
         rows = at[where == position]
@@ -881,6 +950,9 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     chain = np.ones(count)
     chain[at] = chain_factors(corr, fam, groups[at]) if len(at) == count else 1.0
     f_t = f_t * chain
+    coupling = np.zeros((count, count))
+    if len(at) == count:
+        coupling = twist_couplings(corr, fam, groups)
     corners = None
     if corr.stress_model != "tables":  # the ratio tables did not validate (§13.4)
         r_t, r_m = np.ones((count, 2)), np.ones((count, 2))
@@ -899,7 +971,8 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
         torsion_factor=f_t,
         chain_factor=chain,
         shear_compliance=shear,
-        ring_share=ring_share,
+        twist_coupling=coupling,
+        periodic_torsion=f_periodic,
         stress_torsion=r_t,
         stress_bending=r_m,
         corner_shear=False,

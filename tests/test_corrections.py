@@ -4,6 +4,7 @@ a stock 2.0 x 1.7 tube), at the refinement the tables were built with."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -261,14 +262,12 @@ def test_domain_margin_has_the_sign_of_the_validity_messages() -> None:
 
 
 def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> None:
-    """The ring coupling of the twist (docs/model.md §13.1): a uniform torque twists every
-    notch as its cell; the flexibility matrix (twists under a unit torque through one notch)
-    is symmetric (Maxwell-Betti) and positive definite; its smallest twist mode, torques of
-    alternating sign, twists less than the cells (their rings' warping cancels); the
-    Castigliano tip deflection is F armᵀ A arm, i.e. the coupling lowers it by
-    F Σ g (Δ arm)²; the paper model has none."""
-    import dataclasses
-
+    """The rings' twist coupling from the whole FE chains (docs/model.md §13.1): a uniform
+    torque twists every notch as the chain factors say; the flexibility matrix (twists
+    under a unit torque through one notch) is symmetric (Maxwell-Betti), positive definite
+    and couples pairs up to two notches apart; the Castigliano tip deflection is
+    F armᵀ A arm, i.e. the coupling changes it by -F Σ_{j<k} g_jk (arm_j - arm_k)²; the
+    paper model has none."""
     from notchtube.solvers.stress import notch_twist
     from notchtube.solvers.stress._field import levers, load_field
 
@@ -279,21 +278,22 @@ def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> N
     np.testing.assert_allclose(notch_twist(seg, np.full(n, 2.0)), 2.0 * c, rtol=1e-12)
     flex = notch_twist(seg, np.eye(n))
     np.testing.assert_allclose(flex, flex.T, rtol=1e-12)
-    assert np.all(seg.twist_coupling > 0.0) and np.linalg.eigvalsh(flex).min() > 0.0
-    alternating = (-1.0) ** np.arange(n)
-    assert np.all(np.abs(notch_twist(seg, alternating)[1:-1]) < c[1:-1])
+    g = seg.twist_coupling
+    apart = np.abs(np.subtract.outer(np.arange(n), np.arange(n)))
+    assert np.all(g[(apart == 1) | (apart == 2)] != 0.0)
+    assert not g[(apart == 0) | (apart > 2)].any()
+    assert np.linalg.eigvalsh(flex).min() > 0.0
     angles = np.linspace(0.1, 0.3, n)[None, :]
     arm = levers(seg, angles).mid_lateral + seg.lever_offset
     force = d1.load.transverse_tip_force
-    uncoupled = dataclasses.replace(seg, twist_coupling=np.zeros(n - 1))
-    drop = load_field(uncoupled, angles).deflection - load_field(seg, angles).deflection
-    expected = force * np.sum(seg.twist_coupling * np.diff(arm, axis=-1) ** 2, axis=-1)
-    np.testing.assert_allclose(drop, expected, rtol=1e-9)
-    assert np.all(expected > 0.0)
+    uncoupled = dataclasses.replace(seg, twist_coupling=np.zeros((n, n)))
+    change = load_field(seg, angles).deflection - load_field(uncoupled, angles).deflection
+    expected = -force * 0.5 * np.sum(g * np.subtract.outer(arm[0], arm[0]) ** 2)
+    np.testing.assert_allclose(change, expected, rtol=1e-9)
     paper = segment(d1.with_values({"model.correction": "none"}))
     assert not paper.twist_coupling.any()
-    # short notches between long ones: the smaller side bounds the ring's coupling, so no
-    # notch twists backwards under its own torque (a mean of both sides would)
+    # short notches between long ones: each pair's coupling scales with the smaller
+    # interior-cell compliance, so no notch twists backwards under its own torque
     mixed = segment(
         Design.preset("optimised").with_values(
             {
@@ -305,6 +305,59 @@ def test_notch_twist_coupling_is_reciprocal_bounded_and_in_the_deflection() -> N
     )
     flex = notch_twist(mixed, np.eye(5))
     assert np.all(np.diag(flex) > 0.0) and np.linalg.eigvalsh(flex).min() > 0.0
+
+
+def test_twist_couplings_map_the_3_chain_pairs_onto_other_lengths() -> None:
+    """With only a 3-notch chain table (constant γ_12, γ_23, γ_13 here), an N-notch chain
+    takes γ_12 for the pair at the base, γ_23 at the tip, their mean for interior pairs
+    and for the one pair of two notches, γ_13 for every pair two apart, nothing further
+    apart; a family without tables has none."""
+    from notchtube.solvers.corrections import CHAIN_NODES, Table, twist_couplings
+
+    corr = load_corrections()
+    fam = "bilateral-radial"
+    axes = {a: np.array([0.05, 2.0]) for a in ("wall", "cut", "width", "ring")}
+    gamma = {"coupling_1_2": 0.10, "coupling_2_3": 0.06, "coupling_1_3": 0.01}
+    values = {q: np.full((2, 2, 2, 2), v) for q, v in gamma.items()}
+    only3 = dataclasses.replace(corr, couplings={fam: {3: Table(axes, values, dict(CHAIN_NODES))}})
+    groups = lambda n: np.tile([0.16, 6.0, 0.3, 0.5], (n, 1))  # noqa: E731
+    mean = 0.08
+    np.testing.assert_allclose(twist_couplings(only3, fam, groups(2)), [[0, mean], [mean, 0]])
+    got = twist_couplings(only3, fam, groups(5))
+    np.testing.assert_allclose(np.diag(got, 1), [0.10, mean, mean, 0.06])
+    np.testing.assert_allclose(np.diag(got, 2), 0.01)
+    np.testing.assert_allclose(got, got.T)
+    assert not np.diag(got).any() and not np.diag(got, 3).any() and not np.diag(got, 4).any()
+    three = twist_couplings(only3, fam, groups(3))
+    np.testing.assert_allclose([three[0, 1], three[1, 2], three[0, 2]], [0.10, 0.06, 0.01])
+    assert not twist_couplings(only3, "unilateral-parallel", groups(4)).any()
+
+
+def test_each_notchs_twist_under_falling_torques_matches_the_whole_chain_fea() -> None:
+    """The tip load's torque falls from notch to notch (its lever shortens towards the tip),
+    so a last notch's twist is largely its neighbours' torques reaching it through the
+    rings. Held-out 8 (OD 2.21, t/r_o 0.12, α 4.1°, torques about 10, 6 and 2 N·mm at the
+    notches' middles): the corrected model's twist of every notch under those torques is
+    the whole FE chain's (its coupling superposed, ring pieces removed) within 7 %, and the
+    falling torques add no error of their own: every notch is off by the same 5 % as
+    under one torque through the chain (the chain factors' interpolation), within 2 %. The
+    rigid-cell estimate of the coupling that it replaced put the last notch 18 % above the
+    FE and the first two 3-4 %."""
+    from notchtube.solvers.fea._analytic import _analytic
+    from notchtube.solvers.fea.cell import chain_cells, whole_chain
+    from notchtube.solvers.fea.validate import held_out_designs
+    from notchtube.solvers.stress import notch_twist
+
+    design = held_out_designs(20, 0)[7]
+    chain = whole_chain(design, load_corrections().raw["fea"]["refinement"])
+    torque = np.array([w.moment[2] for w in _analytic(design, 3, None).deflection])
+    assert torque[0] > 4.0 * torque[2] > 0.0
+    kinds = chain_cells(design, 3)
+    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
+    pieces = np.array([sum(ring_halves(design, j, kinds[j])) for j in range(3)]) / tube
+    fe = chain.twist_coupling @ torque - pieces * torque
+    ratio = notch_twist(segment(design), torque) / fe
+    assert np.all(np.abs(ratio - 1.0) < 0.07) and ratio.max() / ratio.min() < 1.02, ratio
 
 
 @pytest.mark.parametrize("nodes", [2, 3, 4])

@@ -165,8 +165,8 @@ def test_d1_live_model_agrees_with_the_fea_and_the_paper_is_reported_beside_it(d
     rotation 1.5x and twist 13-18x off, and its von Mises carries a corner shear the
     traction-free edge cannot have.
 
-    Measured at the default refinement: rotation FE / model 1.007-1.024, twist 1.08-1.11,
-    stress 0.94 / 1.02 / 0.87 (notch 3 is the last of a truncated FE model, the model's
+    Measured at the default refinement: rotation FE / model 1.007-1.024, twist 1.06-1.12,
+    stress 0.95 / 1.04 / 0.89 (notch 3 is the last of a truncated FE model, the model's
     the third of twelve)."""
     result, _ = d1_default
     data = result.to_dict()

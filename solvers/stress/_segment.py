@@ -54,9 +54,10 @@ class Segment:
     shear_compliance: np.ndarray
     """(N,) mm/N, lateral shear compliance s of each notch (0 for the paper model)."""
     twist_coupling: np.ndarray
-    """(N - 1,) rad/(N·mm), g = min(w_j c_j, w_k c_k) / 4 of each ring between notches j
-    and k: notch j twists by g (T_k - T_j) more when its neighbour carries T_k
-    (`notch_twist`; 0 for the paper model)."""
+    """(N, N) rad/(N·mm), symmetric, 0 on the diagonal: g_jk = γ_jk min(c_p,j, c_p,k) (c_p
+    the interior cell's twist compliance at each notch, γ the whole FE chains',
+    `corrections.twist_couplings`): notch j twists by g_jk (T_k - T_j) more when notch k
+    carries T_k (`notch_twist`; 0 for the paper model)."""
     rings_elastic: bool
     """The uncut tube pieces' compliance is part of the tip deflection (FEA correction)."""
     coefficients: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -103,18 +104,16 @@ _SEGMENTS: BuildCache[Segment] = BuildCache(256)
 
 def notch_twist(seg: Segment, torque: np.ndarray) -> np.ndarray:
     """rad, twist of the first n notches under torques (..., n) N·mm carried through them:
-    T_j / k_j (k_j = k_t / f_t) plus, for each ring between two of them, g (T_k - T_j) (the
-    ring's warping is driven by the beams of both notches beside it; docs/model.md §13.1).
-    A uniform torque gives T / k_j, the cells' twist; `n` < N leaves the coupling to the
-    notches beyond out (a model truncated after notch n)."""
+    T_j / k_j (k_j = k_t / f_t) plus Σ_k g_jk (T_k - T_j) over the notches k whose torque
+    reaches notch j through the rings between them (the rings warp and distort with the
+    beams on both sides; the whole FE chains' coupling, docs/model.md §13.1). A uniform
+    torque gives T / k_j, the chain's twist per notch; `n` < N leaves the coupling to the
+    notches beyond out (a model truncated after notch n). The flexibility is symmetric
+    (Maxwell-Betti)."""
     torque = np.asarray(torque, dtype=float)
     n = torque.shape[-1]
-    twist = torque / seg.torsion_stiffness[:n]
-    if n > 1:
-        pull = np.diff(torque, axis=-1) * seg.twist_coupling[: n - 1]
-        twist[..., :-1] += pull
-        twist[..., 1:] -= pull
-    return twist
+    g = seg.twist_coupling[:n, :n]
+    return torque / seg.torsion_stiffness[:n] + torque @ g - torque * g.sum(axis=1)
 
 
 def segment(design: Design) -> Segment:
@@ -273,8 +272,9 @@ def _build_segment(design: Design) -> Segment:
     if not corr.corner_shear:
         shear_t = np.where(corner, 0.0, shear_t)
         shear_v = np.where(corner, 0.0, shear_v)
-    stiffness = np.array([t.stiffness for t in torsion]) / corr.torsion_factor
-    warping = corr.ring_share / stiffness  # w c, rad/(N·mm)
+    analytic = np.array([t.stiffness for t in torsion])
+    stiffness = analytic / corr.torsion_factor
+    cell = corr.periodic_torsion / analytic  # the interior cell's twist compliance
     bilateral = design.notches.pattern == "bilateral"
     return Segment(
         design=design,
@@ -290,7 +290,7 @@ def _build_segment(design: Design) -> Segment:
         torsion_stiffness=stiffness,
         transverse_length=corr.transverse_length,
         shear_compliance=corr.shear_compliance,
-        twist_coupling=0.25 * np.minimum(warping[:-1], warping[1:]),
+        twist_coupling=corr.twist_coupling * np.minimum.outer(cell, cell),
         rings_elastic=corr.rings_elastic,
         coefficients=(warp, bend, shear_t, shear_v, collinear[:, None, None].astype(float)),
         corner_scales=scales,
