@@ -59,8 +59,9 @@ R_O = 0.5 * OD
 POSITIONS = (("periodic", 1), ("base", 0), ("tip", 2), ("rigid", 1))
 """Cell position -> (ends, notch index) in the 3-notch campaign design. "rigid" is the
 interior cell with its ring mid-planes held rigid (no warping, no distortion): its twist
-against the periodic cell's is the share of the twist that the rings' warping adds, which
-neighbouring notches with another torque change (`solvers.corrections`, the coupling)."""
+against the periodic cell's is the share of the twist that the rings' warping adds. A
+diagnostic (docs/model.md §13.1): the twist coupling between notches comes from the whole
+FE chains (`chain_tables`, "twist_coupling"), not from it."""
 END_POSITIONS = ("base", "tip")
 """Positions whose grid is the family's `ends_axes` (coarser on some axes)."""
 

@@ -454,7 +454,8 @@ class NotchCorrection:
     compliance (`twist_couplings`; 0 for the paper model or without FE chains)."""
     periodic_torsion: np.ndarray
     """f_t (-) of the interior (periodic) cell at each notch's groups, without the chain
-    factor: the scale of the twist coupling (1 for the paper model)."""
+    factor and without the f_t >= 1 clip of `torsion_factor` (the FE cell's own twist, over
+    which the build measured γ): the scale of the twist coupling (1 for the paper model)."""
     stress_torsion: np.ndarray
     """(N, 2) r_T at the proximal and distal face."""
     stress_bending: np.ndarray
@@ -925,7 +926,8 @@ def _build(design: Design, sections: tuple[NotchSection, ...]) -> NotchCorrectio
     inner = _lookup(corr, fam, "periodic", reads) if reads is not None else {}
     f_periodic = np.ones(count)
     if reads is not None:
-        f_periodic[at] = np.maximum(np.exp(inner["log_torsion"]), 1.0)
+        # unclipped: the FE cell's own compliance, what the build divided γ by
+        f_periodic[at] = np.exp(inner["log_torsion"])
     where = np.array([_position(int(j), count) for j in at])
     for position in POSITIONS:
         rows = at[where == position]

@@ -297,4 +297,9 @@ def test_corner_read_out_on_a_grid_plane_reads_both_cells_however_z_rounds() -> 
             )
         k, zeta = plane_cell(tube, middle + 0.25 * spacing, part.k0, part.k1, "left")
         assert (k, zeta) == ((part.k0 + part.k1) // 2, pytest.approx(0.25))
+        # the notch's end planes stay inside it on either side: the first layer from below,
+        # the last from above
+        first, end = tube.z[part.k0], tube.z[part.k1]
+        assert plane_cell(tube, first, part.k0, part.k1, "left") == (part.k0, 0.0)
+        assert plane_cell(tube, end, part.k0, part.k1, "right") == (part.k1 - 1, 1.0)
     np.testing.assert_allclose(last[1], last[0], rtol=1e-3)
