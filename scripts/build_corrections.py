@@ -455,8 +455,8 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
     2 / c_p of the pairs `corrections.coupling_names`, c_p the periodic cell's C[5, 5] less
     its ring pieces (`corrections.twist_couplings`). Returns ({K: JSON table of ln m_j
     "notch_<j>"}, {K: JSON table of γ}, provenance)."""
-    from notchtube.solvers.corrections import coupling_names
-    from notchtube.solvers.fea.cell import chain_cells, ring_halves
+    from notchtube.solvers.corrections import coupling_name, coupling_names, coupling_pairs
+    from notchtube.solvers.fea.cell import chain_cells, ring_halves, ring_pieces_twist
 
     fam = CHAIN_FAMILY
     cells: dict[str, dict[tuple[float, ...], dict[str, str]]] = {}
@@ -483,10 +483,10 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
             )
             kinds = chain_cells(d, count)
             fe = json.loads(r["out.twist_rad_per_nmm"])
-            tube = d.material.shear_modulus * 2.0 * d.tube.second_moment
             out: dict[str, float] = cell_groups(d)
-            for j, kind in enumerate(kinds):
-                pieces = sum(ring_halves(d, j, kind)) / tube
+            for j, (kind, pieces) in enumerate(
+                zip(kinds, ring_pieces_twist(d, kinds), strict=True)
+            ):
                 own = float(cells[kind][key]["out.compliance_66"]) - pieces
                 ratio = (fe[j] - pieces) / own
                 if not ratio > 0.0:
@@ -498,12 +498,12 @@ def chain_tables() -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
             rows.append(out)
             if r.get(COUPLING_COLUMN):
                 c = np.array(json.loads(r[COUPLING_COLUMN]))
-                interior = sum(ring_halves(d, 1, "periodic")) / tube
+                tube = d.material.shear_modulus * 2.0 * d.tube.second_moment
+                interior = sum(ring_halves(d, 1, "periodic")) / tube  # its interior notch's
                 cell = float(cells["periodic"][key]["out.compliance_66"]) - interior
                 pair = dict(cell_groups(d))
-                for name in coupling_names(count):
-                    j, k = (int(i) - 1 for i in name.split("_")[1:])
-                    pair[name] = 0.5 * (c[j, k] + c[k, j]) / cell
+                for j, k in coupling_pairs(count):
+                    pair[coupling_name(j, k)] = 0.5 * (c[j, k] + c[k, j]) / cell
                 coupled.append(pair)
         if len(rows) < math.prod(len(v) for v in chain_axes(count).values()):
             provenance[f"chain{count}"] = f"{len(rows)} of the grid's points: no table"

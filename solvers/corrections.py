@@ -108,14 +108,17 @@ def coupling_name(j: int, k: int) -> str:
     return f"coupling_{j + 1}_{k + 1}"
 
 
-def coupling_names(count: int) -> tuple[str, ...]:
-    """Every twist-coupling quantity of a `count`-notch chain table: the pairs up to
-    `COUPLING_REACH` apart, nearest first."""
+def coupling_pairs(count: int) -> tuple[tuple[int, int], ...]:
+    """The notch pairs (j, k), j < k, of a `count`-notch chain table up to `COUPLING_REACH`
+    apart, nearest first."""
     return tuple(
-        coupling_name(j, j + d)
-        for d in range(1, min(COUPLING_REACH, count - 1) + 1)
-        for j in range(count - d)
+        (j, j + d) for d in range(1, min(COUPLING_REACH, count - 1) + 1) for j in range(count - d)
     )
+
+
+def coupling_names(count: int) -> tuple[str, ...]:
+    """Every twist-coupling quantity of a `count`-notch chain table (`coupling_pairs`)."""
+    return tuple(coupling_name(j, k) for j, k in coupling_pairs(count))
 
 
 POSITIONS = ("base", "periodic", "tip")

@@ -13,7 +13,12 @@ import pytest
 from notchtube.solvers.bending import segment_model, solve
 from notchtube.solvers.corrections import Table, load_corrections
 from notchtube.solvers.design import Design
-from notchtube.solvers.fea.cell import characterise_cell, lateral_shear, ring_halves
+from notchtube.solvers.fea.cell import (
+    characterise_cell,
+    lateral_shear,
+    ring_halves,
+    ring_pieces_twist,
+)
 from notchtube.solvers.stress import branch_angles, check, load_response, section_stress
 from notchtube.solvers.stress._segment import segment
 
@@ -353,8 +358,7 @@ def test_each_notchs_twist_under_falling_torques_matches_the_whole_chain_fea() -
     torque = np.array([w.moment[2] for w in _analytic(design, 3, None).deflection])
     assert torque[0] > 4.0 * torque[2] > 0.0
     kinds = chain_cells(design, 3)
-    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
-    pieces = np.array([sum(ring_halves(design, j, kinds[j])) for j in range(3)]) / tube
+    pieces = ring_pieces_twist(design, kinds)
     fe = chain.twist_coupling @ torque - pieces * torque
     ratio = notch_twist(segment(design), torque) / fe
     assert np.all(np.abs(ratio - 1.0) < 0.07) and ratio.max() / ratio.min() < 1.02, ratio
@@ -447,8 +451,7 @@ def test_each_notchs_twist_matches_the_whole_chain_fea(count: int) -> None:
     level = load_corrections().raw["fea"]["refinement"]
     chain = whole_chain(design, level)
     kinds = chain_cells(design, count)
-    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
-    pieces = np.array([sum(ring_halves(design, j, kinds[j])) for j in range(count)]) / tube
+    pieces = ring_pieces_twist(design, kinds)
     fe = chain.twist - pieces
     model = notch_twist(segment(design), np.ones(count))
     assert np.all(np.abs(fe / model - 1.0) < 0.10), fe / model

@@ -17,7 +17,7 @@ from notchtube.solvers.fea.cell import (
     chain,
     chain_cells,
     lateral_shear,
-    ring_halves,
+    ring_pieces_twist,
     solve_base,
     solve_coupled,
     solve_periodic,
@@ -361,8 +361,7 @@ def test_chain_twist_coupling_superposes_to_verify_and_is_reciprocal(thin_chain)
     np.testing.assert_allclose(coupling, coupling.T, atol=2e-3 * np.abs(coupling).max())
     torque = np.array([w.moment[2] for w in _analytic(design, 3, None).deflection])
     kinds = chain_cells(design, 3)
-    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
-    pieces = np.array([sum(ring_halves(design, j, kinds[j])) for j in range(3)]) / tube
+    pieces = ring_pieces_twist(design, kinds)
     got = coupling @ torque - pieces * torque
     want = np.array([row.twist_fea for row in fe.comparisons])
     np.testing.assert_allclose(got, want, rtol=0.01)

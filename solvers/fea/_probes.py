@@ -54,8 +54,9 @@ PLANE_TOLERANCE = 1e-9
 def plane_cell(tube: HexMesh, z: float, k0: int, k1: int, side: str = "right") -> tuple[int, float]:
     """(k, ζ): the layer of cells k in [k0, k1) holding z mm and the reference coordinate ζ
     in [0, 1] in it. A point on a grid plane (within `PLANE_TOLERANCE` of the shortest cell
-    of the layers k0..k1: z ± an inset is rounded) is read in the layer above it (`side` "right", ζ = 0) or below ("left",
-    ζ = 1), whichever way the rounding went, so reading both sides averages both cells."""
+    of the layers k0..k1: z ± an inset is rounded) is read in the layer above it (`side`
+    "right", ζ = 0) or below ("left", ζ = 1), whichever way the rounding went, so reading
+    both sides averages both cells."""
     planes = tube.z[k0 : k1 + 1]
     near = int(np.argmin(np.abs(planes - z)))
     spacing = float(np.diff(planes).min())

@@ -516,6 +516,14 @@ def ring_halves(design: Design, notch: int, ends: str = "periodic") -> tuple[flo
     return 0.5 * before, 0.5 * after
 
 
+def ring_pieces_twist(design: Design, kinds: list[str]) -> np.ndarray:
+    """(K,) rad per N·mm: the twist compliance of the uncut ring pieces inside the cells
+    `kinds` of the K most proximal notches (their `ring_halves` as a plain tube, G 2I), what
+    a cell's or a chain's FE twist holds besides the notch's."""
+    tube = design.material.shear_modulus * 2.0 * design.tube.second_moment
+    return np.array([sum(ring_halves(design, j, kind)) for j, kind in enumerate(kinds)]) / tube
+
+
 def cell_design(design: Design, notch: int, ends: str = "periodic") -> Design:
     """A one-notch design whose base and tip are the cell's ring pieces (mesh input)."""
     n = design.notches
@@ -898,24 +906,19 @@ def chain_turns(
             [body_load(model, loaded, Wrench(zero, axis, point)) for axis in np.eye(3)[1:]]
         )
         u = solve_clamped(model, clamped_dofs(model), loads).displacement
-    turns = np.array(
-        [
-            [face_fit(model, u[:, c], k, +1 if i == 0 else -1).rotation[c + 1] for c in (0, 1)]
-            for i, k in enumerate(planes)
+
+    def plane_turns(column: int, axis: int) -> list[float]:
+        """Rigid-fit rotation about `axis` of every boundary plane under load `column`."""
+        return [
+            face_fit(model, u[:, column], p, +1 if i == 0 else -1).rotation[axis]
+            for i, p in enumerate(planes)
         ]
-    )
+
+    turns = np.column_stack([plane_turns(0, 1), plane_turns(1, 2)])
     corner = coupling = None
     if stress:
         # cell twist of each notch j per unit M_z at ring k, then notch k's own share
-        ring_twist = np.array(
-            [
-                [
-                    face_fit(model, u[:, 2 + 3 * k + 2], p, +1 if i == 0 else -1).rotation[2]
-                    for k in range(notches)
-                ]
-                for i, p in enumerate(planes)
-            ]
-        )
+        ring_twist = np.column_stack([plane_turns(2 + 3 * k + 2, 2) for k in range(notches)])
         coupling = np.diff(np.diff(ring_twist, axis=0), axis=1, prepend=0.0)
         # S[j, p, k, c]: notch j's corner p under unit load c at ring k (about the tip)
         ring_cases = np.stack(
